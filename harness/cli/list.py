@@ -1,0 +1,46 @@
+"""``harness list``: every plugin with its distribution; broken ones flagged."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from harness.registry import KINDS, get_registry
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("list", help="show every plugin with the distribution it came from")
+    p.add_argument("--kind", choices=sorted(KINDS), help="only this kind")
+    p.add_argument("--json", action="store_true", help="print a JSON list of objects")
+    p.set_defaults(func=run)
+
+
+def _caps_text(caps: dict) -> str:
+    parts = []
+    for k, v in caps.items():
+        parts.append(f"{k}={'/'.join(v) if isinstance(v, list) else v}")
+    return " ".join(parts)
+
+
+def run(args: argparse.Namespace) -> int:
+    reg = get_registry()
+    rows = reg.listing(args.kind)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    headers = ["kind", "name", "distribution", "capabilities", "description"]
+    table = []
+    for r in rows:
+        dist = f"{r['distribution']} {r['version']}".strip()
+        name = r["name"] if r["status"] == "ok" else f"{r['name']} [{r['status'].upper()}]"
+        table.append([r["kind"], name, dist, _caps_text(r["capabilities"]), r["description"]])
+    widths = [max(len(h), *(len(row[i]) for row in table)) if table else len(h)
+              for i, h in enumerate(headers)]
+    widths[-1] = len(headers[-1])
+    print("  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip())
+    for row in table:
+        print("  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip())
+    if reg.broken or reg.conflicts():
+        print(f"\n{len(reg.broken)} broken plugin(s), {len(reg.conflicts())} conflicting; "
+              "details with --json")
+    return 0

@@ -1,0 +1,1 @@
+"""Built-in agents plugins (import name `harness_plugins.agents`)."""

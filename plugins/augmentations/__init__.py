@@ -1,0 +1,1 @@
+"""Built-in augmentations plugins (import name `harness_plugins.augmentations`)."""

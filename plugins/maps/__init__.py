@@ -1,0 +1,1 @@
+"""Built-in maps plugins (import name `harness_plugins.maps`)."""

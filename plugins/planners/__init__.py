@@ -1,0 +1,1 @@
+"""Built-in planners plugins (import name `harness_plugins.planners`)."""
