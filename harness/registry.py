@@ -280,7 +280,7 @@ class Registry:
             row = info.as_dict()
             row["status"] = "conflict"
             rows.append(row)
-        rows += [b.as_dict() for b in self.broken if kind in (None, b.kind, "")]
+        rows += [b.as_dict() for b in self.broken if kind is None or b.kind in (kind, "")]
         return rows
 
     @staticmethod

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from harness.errors import HarnessError
 
 #: sub-command modules, in the order ``harness --help`` shows them
-COMMANDS = ["list", "maps", "plan", "run", "ais"]
+COMMANDS = ["listing", "maps", "plan", "run", "ais"]
 
 #: options whose value may start with "-" (negative longitudes): "--from -63.6,44.6"
 _NEGATIVE_VALUE_OPTIONS = {"--from", "--to", "--bbox"}
