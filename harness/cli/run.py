@@ -1,0 +1,84 @@
+"""``harness run``, ``harness leaderboard`` and ``harness plot``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from harness.errors import ConfigError
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="run a suite file: train cells, evaluate, write leaderboards")
+    p.add_argument("suite", help="suite YAML file (see suites/)")
+    p.add_argument("--out", help="output directory (default results/<suite name>)")
+    p.add_argument("--resume", action="store_true",
+                   help="keep finished cells, run only missing or failed ones")
+    p.add_argument("--jobs", type=int, default=None, help="parallel cells (default: one per core)")
+    p.add_argument("--executor", choices=["local", "ray"], default="local")
+    p.add_argument("--ray-address", default=None, help="address of an existing Ray cluster")
+    p.add_argument("--scale", type=float, default=None,
+                   help="multiply the suite's training and evaluation budgets (e.g. 0.1 for a try-out)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=run)
+
+    lb = sub.add_parser("leaderboard", help="print (and rebuild) the leaderboard of a results directory")
+    lb.add_argument("dir", help="results directory of a run")
+    lb.add_argument("--summary", action="store_true", help="print the over-seeds summary instead")
+    lb.set_defaults(func=leaderboard)
+
+    pl = sub.add_parser("plot", help="write the figures of a results directory")
+    pl.add_argument("dir", help="results directory of a run")
+    pl.set_defaults(func=plot)
+
+
+def run(args: argparse.Namespace) -> int:
+    from harness.runner.engine import run_suite
+    from harness.runner.leaderboard import format_board, write_tables
+
+    if args.jobs is not None and args.jobs < 1:
+        raise ConfigError("--jobs must be at least 1")
+    if args.scale is not None and not args.scale > 0:
+        raise ConfigError("--scale must be a positive number")
+    summary = run_suite(args.suite, out_dir=args.out, resume=args.resume, jobs=args.jobs,
+                        executor=args.executor, ray_address=args.ray_address,
+                        progress=not args.quiet, scale=args.scale)
+    board, _ = write_tables(summary.out_dir)
+    if not args.no_plots and not board.empty:
+        from harness.runner.plots import write_figures
+
+        write_figures(summary.out_dir)
+    print(format_board(board))
+    print(f"\n{len(summary.ran)} cell(s) run, {len(summary.skipped)} kept, {len(summary.failed)} failed "
+          f"in {summary.wall_s:.0f} s; results in {summary.out_dir}/ (leaderboard.csv, summary.csv)")
+    if summary.failed:
+        print("failed cells (traceback in their result.json; rerun with --resume):", file=sys.stderr)
+        for name in summary.failed:
+            print(f"  {summary.out_dir}/cells/{name}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _results_dir(path: str) -> Path:
+    out = Path(path)
+    if not (out / "cells").is_dir():
+        raise ConfigError(f"{out} is not a results directory of `harness run` (no cells/ folder)")
+    return out
+
+
+def leaderboard(args: argparse.Namespace) -> int:
+    from harness.runner.leaderboard import format_board, write_tables
+
+    board, summary = write_tables(_results_dir(args.dir))
+    print(summary.to_string(index=False) if args.summary else format_board(board, max_rows=10_000))
+    return 0
+
+
+def plot(args: argparse.Namespace) -> int:
+    from harness.runner.plots import write_figures
+
+    for path in write_figures(_results_dir(args.dir)):
+        print(path)
+    return 0

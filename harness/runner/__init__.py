@@ -1,0 +1,1 @@
+"""The suite runner: cells, executors, leaderboards and figures (``harness run``)."""

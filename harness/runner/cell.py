@@ -1,0 +1,158 @@
+"""One cell: build the env, train the agent in batches keeping the best by test RATD, evaluate
+it on every test map on the same fixed plans, write ``result.json`` atomically."""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import platform
+import subprocess
+import time
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from harness.cache import atomic_write_text
+from harness.suite import Cell, PluginRef, cell_action_type
+
+Progress = Callable[[dict[str, Any]], None] | None
+
+
+def stable_seed(*parts: Any) -> int:
+    text = json.dumps(parts, sort_keys=True, default=str)
+    return int(hashlib.sha256(text.encode()).hexdigest()[:8], 16) & 0x7FFFFFFF
+
+
+def git_commit() -> str | None:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
+                             cwd=Path(__file__).resolve().parent)
+        return out.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def make_env(cell: Cell, map_ref: PluginRef, action_type: str):
+    """The Gymnasium env of a cell on one map (VesselNav or GridWorld by the map's env kind)."""
+    import gymnasium
+
+    import harness  # noqa: F401  (registers the env ids)
+    from harness.registry import get_registry
+
+    env_kind = get_registry().info("map", map_ref.name).capabilities["env_kind"]
+    params = {k: v for k, v in cell.env_params().items() if k != "action_type"}
+    if env_kind == "grid":
+        return gymnasium.make("harness/GridWorld-v0", map=map_ref.name, map_params=map_ref.params,
+                              **params)
+    return gymnasium.make("harness/VesselNav-v0", map=map_ref.name, map_params=map_ref.params,
+                          planner=cell.planners.planner, planner_params=cell.planners.planner_params,
+                          simplifier=cell.planners.simplifier,
+                          simplifier_params=cell.planners.simplifier_params,
+                          action_type=action_type, **params)
+
+
+def _config(cell: Cell, env_kind: str) -> dict[str, Any]:
+    return {"suite": cell.suite, "agent": {**cell.agent.model_dump(), "display": cell.agent.display},
+            "augmentation": cell.augmentation.model_dump(), "planners": cell.planners.model_dump(),
+            "train_map": cell.train_map.model_dump(), "env": cell.env_params(), "env_kind": env_kind,
+            "seed": cell.seed, "cell_seed": cell.cell_seed,
+            "test_maps": [m.model_dump() for m in cell.test_maps],
+            "train": cell.train.model_dump(), "evaluate": cell.evaluate.model_dump()}
+
+
+def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
+    """Plans for testing/evaluation depend on the seed, map and env setting — never on the agent,
+    so every cell with the same seed is evaluated on the same plans."""
+    return stable_seed(phase, cell.seed, map_ref.model_dump(), cell.env)
+
+
+def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[str, Any]:
+    import torch
+
+    from harness.augment import make_augmentation
+    from harness.registry import get_registry
+    from harness.training import evaluate, train
+
+    reg = get_registry()
+    agent_types = set(reg.info("agent", cell.agent.name).capabilities["action_types"])
+    action_type = cell_action_type(cell, agent_types)
+    env = make_env(cell, cell.train_map, action_type)
+    test_env = make_env(cell, cell.train_map, action_type)
+    agent = reg.create("agent", cell.agent.name, observation_space=env.observation_space,
+                       action_space=env.action_space, seed=cell.cell_seed, **cell.agent.params)
+    augmentation = make_augmentation(cell.augmentation.name, **cell.augmentation.params)
+    spec = cell.train
+    total_plans = spec.batches * spec.plans
+    curve: list[dict[str, Any]] = []
+    log_rows: list[dict[str, Any]] = []
+    best_ratd, best_state, steps = -1.0, None, 0
+    test_seed = eval_seed(cell, cell.train_map, "test")
+
+    def relay(phase: str) -> Progress:
+        if progress is None:
+            return None
+        return lambda d: progress({"cell": cell.dirname, "phase": phase, **d})
+
+    for batch in range(spec.batches):
+        tr = train(agent, env, plans=spec.plans, augmentation=augmentation,
+                   seed=stable_seed("train", cell.cell_seed, batch),
+                   plans_done=batch * spec.plans, plans_total=total_plans,
+                   updates_per_step=spec.updates_per_step, progress=relay(f"train {batch + 1}"))
+        steps += tr.steps
+        te = evaluate(agent, test_env, plans=spec.test_plans, seed=test_seed, progress=relay("test"))
+        curve.append({"batch": batch + 1, "train_plans": (batch + 1) * spec.plans,
+                      "train_ratd": tr.ratd, "test_ratd": te.ratd, "steps": steps})
+        log_rows.append({**curve[-1], **{f"train_{k}": v for k, v in tr.outcomes.items()}})
+        if te.ratd > best_ratd:
+            best_ratd, best_state = te.ratd, agent.state_dict()
+            buf = io.BytesIO()
+            torch.save(best_state, buf)
+            from harness.cache import atomic_write_bytes
+
+            atomic_write_bytes(cell_dir / "best.pt", buf.getvalue())
+    if best_state is not None:
+        agent.load_state_dict(best_state)
+    evaluation = {}
+    for tmap in cell.test_maps:
+        tenv = env if tmap == cell.train_map else make_env(cell, tmap, action_type)
+        ev = evaluate(agent, tenv, plans=cell.evaluate.plans, seed=eval_seed(cell, tmap, "evaluate"),
+                      progress=relay(f"eval {tmap.name}"))
+        evaluation[tmap.name] = {"plans": ev.plans, "successes": ev.successes, "ratd": ev.ratd,
+                                 "outcomes": dict(ev.outcomes)}
+        if tenv is not env:
+            tenv.close()
+    env.close()
+    test_env.close()
+    buf = io.StringIO()
+    if log_rows:
+        fields = sorted({k for row in log_rows for k in row}, key=lambda k: (k not in curve[0], k))
+        writer = csv.DictWriter(buf, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(log_rows)
+    atomic_write_text(cell_dir / "train_log.csv", buf.getvalue())
+    return {"training_curve": curve, "best_test_ratd": best_ratd, "train_steps": steps,
+            "evaluation": evaluation}
+
+
+def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict[str, Any]:
+    """Run one cell and write its ``result.json`` (status ``ok`` or ``failed`` with traceback)."""
+    from harness import __version__
+
+    out_dir = Path(out_dir)
+    cell_dir = out_dir / "cells" / cell.dirname
+    cell_dir.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    base = {"cell": cell.key, "dirname": cell.dirname, "version": __version__,
+            "git_commit": git_commit(), "python": platform.python_version()}
+    try:
+        base["config"] = _config(cell, cell.env_kind)
+        result = {**base, "status": "ok", **_train_and_evaluate(cell, cell_dir, progress)}
+    except Exception as exc:
+        result = {**base, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
+                  "traceback": traceback.format_exc()}
+    result["wall_s"] = time.perf_counter() - t0
+    atomic_write_text(cell_dir / "result.json", json.dumps(result, indent=2, default=str))
+    return result

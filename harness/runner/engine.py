@@ -1,0 +1,250 @@
+"""Run a suite: lock the output directory, fingerprint the suite, run the cells on an executor,
+record failures, rebuild the leaderboards."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from harness.cache import atomic_write_text
+from harness.errors import ConfigError, HarnessError
+from harness.suite import Cell, Suite, expand, load_suite
+
+LOCK_NAME = ".harness.lock"
+
+
+@dataclass
+class RunSummary:
+    out_dir: Path
+    ran: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return not self.failed
+
+
+def fingerprint(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def cell_status(out_dir: Path, cell: Cell) -> str | None:
+    """``"ok"``, ``"failed"`` or ``None`` (missing / unreadable: to be run)."""
+    path = out_dir / "cells" / cell.dirname / "result.json"
+    try:
+        res = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    return res.get("status") if res.get("cell") == cell.key else None
+
+
+class _Lock:
+    """An exclusive, non-blocking lock on the output directory (a second run is refused)."""
+
+    def __init__(self, out_dir: Path):
+        import filelock
+
+        self._lock = filelock.FileLock(str(out_dir / LOCK_NAME), timeout=0)
+        self.out_dir = out_dir
+
+    def __enter__(self) -> _Lock:
+        import filelock
+
+        try:
+            self._lock.acquire()
+        except filelock.Timeout:
+            raise HarnessError(f"another `harness run` is using {self.out_dir} (lock file "
+                               f"{LOCK_NAME}); wait for it to finish or use --out DIR") from None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._lock.release()
+
+
+def _check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
+    meta_path = out_dir / "suite.json"
+    fp = fingerprint(suite_text)
+    if meta_path.exists():
+        try:
+            old = json.loads(meta_path.read_text()).get("fingerprint")
+        except (OSError, json.JSONDecodeError):
+            old = None
+        has_results = any((out_dir / "cells").glob("*/result.json"))
+        if resume and old not in (None, fp):
+            raise ConfigError(f"the suite file changed since the first run into {out_dir} "
+                              "(fingerprint differs); restore it, or run without --resume into a new --out DIR")
+        if not resume and has_results:
+            raise ConfigError(f"{out_dir} already holds results; use --resume to finish the "
+                              "missing cells, or --out DIR for a fresh run")
+    atomic_write_text(meta_path, json.dumps({"fingerprint": fp, "suite": suite_text}, indent=2))
+    atomic_write_text(out_dir / "suite.yaml", suite_text)
+
+
+def _write_failed(out_dir: Path, cell: Cell, error: str) -> None:
+    """A cell whose worker died wrote nothing: record it as failed so the summary says so."""
+    path = out_dir / "cells" / cell.dirname / "result.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, json.dumps({"cell": cell.key, "dirname": cell.dirname,
+                                        "status": "failed", "error": error}, indent=2))
+
+
+def _progress_printer(total: int) -> Callable[[str, dict[str, Any]], None]:
+    """A bar over cells on a terminal, plain lines otherwise."""
+    tty = sys.stderr.isatty()
+    bar = None
+    if tty:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, unit="cell", dynamic_ncols=True, file=sys.stderr)
+    state = {"done": 0}
+
+    def report(event: str, data: dict[str, Any]) -> None:
+        if event == "cell_done":
+            state["done"] += 1
+            msg = f"{data['cell']} {data['status']}"
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix_str(msg[-60:])
+            else:
+                print(f"[{state['done']}/{total}] {msg}", file=sys.stderr, flush=True)
+        elif event == "cell_progress":
+            text = (f"{data['cell'][:40]} {data.get('phase', '')} {data.get('done', 0)}/"
+                    f"{data.get('total', 0)} RATD {data.get('ratd', float('nan')):.1f}%")
+            if bar is not None:
+                bar.set_postfix_str(text)
+            elif data.get("done") == data.get("total"):
+                print(f"  {text}", file=sys.stderr, flush=True)
+        elif event == "close" and bar is not None:
+            bar.close()
+
+    return report
+
+
+def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
+               report: Callable[[str, dict[str, Any]], None]) -> Iterable[tuple[Cell, dict[str, Any]]]:
+    from harness.runner.cell import run_cell
+
+    if jobs <= 1:
+        for cell in cells:
+            yield cell, run_cell(cell, out_dir, progress=lambda d: report("cell_progress", d))
+        return
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    threads = max(1, (os.cpu_count() or 1) // jobs)
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
+                             initargs=(threads, dict(os.environ))) as pool:
+        pending: dict[Future, Cell] = {pool.submit(run_cell, c, out_dir): c for c in cells}
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                cell = pending.pop(fut)
+                try:
+                    yield cell, fut.result()
+                except Exception as exc:  # the worker died (killed, out of memory)
+                    yield cell, {"status": "failed", "error": f"worker died: {exc!r}"}
+
+
+def _init_worker(threads: int, environ: dict[str, str]) -> None:
+    os.environ.update(environ)
+    import torch
+
+    torch.set_num_threads(threads)
+
+
+def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None
+             ) -> Iterable[tuple[Cell, dict[str, Any]]]:
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError("--executor ray needs Ray: pip install 'vessel-harness[ray]'") from None
+    from harness.runner.cell import run_cell
+
+    started = False
+    if not ray.is_initialized():
+        kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": max(1, jobs)}
+        ray.init(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": {k: v for k, v in os.environ.items()
+                                           if k.startswith("HARNESS_")}}, **kwargs)
+        started = True
+    try:
+        remote = ray.remote(num_cpus=1)(run_cell)
+        refs = {remote.remote(c, str(out_dir)): c for c in cells}
+        pending = list(refs)
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            cell = refs[ready[0]]
+            try:
+                yield cell, ray.get(ready[0])
+            except Exception as exc:
+                yield cell, {"status": "failed", "error": f"ray task failed: {exc!r}"}
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def scale_suite(suite: Suite, scale: float) -> Suite:
+    def sc(n: int) -> int:
+        return max(1, round(n * scale))
+
+    train = suite.train.model_copy(update={"batches": sc(suite.train.batches), "plans": sc(suite.train.plans),
+                                           "test_plans": sc(suite.train.test_plans)})
+    evaluate = suite.evaluate.model_copy(update={"plans": sc(suite.evaluate.plans)})
+    return suite.model_copy(update={"train": train, "evaluate": evaluate})
+
+
+def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool = False,
+              jobs: int | None = None, executor: str = "local", ray_address: str | None = None,
+              progress: bool = True, scale: float | None = None) -> RunSummary:
+    """Run every cell of a suite file (only missing / failed ones with ``resume``).
+
+    ``scale`` multiplies the budgets (batches, plans, test plans, evaluation plans; each at
+    least 1) for a try-out; it is part of the fingerprint that ``resume`` checks.
+    """
+    suite, text = load_suite(path)
+    if scale is not None and scale != 1:
+        suite = scale_suite(suite, scale)
+        text += f"\n# --scale {scale}\n"
+    out = Path(out_dir) if out_dir else Path("results") / suite.name
+    out.mkdir(parents=True, exist_ok=True)
+    if executor not in ("local", "ray"):
+        raise ConfigError(f"unknown executor {executor!r}; use local or ray")
+    cells = expand(suite)
+    jobs = jobs or min(len(cells), os.cpu_count() or 1)
+    summary = RunSummary(out)
+    t0 = time.perf_counter()
+    with _Lock(out):
+        _check_fingerprint(out, text, resume)
+        todo = []
+        for cell in cells:
+            if resume and cell_status(out, cell) == "ok":
+                summary.skipped.append(cell.dirname)
+            else:
+                todo.append(cell)
+        report = _progress_printer(len(todo)) if progress else (lambda e, d: None)
+        runner = (_run_local(todo, out, jobs, report) if executor == "local"
+                  else _run_ray(todo, out, jobs, ray_address))
+        try:
+            for cell, res in runner:
+                status = res.get("status", "failed")
+                if status != "ok" and cell_status(out, cell) is None:
+                    _write_failed(out, cell, res.get("error", "unknown error"))
+                (summary.ran if status == "ok" else summary.failed).append(cell.dirname)
+                report("cell_done", {"cell": cell.dirname, "status": status})
+        finally:
+            report("close", {})
+            from harness.runner.leaderboard import write_tables
+
+            write_tables(out)
+    summary.wall_s = time.perf_counter() - t0
+    return summary

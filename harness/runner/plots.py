@@ -1,0 +1,114 @@
+"""Figures of a results directory (matplotlib, Agg): generalisation, d_max, planners, curves."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from harness.cache import atomic_write_bytes
+from harness.runner.leaderboard import build_leaderboard, build_summary, read_results
+
+
+def _save(fig, path: Path) -> Path:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    atomic_write_bytes(path, buf.getvalue())
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def _agent_key(df: pd.DataFrame) -> pd.Series:
+    return df["label"].astype(str) + np.where(df["augmentation"] == "none", "", "+" + df["augmentation"])
+
+
+def _bars(ax, summary: pd.DataFrame, group_col: str, hue_col: str) -> None:
+    groups = list(dict.fromkeys(summary[group_col]))
+    hues = list(dict.fromkeys(summary[hue_col]))
+    width = 0.8 / max(1, len(hues))
+    for j, hue in enumerate(hues):
+        part = summary[summary[hue_col] == hue].set_index(group_col).reindex(groups)
+        x = np.arange(len(groups)) + (j - (len(hues) - 1) / 2) * width
+        err = np.vstack([part["ratd_mean"] - part["ratd_ci_low"], part["ratd_ci_high"] - part["ratd_mean"]])
+        ax.bar(x, part["ratd_mean"], width, yerr=np.nan_to_num(err), capsize=3, label=str(hue))
+    ax.set_xticks(np.arange(len(groups)), groups, rotation=30, ha="right")
+    ax.set_ylabel("RATD (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(title=hue_col, fontsize=8)
+
+
+def write_figures(out_dir: str | Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    fig_dir = out_dir / "figures"
+    fig_dir.mkdir(exist_ok=True)
+    board = build_leaderboard(out_dir)
+    if board.empty:
+        return []
+    summary = build_summary(board)
+    summary["agent_key"] = _agent_key(summary)
+    written: list[Path] = []
+
+    # 1. generalisation: RATD per agent on each test map
+    fig, ax = plt.subplots(figsize=(max(6, 0.9 * summary["agent_key"].nunique() + 3), 4))
+    gen = summary.groupby(["agent_key", "test_map"], sort=False, as_index=False)[
+        ["ratd_mean", "ratd_ci_low", "ratd_ci_high"]].mean()
+    _bars(ax, gen, "agent_key", "test_map")
+    ax.set_title(f"{board['suite'].iloc[0]}: RATD per agent and test map (95 % CI over seeds)")
+    written.append(_save(fig, fig_dir / "ratd_by_map.png"))
+
+    # 2. RATD against d_max
+    if board["d_max"].nunique() > 1:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for (key, tmap), part in summary.groupby(["agent_key", "test_map"], sort=False):
+            part = part.sort_values("d_max")
+            ax.errorbar(part["d_max"].astype(float), part["ratd_mean"],
+                        yerr=[part["ratd_mean"] - part["ratd_ci_low"], part["ratd_ci_high"] - part["ratd_mean"]],
+                        marker="o", capsize=3, label=f"{key} on {tmap}")
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("d_max (degrees)")
+        ax.set_ylabel("RATD (%)")
+        ax.set_ylim(0, 100)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        ax.set_title("RATD against origin-destination distance")
+        written.append(_save(fig, fig_dir / "ratd_vs_dmax.png"))
+
+    # 3. planner ablation
+    if (board["planner"] + board["simplifier"]).nunique() > 1:
+        summary["pair"] = summary["planner"] + " + " + summary["simplifier"]
+        fig, ax = plt.subplots(figsize=(7, 4))
+        abl = summary.groupby(["pair", "agent_key"], sort=False, as_index=False)[
+            ["ratd_mean", "ratd_ci_low", "ratd_ci_high"]].mean()
+        _bars(ax, abl, "pair", "agent_key")
+        ax.set_title("Planner ablation")
+        written.append(_save(fig, fig_dir / "planner_ablation.png"))
+
+    # 4. training curves (test RATD after each batch)
+    curves = [r for r in read_results(out_dir) if r.get("status") == "ok" and r.get("training_curve")]
+    if curves:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for res in curves:
+            curve = res["training_curve"]
+            cfg = res["config"]
+            label = f"{cfg['agent']['display']}+{cfg['augmentation']['name']} s{cfg['seed']}"
+            ax.plot([c["train_plans"] for c in curve], [c["test_ratd"] for c in curve], marker=".",
+                    label=label)
+        ax.set_xlabel("training plans")
+        ax.set_ylabel("test RATD (%)")
+        ax.set_ylim(0, 100)
+        ax.grid(alpha=0.3)
+        if len(curves) <= 16:
+            ax.legend(fontsize=7)
+        ax.set_title("Training curves")
+        written.append(_save(fig, fig_dir / "training_curves.png"))
+    return written
