@@ -15,7 +15,9 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
     denom = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (100 * max(0.0, centre - half), 100 * min(1.0, centre + half))
+    low = 0.0 if successes == 0 else 100 * max(0.0, centre - half)
+    high = 100.0 if successes == n else 100 * min(1.0, centre + half)
+    return (low, high)
 
 
 def bootstrap_mean_ci(values: list[float] | np.ndarray, n_boot: int = 2000, seed: int = 0,

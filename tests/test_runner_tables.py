@@ -1,0 +1,91 @@
+"""Leaderboard maths and files, independent of training: Wilson, bootstrap, atomic writes, lock."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from harness.cache import atomic_write_text
+from harness.errors import HarnessError
+from harness.runner.engine import _Lock
+from harness.runner.leaderboard import LEADERBOARD_COLUMNS, write_tables
+from harness.runner.stats import bootstrap_mean_ci, wilson_interval
+
+
+def test_wilson_interval_known_values():
+    low, high = wilson_interval(50, 100)
+    assert math.isclose(low, 40.383, abs_tol=0.01) and math.isclose(high, 59.617, abs_tol=0.01)
+    low, high = wilson_interval(0, 10)
+    assert low == 0 and math.isclose(high, 27.75, abs_tol=0.05)
+    assert wilson_interval(10, 10)[1] == 100
+
+
+def test_bootstrap_is_deterministic_and_brackets_mean():
+    vals = [10.0, 20.0, 30.0, 40.0]
+    a, b = bootstrap_mean_ci(vals), bootstrap_mean_ci(vals)
+    assert a == b
+    mean, lo, hi = a
+    assert mean == 25 and lo < mean < hi
+    assert bootstrap_mean_ci([5.0]) == (5.0, 5.0, 5.0)
+
+
+def _result(cell: str, label: str, aug: str, seed: int, evals: dict, status: str = "ok") -> dict:
+    return {"cell": cell, "status": status, "train_steps": 100, "wall_s": 1.5,
+            "config": {"suite": "t", "agent": {"name": "dqn", "display": label},
+                       "augmentation": {"name": aug, "params": {}},
+                       "planners": {"planner": "floyd", "simplifier": "rdp"},
+                       "train_map": {"name": "halifax", "params": {}}, "env_kind": "nav",
+                       "env": {"d_max": 0.02, "velocity": 0.001, "obstacles": 30}, "seed": seed},
+            "evaluation": {m: {"plans": n, "successes": s, "outcomes": {"hit_land": n - s}}
+                           for m, (n, s) in evals.items()}}
+
+
+def _write(out: Path, res: dict) -> None:
+    d = out / "cells" / res["cell"]
+    d.mkdir(parents=True)
+    (d / "result.json").write_text(json.dumps(res))
+
+
+def test_leaderboard_and_summary_from_results(tmp_path):
+    _write(tmp_path, _result("c1", "A1", "none", 0, {"halifax": (100, 60), "montreal": (100, 30)}))
+    _write(tmp_path, _result("c2", "A1", "none", 1, {"halifax": (100, 80), "montreal": (100, 50)}))
+    _write(tmp_path, _result("c3", "A2", "sar", 0, {"halifax": (100, 90), "montreal": (100, 85)}))
+    _write(tmp_path, _result("c4", "A3", "none", 0, {}, status="failed"))
+    (tmp_path / "cells" / "c5").mkdir()
+    (tmp_path / "cells" / "c5" / "result.json").write_text("{ half-writ")
+    board, summary = write_tables(tmp_path)
+    assert list(board.columns) == LEADERBOARD_COLUMNS
+    assert len(board) == 6
+    assert board["ratd"].tolist() == sorted(board["ratd"], reverse=True)
+    row = board[(board.cell == "c1") & (board.test_map == "montreal")].iloc[0]
+    assert row.ratd == 30 and row.hit_land == 0.7 and row.ratd_low < 30 < row.ratd_high
+    a1_m = summary[(summary.label == "A1") & (summary.test_map == "montreal")].iloc[0]
+    assert a1_m.seeds == 2 and a1_m.ratd_mean == 40
+    assert a1_m.generalisation_gap == pytest.approx(40 - 70)
+    on_disk = pd.read_csv(tmp_path / "leaderboard.csv")
+    assert len(on_disk) == 6 and (tmp_path / "summary.csv").exists()
+
+
+def test_atomic_write_leaves_old_file_on_failure(tmp_path, monkeypatch):
+    target = tmp_path / "x.json"
+    atomic_write_text(target, "old")
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr("os.replace", boom)
+    with pytest.raises(OSError):
+        atomic_write_text(target, "new")
+    assert target.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["x.json"]
+
+
+def test_lock_refuses_second_run(tmp_path):
+    with _Lock(tmp_path), pytest.raises(HarnessError, match="another `harness run`"), _Lock(tmp_path):
+        pass
+    with _Lock(tmp_path):  # released after the first
+        pass

@@ -1,0 +1,104 @@
+"""Suite files: validation with file and line, plugin resolution, expansion into cells."""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+
+from harness.errors import ConfigError
+from harness.suite import env_settings, expand, parse_suite
+
+GOOD = textwrap.dedent("""\
+    name: demo
+    seeds: [0, 1]
+    agents:
+      - {name: dqn, label: A1}
+      - {name: dqn, label: B1, env: {velocity: 0.0005}}
+      - {name: ddpg, label: C1}
+    augmentations: [none, sar]
+    planners:
+      - {planner: floyd, simplifier: rdp}
+    train_maps: [halifax]
+    test_maps: [halifax, montreal]
+    env: {d_max: [0.02, 0.04], obstacles: 30}
+    train: {batches: 2, plans: 20, test_plans: 5}
+    evaluate: {plans: 10}
+    """)
+
+
+def test_good_suite_expands_to_the_cross_product():
+    suite = parse_suite(GOOD, "good.yaml")
+    cells = expand(suite)
+    assert len(cells) == 3 * 2 * 1 * 1 * 2 * 2
+    assert len({c.key for c in cells}) == len(cells)
+    assert {c.env["d_max"] for c in cells} == {0.02, 0.04}
+    b1 = next(c for c in cells if c.agent.display == "B1")
+    assert b1.env_params()["velocity"] == 0.0005
+
+
+def test_cell_seed_does_not_depend_on_list_order():
+    reordered = GOOD.replace("[none, sar]", "[sar, none]").replace("[0, 1]", "[1, 0]")
+    a = {c.key: c.cell_seed for c in expand(parse_suite(GOOD))}
+    b = {c.key: c.cell_seed for c in expand(parse_suite(reordered))}
+    assert a == b
+
+
+def test_unknown_key_names_file_line_and_key():
+    bad = GOOD.replace("evaluate: {plans: 10}", "evaluate: {plans: 10}\nevalute: {plans: 3}")
+    with pytest.raises(ConfigError, match=r"bad\.yaml:15: evalute: unknown key 'evalute'"):
+        parse_suite(bad, "bad.yaml")
+
+
+def test_wrong_type_names_line():
+    bad = GOOD.replace("batches: 2", "batches: two")
+    with pytest.raises(ConfigError, match=r"bad\.yaml:13: train\.batches"):
+        parse_suite(bad, "bad.yaml")
+
+
+def test_unknown_plugin_name_is_refused_with_closest_match():
+    bad = GOOD.replace("name: ddpg", "name: ddgp")
+    with pytest.raises(ConfigError, match=r"unknown agent 'ddgp'.*did you mean 'ddpg'"):
+        parse_suite(bad, "bad.yaml")
+
+
+def test_continuous_agent_on_grid_world_is_refused():
+    grid = textwrap.dedent("""\
+        name: toy
+        agents: [{name: dqn}, {name: ddpg}]
+        train_maps: [toy-horizontal]
+        test_maps: [toy-horizontal, toy-vertical]
+        """)
+    with pytest.raises(ConfigError, match=r"cannot work.*ddpg\+none: the grid-world has discrete"):
+        parse_suite(grid, "toy.yaml")
+
+
+def test_mixing_grid_and_real_maps_is_refused():
+    mixed = GOOD.replace("test_maps: [halifax, montreal]", "test_maps: [halifax, toy-vertical]")
+    with pytest.raises(ConfigError, match="mix grid-world"):
+        parse_suite(mixed, "mixed.yaml")
+
+
+@pytest.mark.parametrize("text, match", [
+    ("- just\n- a list\n", "must be a YAML mapping"),
+    ("name: [unclosed\n", "not valid YAML"),
+    ("name: x\nagents: []\ntrain_maps: [halifax]\ntest_maps: [halifax]\n", "agents"),
+    ("name: 'has space'\nagents: [{name: dqn}]\ntrain_maps: [halifax]\ntest_maps: [halifax]\n", "name"),
+    ("name: x\nagents: [{name: dqn}, {name: dqn}]\ntrain_maps: [halifax]\ntest_maps: [halifax]\n",
+     "labels must be unique"),
+])
+def test_malformed_suites(text, match):
+    with pytest.raises(ConfigError, match=match):
+        parse_suite(text, "m.yaml")
+
+
+def test_yaml_tags_cannot_construct_objects():
+    evil = "name: !!python/object/apply:os.system ['echo hi']\nagents: [{name: dqn}]\n"
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        parse_suite(evil, "evil.yaml")
+
+
+def test_env_settings_cross_lists_only():
+    assert env_settings({"d_max": [0.01, 0.02], "obstacles": 30}) == [
+        {"d_max": 0.01, "obstacles": 30}, {"d_max": 0.02, "obstacles": 30}]
+    assert env_settings({}) == [{}]
