@@ -32,6 +32,9 @@ class AgentSpec(_Strict):
     label: str | None = None
     params: dict[str, Any] = Field(default_factory=dict)
     env: dict[str, Any] = Field(default_factory=dict)
+    #: restrict this agent to some of the suite's train maps / augmentations (default: all)
+    train_maps: list[str] | None = None
+    augmentations: list[str] | None = None
 
     @property
     def display(self) -> str:
@@ -213,13 +216,29 @@ def env_settings(env: dict[str, Any]) -> list[dict[str, Any]]:
     return [dict(zip(keys, combo)) for combo in itertools.product(*values)]
 
 
+def _map_kind(name: str) -> str:
+    from harness.registry import get_registry
+
+    return get_registry().info("map", name).capabilities["env_kind"]
+
+
 def expand(suite: Suite) -> list[Cell]:
+    """All cells. A cell is tested on the suite's test maps of its train map's kind (a
+    grid-world cell on the toy maps, a real-map cell on the real maps)."""
     cells = []
+    test_maps = [_ref(m) for m in suite.test_maps]
     for agent, aug, pair, tmap, setting, seed in itertools.product(
             suite.agents, suite.augmentations, suite.planners, suite.train_maps,
             env_settings(suite.env), suite.seeds):
-        cells.append(Cell(suite.name, agent, _ref(aug), pair, _ref(tmap), setting, seed,
-                          tuple(_ref(m) for m in suite.test_maps), suite.train, suite.evaluate))
+        aug, tmap = _ref(aug), _ref(tmap)
+        if agent.train_maps is not None and tmap.name not in agent.train_maps:
+            continue
+        if agent.augmentations is not None and aug.name not in agent.augmentations:
+            continue
+        kind = _map_kind(tmap.name)
+        tests = tuple(m for m in test_maps if _map_kind(m.name) == kind)
+        cells.append(Cell(suite.name, agent, aug, pair, tmap, setting, seed, tests,
+                          suite.train, suite.evaluate))
     return sorted(cells, key=lambda c: c.dirname)
 
 
@@ -252,18 +271,29 @@ def check_suite_plugins(suite: Suite) -> list[str]:
             kinds[_ref(m).name] = info.capabilities["env_kind"]
     if problems:
         return problems
-    train_kinds = {kinds[_ref(m).name] for m in suite.train_maps}
+    for agent in suite.agents:
+        for field_name, pool in (("train_maps", suite.train_maps), ("augmentations", suite.augmentations)):
+            names = {_ref(x).name for x in pool}
+            extra = sorted(set(getattr(agent, field_name) or []) - names)
+            if extra:
+                problems.append(f"agent {agent.display!r}: {field_name} {extra} are not in the "
+                                f"suite's {field_name}")
     test_kinds = {kinds[_ref(m).name] for m in suite.test_maps}
-    if len(train_kinds | test_kinds) > 1:
-        problems.append("train_maps and test_maps mix grid-world (toy-*) and real maps; "
-                        "split them into two suites")
+    for m in suite.train_maps:
+        if kinds[_ref(m).name] not in test_kinds:
+            kind = "grid-world (toy-*)" if kinds[_ref(m).name] == "grid" else "real"
+            problems.append(f"train map {_ref(m).name!r} is a {kind} map but no test map is; "
+                            "add a test map of the same kind")
+    if problems:
         return problems
-    env_kind = train_kinds.pop()
     refused = []
-    for cell in expand(suite):
-        why = cell_incompatibility(cell, env_kind)
+    cells = expand(suite)
+    if not cells:
+        problems.append("the suite has no cells (per-agent train_maps/augmentations exclude everything)")
+    for cell in cells:
+        why = cell_incompatibility(cell, kinds[cell.train_map.name])
         if why:
-            refused.append(f"{cell.agent.display}+{cell.augmentation.name}: {why}")
+            refused.append(f"{cell.agent.display}+{cell.augmentation.name} on {cell.train_map.name}: {why}")
     if refused:
         problems.append("combinations that cannot work: " + "; ".join(sorted(set(refused))))
     return problems

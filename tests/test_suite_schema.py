@@ -69,14 +69,35 @@ def test_continuous_agent_on_grid_world_is_refused():
         train_maps: [toy-horizontal]
         test_maps: [toy-horizontal, toy-vertical]
         """)
-    with pytest.raises(ConfigError, match=r"cannot work.*ddpg\+none: the grid-world has discrete"):
+    with pytest.raises(ConfigError, match=r"cannot work.*ddpg\+none on toy-horizontal: the grid-world has discrete"):
         parse_suite(grid, "toy.yaml")
 
 
-def test_mixing_grid_and_real_maps_is_refused():
-    mixed = GOOD.replace("test_maps: [halifax, montreal]", "test_maps: [halifax, toy-vertical]")
-    with pytest.raises(ConfigError, match="mix grid-world"):
-        parse_suite(mixed, "mixed.yaml")
+def test_grid_and_real_maps_in_one_suite_test_on_their_own_kind():
+    mixed = textwrap.dedent("""\
+        name: mixed
+        agents:
+          - {name: dqn}
+          - {name: ddpg, train_maps: [halifax]}
+          - {name: random, augmentations: [none]}
+        augmentations: [none, sar]
+        train_maps: [toy-horizontal, halifax]
+        test_maps: [toy-horizontal, toy-vertical, halifax, montreal]
+        """)
+    cells = expand(parse_suite(mixed, "mixed.yaml"))
+    combos = {(c.agent.name, c.augmentation.name, c.train_map.name): [m.name for m in c.test_maps]
+              for c in cells}
+    assert combos[("dqn", "sar", "toy-horizontal")] == ["toy-horizontal", "toy-vertical"]
+    assert combos[("ddpg", "none", "halifax")] == ["halifax", "montreal"]
+    assert ("ddpg", "none", "toy-horizontal") not in combos
+    assert ("random", "sar", "halifax") not in combos
+    assert len(cells) == 4 + 2 + 2
+
+
+def test_train_map_without_test_map_of_its_kind_is_refused():
+    bad = GOOD.replace("test_maps: [halifax, montreal]", "test_maps: [toy-vertical]")
+    with pytest.raises(ConfigError, match="no test map is"):
+        parse_suite(bad, "bad.yaml")
 
 
 @pytest.mark.parametrize("text, match", [

@@ -1,0 +1,161 @@
+"""`harness run` end to end on tiny suites: outputs, failures, resume, lock, executors."""
+
+from __future__ import annotations
+
+import json
+import os
+import textwrap
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from harness.cli import main
+from harness.runner.engine import run_suite
+
+TOY = textwrap.dedent("""\
+    name: toy-test
+    seeds: [0, 1]
+    agents:
+      - {name: random}
+      - {name: greedy}
+    augmentations: [none]
+    train_maps: [toy-horizontal]
+    test_maps: [toy-horizontal, toy-vertical]
+    train: {batches: 2, plans: 5, test_plans: 5}
+    evaluate: {plans: 20}
+    """)
+
+
+def _suite(tmp_path: Path, text: str = TOY, name: str = "suite.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _board(out: Path) -> pd.DataFrame:
+    df = pd.read_csv(out / "leaderboard.csv")
+    return df.drop(columns=["wall_s"]).sort_values(["cell", "test_map"]).reset_index(drop=True)
+
+
+def test_run_writes_results_leaderboard_summary_and_figures(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", str(_suite(tmp_path)), "--out", str(out), "--jobs", "1", "--quiet"]) == 0
+    board = pd.read_csv(out / "leaderboard.csv")
+    assert len(board) == 2 * 2 * 2  # agents x seeds x test maps
+    for col in ["suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map",
+                "test_map", "d_max", "velocity", "seed", "plans", "ratd", "ratd_low", "ratd_high",
+                "hit_land", "hit_obstacle", "vanish", "timeout", "train_steps", "wall_s"]:
+        assert col in board.columns
+    assert (board["plans"] == 20).all()
+    assert ((board.ratd_low <= board.ratd) & (board.ratd <= board.ratd_high)).all()
+    summary = pd.read_csv(out / "summary.csv")
+    assert set(summary["seeds"]) == {2}
+    cells = sorted((out / "cells").iterdir())
+    assert len(cells) == 4
+    res = json.loads((cells[0] / "result.json").read_text())
+    assert res["status"] == "ok" and res["version"] and "training_curve" in res
+    assert (cells[0] / "best.pt").exists() and (cells[0] / "train_log.csv").exists()
+    assert (out / "figures" / "ratd_by_map.png").exists()
+    assert "toy-vertical" in capsys.readouterr().out
+    assert main(["leaderboard", str(out)]) == 0
+
+
+def test_same_seed_same_leaderboard_for_any_jobs_and_order(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    run_suite(_suite(tmp_path), out_dir=a, jobs=1, progress=False)
+    reordered = TOY.replace("seeds: [0, 1]", "seeds: [1, 0]").replace(
+        "  - {name: random}\n  - {name: greedy}", "  - {name: greedy}\n  - {name: random}")
+    run_suite(_suite(tmp_path, reordered, "r.yaml"), out_dir=b, jobs=2, progress=False)
+    pd.testing.assert_frame_equal(_board(a), _board(b))
+
+
+@pytest.fixture
+def crashing_agent(monkeypatch):
+    """A third-party-style agent that raises during training (registered in-process)."""
+    import types
+
+    import harness.registry as registry_mod
+    from harness import hookimpl
+    from harness.registry import Registry
+
+    base = registry_mod.get_registry().get("agent", "random")
+
+    class Crashing(base):
+        """Raises on its third action."""
+
+        name = "crashing"
+
+        def act(self, obs, explore=True):
+            self._calls = getattr(self, "_calls", 0) + 1
+            if self._calls >= 3:
+                raise RuntimeError("simulated agent bug")
+            return super().act(obs, explore=explore)
+
+    mod = types.ModuleType("crashing_plugin")
+    mod.register_agents = hookimpl(lambda: [Crashing])
+    monkeypatch.setattr(registry_mod, "_REGISTRY", Registry.discover(extra_plugins=[mod]))
+    yield
+    registry_mod.reset_registry()
+
+
+def test_failing_cell_is_recorded_and_others_finish(tmp_path, capsys, crashing_agent):
+    out = tmp_path / "out"
+    path = _suite(tmp_path, TOY.replace("{name: greedy}", "{name: crashing}"))
+    code = main(["run", str(path), "--out", str(out), "--jobs", "1", "--quiet"])
+    assert code == 1
+    results = [json.loads(p.read_text()) for p in (out / "cells").glob("*/result.json")]
+    failed = [r for r in results if r["status"] == "failed"]
+    assert len(failed) == 2
+    assert all("simulated agent bug" in r["traceback"] for r in failed)
+    assert len([r for r in results if r["status"] == "ok"]) == 2
+    assert "failed cells" in capsys.readouterr().err
+    assert len(pd.read_csv(out / "leaderboard.csv")) == 4  # the finished cells are kept
+
+
+def test_resume_reruns_only_missing_cells_and_keeps_finished(tmp_path):
+    out = tmp_path / "out"
+    path = _suite(tmp_path)
+    run_suite(path, out_dir=out, jobs=1, progress=False)
+    results = sorted((out / "cells").glob("*/result.json"))
+    before = {p: (p.stat().st_mtime_ns, p.read_text()) for p in results}
+    # simulate a run killed in the middle of a cell: its result is gone, a temp file is left
+    victim = results[1]
+    victim.unlink()
+    (victim.parent / ".result.json.abc.tmp").write_text("{ partial")
+    summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False)
+    assert summary.ran == [victim.parent.name] and len(summary.skipped) == 3
+    for p, (mtime, text) in before.items():
+        if p != victim:
+            assert p.stat().st_mtime_ns == mtime and p.read_text() == text
+    assert json.loads(victim.read_text())["status"] == "ok"
+
+
+def test_rerun_without_resume_and_changed_suite_are_refused(tmp_path, capsys):
+    out = tmp_path / "out"
+    path = _suite(tmp_path)
+    run_suite(path, out_dir=out, jobs=1, progress=False)
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    assert "already holds results" in capsys.readouterr().err
+    path.write_text(TOY.replace("plans: 20", "plans: 21"))
+    assert main(["run", str(path), "--out", str(out), "--resume", "--quiet"]) == 2
+    assert "suite file changed" in capsys.readouterr().err
+
+
+def test_bad_suite_is_refused_before_anything_runs(tmp_path, capsys):
+    out = tmp_path / "out"
+    path = _suite(tmp_path, TOY.replace("{name: greedy}", "{name: gredy}"))
+    assert main(["run", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown agent 'gredy'" in err and "greedy" in err
+    assert not out.exists()
+
+
+@pytest.mark.skipif(os.environ.get("HARNESS_SKIP_RAY") == "1", reason="HARNESS_SKIP_RAY=1")
+def test_ray_executor_gives_the_same_leaderboard(tmp_path):
+    pytest.importorskip("ray")
+    a, b = tmp_path / "local", tmp_path / "ray"
+    path = _suite(tmp_path)
+    run_suite(path, out_dir=a, jobs=1, progress=False)
+    run_suite(path, out_dir=b, jobs=2, executor="ray", progress=False)
+    pd.testing.assert_frame_equal(_board(a), _board(b))
