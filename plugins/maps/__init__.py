@@ -1,1 +1,19 @@
-"""Built-in maps plugins (import name `harness_plugins.maps`)."""
+"""Built-in map plugins (import name ``harness_plugins.maps``).
+
+``halifax`` / ``montreal`` / ``gshhs`` (GSHHG shorelines), ``shapefile`` (ESRI shapefile or
+GeoJSON land polygons), ``image`` (PNG / ``.npy`` land mask) and the 10 x 10 grid maps
+``toy-horizontal`` / ``toy-vertical`` / ``toy-diagonal``. See docs/maps.md.
+"""
+
+from harness import hookimpl
+
+
+@hookimpl
+def register_maps() -> list[type]:
+    from harness_plugins.maps.gshhs import Gshhs, Halifax, Montreal
+    from harness_plugins.maps.image import ImageMap
+    from harness_plugins.maps.shapefile import ShapefileMap
+    from harness_plugins.maps.toy import ToyDiagonal, ToyHorizontal, ToyVertical
+
+    return [Halifax, Montreal, Gshhs, ShapefileMap, ImageMap,
+            ToyHorizontal, ToyVertical, ToyDiagonal]

@@ -1,0 +1,49 @@
+"""Helpers shared by the sub-command modules."""
+
+from __future__ import annotations
+
+import argparse
+import re
+from collections.abc import Iterable
+from typing import Any
+
+import yaml
+
+from harness.errors import ConfigError
+
+_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+# numbers PyYAML (YAML 1.1) leaves as strings: 1e-4, 5E3, .5e2
+_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def parse_value(text: str) -> Any:
+    """A ``--param`` value: YAML (``0.5`` -> float, ``[1, 2]`` -> list, ``true`` -> bool).
+
+    Text that is not valid YAML stays a string; ``1e-4`` becomes a float.
+    """
+    try:
+        value = yaml.safe_load(text) if text.strip() else None
+    except yaml.YAMLError:
+        return text
+    if isinstance(value, str) and _NUMBER.match(value.strip()):
+        return float(value)
+    return value
+
+
+def parse_params(items: Iterable[str] | None) -> dict[str, Any]:
+    """``["k=v", ...]`` -> ``{"k": parsed v}`` (see :func:`parse_value`); later keys win."""
+    params: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not _KEY.match(key):
+            raise ConfigError(f"--param {item!r} is not KEY=VALUE (e.g. --param resolution=0.0005)")
+        params[key] = parse_value(value)
+    return params
+
+
+def add_param_option(parser: argparse.ArgumentParser, what: str = "plugin") -> None:
+    """Add the repeatable ``--param KEY=VALUE`` option."""
+    parser.add_argument("--param", "-p", action="append", default=[], metavar="KEY=VALUE",
+                        help=f"{what} parameter, repeatable; VALUE is YAML "
+                             "(numbers, lists, true/false), e.g. bbox=-63.6,-63.5,44.6,44.7")
