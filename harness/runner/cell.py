@@ -72,6 +72,7 @@ def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
 def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[str, Any]:
     import torch
 
+    from harness.agent import make_agent
     from harness.augment import make_augmentation
     from harness.registry import get_registry
     from harness.training import evaluate, train
@@ -81,8 +82,7 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
     action_type = cell_action_type(cell, agent_types)
     env = make_env(cell, cell.train_map, action_type)
     test_env = make_env(cell, cell.train_map, action_type)
-    agent = reg.create("agent", cell.agent.name, observation_space=env.observation_space,
-                       action_space=env.action_space, seed=cell.cell_seed, **cell.agent.params)
+    agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)
     augmentation = make_augmentation(cell.augmentation.name, **cell.augmentation.params)
     spec = cell.train
     total_plans = spec.batches * spec.plans
@@ -91,21 +91,29 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
     best_ratd, best_state, steps = -1.0, None, 0
     test_seed = eval_seed(cell, cell.train_map, "test")
 
-    def relay(phase: str) -> Progress:
+    def relay(phase: str):
         if progress is None:
             return None
-        return lambda d: progress({"cell": cell.dirname, "phase": phase, **d})
+
+        def forward(p) -> None:
+            ratd = 100.0 * p.successes / p.plans_done if p.plans_done else float("nan")
+            progress({"cell": cell.dirname, "phase": phase, "done": p.plans_done,
+                      "total": p.plans_total, "ratd": ratd, "elapsed_s": p.elapsed_s})
+
+        return forward
 
     for batch in range(spec.batches):
         tr = train(agent, env, plans=spec.plans, augmentation=augmentation,
                    seed=stable_seed("train", cell.cell_seed, batch),
-                   plans_done=batch * spec.plans, plans_total=total_plans,
+                   plan_offset=batch * spec.plans, total_plans=total_plans,
                    updates_per_step=spec.updates_per_step, progress=relay(f"train {batch + 1}"))
         steps += tr.steps
         te = evaluate(agent, test_env, plans=spec.test_plans, seed=test_seed, progress=relay("test"))
         curve.append({"batch": batch + 1, "train_plans": (batch + 1) * spec.plans,
                       "train_ratd": tr.ratd, "test_ratd": te.ratd, "steps": steps})
-        log_rows.append({**curve[-1], **{f"train_{k}": v for k, v in tr.outcomes.items()}})
+        log_rows.append({**curve[-1], "updates": tr.updates, "wall_s": round(tr.wall_s, 3),
+                         "update_s": round(tr.update_s, 3),
+                         **{f"train_{k}": v for k, v in tr.outcomes.items()}})
         if te.ratd > best_ratd:
             best_ratd, best_state = te.ratd, agent.state_dict()
             buf = io.BytesIO()
@@ -121,7 +129,8 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
         ev = evaluate(agent, tenv, plans=cell.evaluate.plans, seed=eval_seed(cell, tmap, "evaluate"),
                       progress=relay(f"eval {tmap.name}"))
         evaluation[tmap.name] = {"plans": ev.plans, "successes": ev.successes, "ratd": ev.ratd,
-                                 "outcomes": dict(ev.outcomes)}
+                                 "outcomes": dict(ev.plan_outcomes),
+                                 "episode_outcomes": dict(ev.outcomes), "steps": ev.steps}
         if tenv is not env:
             tenv.close()
     env.close()
