@@ -159,3 +159,33 @@ def test_ray_executor_gives_the_same_leaderboard(tmp_path):
     run_suite(path, out_dir=a, jobs=1, progress=False)
     run_suite(path, out_dir=b, jobs=2, executor="ray", progress=False)
     pd.testing.assert_frame_equal(_board(a), _board(b))
+
+
+def test_resume_after_a_really_killed_run(tmp_path):
+    """SIGKILL `harness run` after its first cell finished: --resume keeps that cell untouched."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    slow = TOY.replace("plans: 20", "plans: 1500")
+    path = _suite(tmp_path, slow)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "harness.cli", "run", str(path), "--out", str(out), "--jobs", "1",
+           "--quiet", "--no-plots"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list(out.glob("cells/*/result.json")):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    finished = list(out.glob("cells/*/result.json"))
+    assert 1 <= len(finished) < 4, "the kill should land between cells"
+    before = {p: (p.stat().st_mtime_ns, p.read_text()) for p in finished}
+    for p in finished:
+        assert json.loads(p.read_text())["status"] == "ok"  # never a half-written file
+    summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False)
+    assert len(summary.skipped) == len(finished) and len(summary.ran) == 4 - len(finished)
+    for p, (mtime, text) in before.items():
+        assert p.stat().st_mtime_ns == mtime and p.read_text() == text
+    assert len(pd.read_csv(out / "leaderboard.csv")) == 8
