@@ -1,0 +1,86 @@
+"""``mirror``: reflections of whole transitions, east-west and/or north-south.
+
+A mirrored copy flips state and next state (``np.fliplr`` / ``np.flipud`` of the view, row
+0 north) and maps the action to the mirrored move (discrete: the move whose direction is
+reflected; continuous: ``v_east`` or ``v_north`` negated). Reward and termination stay: the
+reward depends only on distances. Built from the public helpers of :mod:`harness.augment`
+(``ActionGeometry``, ``transform_transition``): a reflection is the symmetry ``(flip=True,
+quarter_turns=0)`` (east-west) or ``(True, 2)`` (north-south).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+from harness.augment import (
+    ActionGeometry,
+    BaseAugmentation,
+    SampleBatch,
+    SampleTransform,
+    Symmetry,
+    Transition,
+    transform_obs,
+    transform_transition,
+)
+from harness.errors import ConfigError
+
+AXES: dict[str, tuple[Symmetry, ...]] = {
+    "east-west": ((True, 0),),
+    "north-south": ((True, 2),),
+    "both": ((True, 0), (True, 2)),
+}
+MODES = ("store", "sample")
+
+
+class Mirror(BaseAugmentation):
+    """Mirror transitions east-west and/or north-south (state, next state and action)."""
+
+    name: ClassVar[str] = "mirror"
+    capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"}}
+    stage: ClassVar[int] = 10
+
+    def __init__(self, axes: str = "both", mode: str = "store") -> None:
+        if axes not in AXES:
+            raise ConfigError(f"augmentation 'mirror': axes must be one of {', '.join(AXES)}, "
+                              f"got {axes!r}")
+        if mode not in MODES:
+            raise ConfigError(f"augmentation 'mirror': mode must be 'store' or 'sample', got {mode!r}")
+        self.axes, self.mode = axes, mode
+        self.symmetries = AXES[axes]
+        self.geom: ActionGeometry | None = None
+
+    def bind(self, env: Any) -> None:
+        self.geom = ActionGeometry(env)
+
+    def augment(self, episode: Sequence[Transition], env: Any) -> list[Transition]:
+        if self.mode == "sample":
+            return list(episode)
+        if self.geom is None:
+            self.bind(env)
+        out: list[Transition] = []
+        for t in episode:
+            out.append(t)
+            out.extend(transform_transition(t, s, self.geom, self.name) for s in self.symmetries)
+        return out
+
+    def sample_transform(self) -> SampleTransform | None:
+        if self.mode != "sample":
+            return None
+        syms: tuple[Symmetry, ...] = ((False, 0), *self.symmetries)
+
+        def transform(batch: SampleBatch, rng: np.random.Generator) -> SampleBatch:
+            if self.geom is None:
+                raise ConfigError("augmentation 'mirror' was not bound to an environment")
+            which = rng.integers(0, len(syms), size=len(batch.obs))
+            obs, next_obs, actions = batch.obs.copy(), batch.next_obs.copy(), batch.actions.copy()
+            for g in range(1, len(syms)):
+                idx = np.flatnonzero(which == g)
+                if idx.size:
+                    obs[idx] = transform_obs(batch.obs[idx], syms[g])
+                    next_obs[idx] = transform_obs(batch.next_obs[idx], syms[g])
+                    actions[idx] = self.geom.actions(batch.actions[idx], syms[g])
+            return SampleBatch(obs, actions, batch.rewards, next_obs, batch.terminated)
+
+        return transform
