@@ -63,6 +63,22 @@ def _config(cell: Cell, env_kind: str) -> dict[str, Any]:
             "train": cell.train.model_dump(), "evaluate": cell.evaluate.model_dump()}
 
 
+def plugin_versions(cell: Cell) -> dict[str, str]:
+    """``kind:name`` -> ``distribution version`` of every plugin the cell uses (traceability)."""
+    from harness.registry import get_registry
+
+    reg = get_registry()
+    used = [("agent", cell.agent.name), ("planner", cell.planners.planner),
+            ("simplifier", cell.planners.simplifier), ("map", cell.train_map.name),
+            *(("map", m.name) for m in cell.test_maps),
+            *(("augmentation", part) for part in cell.augmentation.name.split("+"))]
+    out = {}
+    for kind, name in used:
+        info = reg.info(kind, name)
+        out[f"{kind}:{name}"] = f"{info.distribution} {info.version}".strip()
+    return out
+
+
 def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
     """Plans for testing/evaluation depend on the seed, map and env setting — never on the agent,
     so every cell with the same seed is evaluated on the same plans."""
@@ -158,6 +174,7 @@ def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict
             "git_commit": git_commit(), "python": platform.python_version()}
     try:
         base["config"] = _config(cell, cell.env_kind)
+        base["plugins"] = plugin_versions(cell)
         result = {**base, "status": "ok", **_train_and_evaluate(cell, cell_dir, progress)}
     except Exception as exc:
         result = {**base, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
