@@ -6,9 +6,9 @@ Target: Halifax at 0.0002 deg/px (1000 x 750 px) in under 1 s.
 from __future__ import annotations
 
 import pytest
-from harness_plugins.maps import gshhs
 
 from harness.registry import get_registry
+from harness_plugins.maps import gshhs
 
 
 @pytest.fixture(scope="module", autouse=True)
