@@ -40,12 +40,55 @@ def _check_tolerance(tolerance: Any) -> float:
     return tol
 
 
+#: below this many points a plain-Python loop beats numpy's per-call overhead (the
+#: environment simplifies a ~10-point path for every plan)
+SMALL_PATH = 48
+
+
+def _rdp_small(path: np.ndarray, tolerance: float, geomap: GeoMap | None) -> np.ndarray:
+    """The same algorithm with an explicit stack in plain Python, for short paths."""
+    n = len(path)
+    xs, ys = path[:, 0].tolist(), path[:, 1].tolist()
+    keep = [False] * n
+    keep[0] = keep[-1] = True
+    if geomap is not None:
+        pr, pc = geomap.lonlat_to_pixel(path[:, 0], path[:, 1])
+        raster = _raster(geomap)
+    stack = [(0, n - 1)]
+    while stack:
+        s, e = stack.pop()
+        if e - s <= 1:
+            continue
+        ax, ay = xs[s], ys[s]
+        abx, aby = xs[e] - ax, ys[e] - ay
+        ab2 = abx * abx + aby * aby
+        dmax, imax = -1.0, s + 1
+        for i in range(s + 1, e):
+            apx, apy = xs[i] - ax, ys[i] - ay
+            t = (apx * abx + apy * aby) / ab2 if ab2 > 0 else 0.0
+            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+            d = float(np.hypot(apx - t * abx, apy - t * aby))
+            if d > dmax:
+                dmax, imax = d, i
+        split = dmax > tolerance
+        if not split and geomap is not None:
+            split = not bool(_segments_clear_px(raster, pr[s:s + 1], pc[s:s + 1],
+                                                pr[e:e + 1], pc[e:e + 1])[0])
+        if split:
+            keep[imax] = True
+            stack.append((imax, e))
+            stack.append((s, imax))
+    return np.flatnonzero(keep)
+
+
 def rdp_indices(path: np.ndarray, tolerance: float, geomap: GeoMap | None = None) -> np.ndarray:
     """Indices kept by RDP with ``tolerance`` (degrees); with ``geomap``, LARDP: a sub-path
     is also split when the chord between its ends does not stay in water."""
     n = len(path)
     if n <= 2:
         return np.arange(n)
+    if n <= SMALL_PATH:
+        return _rdp_small(path, tolerance, geomap)
     keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
     if geomap is not None:
