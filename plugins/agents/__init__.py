@@ -1,1 +1,14 @@
 """Built-in agents plugins (import name `harness_plugins.agents`)."""
+
+from harness import hookimpl
+
+
+@hookimpl
+def register_agents():
+    from harness_plugins.agents.ddpg import DDPG
+    from harness_plugins.agents.dqn import DQN
+    from harness_plugins.agents.greedy import Greedy
+    from harness_plugins.agents.random_agent import RandomAgent
+    from harness_plugins.agents.td3 import TD3
+
+    return [DQN, DDPG, TD3, RandomAgent, Greedy]

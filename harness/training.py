@@ -1,0 +1,272 @@
+"""Training and evaluation loops over *plans*, driving agents only through :class:`Agent`.
+
+One Gymnasium episode is one intermediate goal (VesselNav "goal" mode) or one whole plan
+(GridWorld); ``info["plan_ended"]`` says when a plan is over and ``info["plan_success"]``
+whether it reached its destination. Both loops count plans, not episodes.
+
+Training follows the paper's Algorithm 1: the agent acts for a whole episode, then the
+augmentation turns the episode into the transitions to store, then the agent makes
+``updates_per_step x episode length`` gradient updates (fractions carry over).
+
+Exploration schedules see the fraction of *all* training plans done: a runner that trains
+in batches (the paper: 40 x 1,000 plans) passes ``plan_offset`` and ``total_plans`` so that
+epsilon decays over the first half of the whole run, not of each batch.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from collections import Counter
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from harness.agent import Agent, action_type_of
+from harness.augment import Augmentation, Transition, check_action_type, make_augmentation
+from harness.errors import ConfigError
+
+
+@dataclass
+class Progress:
+    """Reported to the ``progress`` callback after every ended plan."""
+
+    phase: str  # "train" | "eval"
+    plans_done: int
+    plans_total: int
+    episodes: int
+    steps: int
+    updates: int
+    successes: int
+    last_outcome: str
+    plan_success: bool
+    elapsed_s: float
+    metrics: dict[str, float] = field(default_factory=dict)
+
+
+ProgressFn = Callable[[Progress], None]
+
+
+@dataclass
+class TrainResult:
+    """What a :func:`train` call did and where its time went."""
+
+    plans: int
+    episodes: int
+    steps: int
+    updates: int
+    stored: int  # transitions handed to agent.observe (after augmentation)
+    successes: int  # plans that succeeded while exploring
+    outcomes: dict[str, int]  # final outcome of each episode
+    wall_s: float
+    update_s: float  # time inside agent.update()
+    act_s: float
+    env_s: float
+    augment_s: float  # augmentation + agent.observe
+    metrics: dict[str, float] = field(default_factory=dict)  # last update's metrics
+
+    @property
+    def ratd(self) -> float:
+        return 100.0 * self.successes / self.plans if self.plans else 0.0
+
+    @property
+    def steps_per_s(self) -> float:
+        return self.steps / self.wall_s if self.wall_s > 0 else float("nan")
+
+    @property
+    def non_update_fraction(self) -> float:
+        """Share of the wall time spent outside gradient updates."""
+        return 1.0 - self.update_s / self.wall_s if self.wall_s > 0 else float("nan")
+
+
+@dataclass
+class EvalResult:
+    """RATD = 100 x successful plans / ended plans, on the plans of ``seed``."""
+
+    ratd: float
+    plans: int
+    successes: int
+    outcomes: dict[str, int]  # final outcome of each episode
+    plan_outcomes: dict[str, int]  # final outcome of each plan's last episode
+    episodes: int
+    steps: int
+    seed: int
+    wall_s: float
+    plan_results: list[bool] = field(default_factory=list)  # success per plan, in order
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"ratd": self.ratd, "plans": self.plans, "successes": self.successes,
+                "outcomes": dict(self.outcomes), "plan_outcomes": dict(self.plan_outcomes),
+                "episodes": self.episodes, "steps": self.steps, "seed": self.seed,
+                "wall_s": self.wall_s}
+
+
+def _check_plans(plans: int) -> int:
+    if isinstance(plans, bool) or not isinstance(plans, (int, np.integer)) or plans < 1:
+        raise ConfigError(f"the number of plans must be a positive integer, got {plans!r}")
+    return int(plans)
+
+
+def _outcome(info: Mapping[str, Any]) -> str:
+    return str(info.get("outcome", "normal"))
+
+
+def _prepare_augmentation(augmentation: str | Augmentation | None, env: Any,
+                          params: Mapping[str, Any] | None) -> Augmentation:
+    aug = make_augmentation(augmentation, **dict(params or {}))
+    action_type = getattr(env.unwrapped, "action_type", None) or action_type_of(env.action_space)
+    check_action_type(aug, action_type)
+    aug.bind(env)
+    return aug
+
+
+def _learns(agent: Agent) -> bool:
+    return bool(getattr(agent, "capabilities", {}).get("learns", True))
+
+
+def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation | None = "none",
+          *, seed: int | None = None, updates_per_step: float = 1.0, plan_offset: int = 0,
+          total_plans: int | None = None, augmentation_params: Mapping[str, Any] | None = None,
+          progress: ProgressFn | None = None, max_steps: int | None = None) -> TrainResult:
+    """Train ``agent`` on ``plans`` plans of ``env``.
+
+    ``seed`` seeds the first ``env.reset`` (the plans then follow from it); ``None`` lets
+    the environment continue its own stream. ``updates_per_step`` (default 1, the paper's)
+    sets how many gradient updates follow each stored episode per step it lasted.
+    ``plan_offset``/``total_plans`` place this call inside a longer run for the agent's
+    exploration schedule (``agent.set_progress``). ``max_steps`` stops early at the end of
+    the episode that reaches it. Agents whose capabilities say ``learns: False`` are run
+    without storing or updating.
+    """
+    plans = _check_plans(plans)
+    total = int(total_plans) if total_plans is not None else plan_offset + plans
+    if total < plan_offset + plans:
+        raise ConfigError(f"total_plans ({total}) is smaller than plan_offset + plans "
+                          f"({plan_offset + plans})")
+    if updates_per_step < 0:
+        raise ConfigError(f"updates_per_step must be >= 0, got {updates_per_step}")
+    aug = _prepare_augmentation(augmentation, env, augmentation_params)
+    learns = _learns(agent)
+    agent.sample_transform = aug.sample_transform()
+    agent.set_progress(plan_offset / total)
+
+    t_start = time.perf_counter()
+    update_s = act_s = env_s = aug_s = 0.0
+    steps = episodes = updates = stored = successes = done_plans = 0
+    outcomes: Counter[str] = Counter()
+    metrics: dict[str, float] = {}
+    carry = 0.0
+    perf = time.perf_counter
+
+    obs, info = env.reset(seed=seed) if seed is not None else env.reset()
+    agent.begin_episode()
+    while done_plans < plans:
+        episode: list[Transition] = []
+        while True:
+            t0 = perf()
+            action = agent.act(obs, explore=True)
+            t1 = perf()
+            next_obs, reward, terminated, truncated, info = env.step(action)
+            t2 = perf()
+            act_s += t1 - t0
+            env_s += t2 - t1
+            if learns:
+                episode.append(Transition(obs, action, float(reward), next_obs, bool(terminated),
+                                          bool(truncated), info))
+            obs = next_obs
+            steps += 1
+            if terminated or truncated:
+                break
+        episodes += 1
+        outcomes[_outcome(info)] += 1
+        if learns:
+            t0 = perf()
+            batch = aug.augment(episode, env)
+            agent.observe(batch)
+            stored += len(batch)
+            t1 = perf()
+            aug_s += t1 - t0
+            carry += updates_per_step * len(episode)
+            n = int(carry)
+            carry -= n
+            for _ in range(n):
+                m = agent.update()
+                if m:
+                    updates += 1
+                    metrics = m
+            update_s += perf() - t1
+        ended = bool(info.get("plan_ended", True))
+        if ended:
+            done_plans += 1
+            ok = bool(info.get("plan_success", False))
+            successes += ok
+            agent.set_progress((plan_offset + done_plans) / total)
+            if progress is not None:
+                progress(Progress("train", done_plans, plans, episodes, steps, updates, successes,
+                                  _outcome(info), ok, perf() - t_start, dict(metrics)))
+        if max_steps is not None and steps >= max_steps:
+            break
+        if done_plans < plans:
+            t0 = perf()
+            obs, info = env.reset()
+            env_s += perf() - t0
+            agent.begin_episode()
+    return TrainResult(done_plans, episodes, steps, updates, stored, successes, dict(outcomes),
+                       perf() - t_start, update_s, act_s, env_s, aug_s, metrics)
+
+
+@contextlib.contextmanager
+def _seeded_agent_rng(agent: Agent, seed: int) -> Iterator[None]:
+    """Evaluation of stochastic agents is reproducible: their ``rng`` is reseeded, then restored."""
+    rng = getattr(agent, "rng", None)
+    if not isinstance(rng, np.random.Generator):
+        yield
+        return
+    saved = rng.bit_generator.state
+    rng.bit_generator.state = np.random.default_rng(seed).bit_generator.state
+    try:
+        yield
+    finally:
+        rng.bit_generator.state = saved
+
+
+def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
+             progress: ProgressFn | None = None, explore: bool = False) -> EvalResult:
+    """RATD of ``agent`` (acting greedily unless ``explore``) on ``plans`` plans of ``seed``.
+
+    The same ``seed`` gives the same plans on any agent (plans depend only on the seed), so
+    results of different agents are comparable plan by plan (``plan_results``).
+    """
+    plans = _check_plans(plans)
+    t_start = time.perf_counter()
+    steps = episodes = successes = 0
+    outcomes: Counter[str] = Counter()
+    plan_outcomes: Counter[str] = Counter()
+    plan_results: list[bool] = []
+    with _seeded_agent_rng(agent, seed):
+        obs, info = env.reset(seed=int(seed))
+        agent.begin_episode()
+        while len(plan_results) < plans:
+            while True:
+                obs, _reward, terminated, truncated, info = env.step(agent.act(obs, explore=explore))
+                steps += 1
+                if terminated or truncated:
+                    break
+            episodes += 1
+            outcomes[_outcome(info)] += 1
+            if bool(info.get("plan_ended", True)):
+                ok = bool(info.get("plan_success", False))
+                plan_results.append(ok)
+                successes += ok
+                plan_outcomes[_outcome(info)] += 1
+                if progress is not None:
+                    progress(Progress("eval", len(plan_results), plans, episodes, steps, 0,
+                                      successes, _outcome(info), ok, time.perf_counter() - t_start))
+            if len(plan_results) < plans:
+                obs, info = env.reset()
+                agent.begin_episode()
+    n = len(plan_results)
+    return EvalResult(100.0 * successes / n, n, successes, dict(outcomes), dict(plan_outcomes),
+                      episodes, steps, int(seed), time.perf_counter() - t_start, plan_results)

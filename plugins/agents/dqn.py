@@ -1,0 +1,158 @@
+"""``dqn`` — VNPLV: deep Q-learning on the local view (Etemad et al. 2020; the paper's baseline).
+
+Defaults follow the original code: the paper CNN (``harness.nets``), target network copied
+every 200 updates, minibatch 32, gamma 0.95, RMSprop lr 0.00025 rho 0.95, L2 0.001 on the
+dense kernels, replay 100,000, epsilon 1.0 -> 0.1 over the first half of the training plans.
+Double DQN (van Hasselt et al. 2016) is an option.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from harness.agent import (
+    PRECISIONS,
+    AgentConfig,
+    BaseAgent,
+    EnvSpec,
+    autocast,
+    check_choice,
+    check_range,
+    hp,
+    linear_schedule,
+    resolve_precision,
+    seeded_torch,
+    view_centre,
+)
+from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups
+from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
+
+
+@dataclass
+class DQNConfig(AgentConfig):
+    net: str = hp("auto", "network: 'paper' (original CNN), 'small' (tiny grids), 'auto' (paper if H, W >= 36)")
+    gamma: float = hp(0.95, "discount factor (original code)")
+    optimizer: str = hp("rmsprop", "'rmsprop' (the original) or 'adam'")
+    lr: float = hp(0.00025, "learning rate (original code, RMSprop)")
+    rms_alpha: float = hp(0.95, "RMSprop smoothing constant rho (Keras rho / torch alpha)")
+    rms_eps: float = hp(1e-7, "RMSprop epsilon (the Keras default)")
+    l2: float = hp(0.001, "L2 penalty on the dense-layer kernels (Keras kernel_regularizer)")
+    batch_size: int = hp(32, "minibatch size")
+    buffer_size: int = hp(DEFAULT_CAPACITY, "replay capacity in transitions")
+    learning_starts: int = hp(32, "transitions stored before the first update")
+    target_update_interval: int = hp(200, "updates between hard copies to the target network")
+    eps_start: float = hp(1.0, "initial epsilon")
+    eps_end: float = hp(0.1, "final epsilon")
+    eps_fraction: float = hp(0.5, "fraction of all training plans over which epsilon decays")
+    double_dqn: bool = hp(False, "use Double DQN targets (online argmax, target value)")
+    loss: str = hp("mse", "'mse' (the paper's squared TD error) or 'huber'")
+    max_grad_norm: float = hp(0.0, "clip the gradient norm to this (0: no clipping)")
+    centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
+    precision: str = hp("fp32", "'fp32', 'bf16' (autocast; fast on AMX/AVX512-BF16 CPUs) or 'auto'")
+
+    def __post_init__(self) -> None:
+        o = "agent 'dqn'"
+        check_choice(o, "net", self.net, NET_CHOICES)
+        check_choice(o, "loss", self.loss, ("mse", "huber"))
+        check_choice(o, "optimizer", self.optimizer, ("rmsprop", "adam"))
+        check_choice(o, "precision", self.precision, PRECISIONS)
+        check_range(o, "gamma", self.gamma, 0.0, 1.0)
+        check_range(o, "lr", self.lr, 0.0, lo_open=True)
+        check_range(o, "batch_size", self.batch_size, 1)
+        check_range(o, "buffer_size", self.buffer_size, 1)
+        check_range(o, "target_update_interval", self.target_update_interval, 1)
+        for name in ("eps_start", "eps_end", "eps_fraction"):
+            check_range(o, name, getattr(self, name), 0.0, 1.0)
+
+
+class DQN(BaseAgent):
+    """VNPLV: DQN with the original CNN, RMSprop and a hard-copied target network."""
+
+    name: ClassVar[str] = "dqn"
+    capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete"}, "learns": True}
+    Config: ClassVar[type] = DQNConfig
+
+    def __init__(self, observation_space: Any, action_space: Any, seed: int = 0,
+                 env_spec: EnvSpec | None = None, **hyperparams: Any):
+        super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
+        c: DQNConfig = self.config
+        self.precision = resolve_precision(c.precision)
+        centre = view_centre(self.env_spec, c.centre_view, self.owner)
+        with seeded_torch(self.seed):
+            self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre)
+            self.q_target = QNetwork(self.obs_shape, self.n_actions, c.net, centre)
+        hard_update(self.q_target, self.q)
+        self.q_target.requires_grad_(False)
+        groups = param_groups(self.q, c.l2)
+        if c.optimizer == "adam":
+            self.optimizer = adam(groups, c.lr)
+        else:
+            self.optimizer = torch.optim.RMSprop(groups, lr=c.lr, alpha=c.rms_alpha,
+                                                 eps=c.rms_eps, foreach=True)
+        self.replay = ReplayBuffer(c.buffer_size, self.obs_shape, (), seed=self.seed + 1)
+        self.updates = 0
+
+    @property
+    def epsilon(self) -> float:
+        c: DQNConfig = self.config
+        return linear_schedule(c.eps_start, c.eps_end, c.eps_fraction, self.progress)
+
+    def act(self, obs: np.ndarray, explore: bool = False) -> int:
+        if explore and self.rng.random() < self.epsilon:
+            return int(self.rng.integers(self.n_actions))
+        with torch.inference_mode(), autocast(self.precision):
+            q = self.q(torch.from_numpy(np.asarray(obs))[None])
+        return int(q.argmax(1).item())
+
+    def observe(self, transitions) -> None:
+        self.replay.extend(transitions)
+
+    def update(self) -> dict[str, float]:
+        c: DQNConfig = self.config
+        if len(self.replay) < max(c.learning_starts, 1):
+            return {}
+        b = self.replay.sample(c.batch_size)
+        if self.sample_transform is not None:
+            b = self.sample_transform(b, self.replay.rng)
+        obs = torch.from_numpy(b.obs)
+        next_obs = torch.from_numpy(b.next_obs)
+        actions = torch.from_numpy(b.actions)
+        rewards = torch.from_numpy(b.rewards)
+        not_done = 1.0 - torch.from_numpy(b.terminated)
+
+        with autocast(self.precision):
+            with torch.no_grad():
+                next_q = self.q_target(next_obs).float()
+                if c.double_dqn:
+                    best = self.q(next_obs).argmax(1, keepdim=True)
+                    next_v = next_q.gather(1, best).squeeze(1)
+                else:
+                    next_v = next_q.max(1).values
+                target = rewards + c.gamma * not_done * next_v
+            q = self.q(obs).float().gather(1, actions[:, None]).squeeze(1)
+        loss = F.mse_loss(q, target) if c.loss == "mse" else F.smooth_l1_loss(q, target)
+
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        if c.max_grad_norm > 0:
+            torch.nn.utils.clip_grad_norm_(self.q.parameters(), c.max_grad_norm)
+        self.optimizer.step()
+        self.updates += 1
+        if self.updates % c.target_update_interval == 0:
+            hard_update(self.q_target, self.q)
+        return {"loss": float(loss.detach()), "q": float(q.detach().mean()), "epsilon": self.epsilon}
+
+    def _state(self) -> dict[str, Any]:
+        return {"q": self.q.state_dict(), "q_target": self.q_target.state_dict(),
+                "optimizer": self.optimizer.state_dict(), "updates": self.updates}
+
+    def _load_state(self, state) -> None:
+        self.q.load_state_dict(state["q"])
+        self.q_target.load_state_dict(state["q_target"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.updates = int(state["updates"])
