@@ -123,3 +123,14 @@ def test_env_settings_cross_lists_only():
     assert env_settings({"d_max": [0.01, 0.02], "obstacles": 30}) == [
         {"d_max": 0.01, "obstacles": 30}, {"d_max": 0.02, "obstacles": 30}]
     assert env_settings({}) == [{}]
+
+
+SUITES = sorted((__import__("pathlib").Path(__file__).resolve().parents[1] / "suites").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SUITES, ids=[p.name for p in SUITES])
+def test_shipped_suites_are_valid(path):
+    from harness.suite import load_suite
+
+    suite, _ = load_suite(path)
+    assert expand(suite)

@@ -1,0 +1,22 @@
+# The paper's planner ablation on Montreal: Floyd / Modified-Floyd x RDP / LARDP
+# (paper: LARDP +4.58 % RATD on average, Modified Floyd +4.42 %).
+# Full size: 4 planner pairs x 2 agents x 40 x (1000 + 100) plans on Montreal.
+# Try it out with
+#     harness run suites/paper-planners.yaml --scale 0.01
+name: paper-planners
+seeds: [0, 1, 2]
+agents:
+  - {name: dqn, label: A1}
+  - {name: ddpg, label: C1}
+  - {name: greedy, label: planner-only}
+augmentations: [none]
+planners:
+  - {planner: floyd, simplifier: rdp}
+  - {planner: floyd, simplifier: lardp}
+  - {planner: modified-floyd, simplifier: rdp}
+  - {planner: modified-floyd, simplifier: lardp}
+train_maps: [montreal]
+test_maps: [montreal]
+env: {d_max: 0.02, obstacles: 30}
+train: {batches: 40, plans: 1000, test_plans: 100}
+evaluate: {plans: 10000}
