@@ -7,7 +7,7 @@ PIP_FLAGS ?= --disable-pip-version-check -q
 SUITE ?= suites/quick.yaml
 JOBS ?=
 
-.PHONY: setup quick run test lint bench bench-check bench-baseline clean help
+.PHONY: setup quick run test lint bench bench-check bench-baseline compare-sb3 clean help
 
 help:
 	@echo "make quick        set up and run the quick suite (the main job)"
@@ -16,6 +16,8 @@ help:
 	@echo "make lint         ruff"
 	@echo "make bench        run the pytest-benchmark suite, save JSON under results/benchmarks/"
 	@echo "make bench-check  compare against the committed baseline (fails on >30 % slower medians)"
+	@echo "make bench-baseline  replace the committed baseline with a new run (this machine)"
+	@echo "make compare-sb3  Stable-Baselines3 vs the built-in agents (SB3_ARGS='--steps 20000')"
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -37,19 +39,43 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
+# Benchmarks (pytest-benchmark; skipped in `make test`, never gating CI). The baseline is a
+# pytest-benchmark storage run: $(BENCH_STORAGE)/<machine-id>/0001_baseline.json, found with
+# --benchmark-compare='*/0001_baseline' (--benchmark-compare takes a run number or name
+# prefix inside --benchmark-storage, any machine-id folder). `make bench-baseline` replaces it.
 BENCH_DIR := results/benchmarks
+BENCH_STORAGE ?= $(BENCH_DIR)/storage
+BENCH_BASELINE ?= */0001_baseline
+BENCH_TOLERANCE ?= 30
+BENCH_ARGS ?=
+BENCH_PYTEST = $(BIN)/python -m pytest tests/benchmarks -q --benchmark-only --benchmark-enable \
+  --benchmark-columns=min,median,mean,ops,rounds --benchmark-sort=fullname $(BENCH_ARGS)
+
 bench: $(STAMP)
 	mkdir -p $(BENCH_DIR)
-	$(BIN)/python -m pytest tests/benchmarks --benchmark-only --benchmark-enable \
-	  --benchmark-json=$(BENCH_DIR)/latest.json --benchmark-columns=min,median,mean,ops,rounds
+	$(BENCH_PYTEST) --benchmark-json=$(BENCH_DIR)/latest.json
 
-bench-baseline: bench
-	cp $(BENCH_DIR)/latest.json $(BENCH_DIR)/baseline.json
+bench-baseline: $(STAMP)
+	rm -rf $(BENCH_DIR)/.new-baseline
+	$(BENCH_PYTEST) --benchmark-storage=file://$(BENCH_DIR)/.new-baseline --benchmark-save=baseline
+	rm -rf $(BENCH_STORAGE)
+	mv $(BENCH_DIR)/.new-baseline $(BENCH_STORAGE)
+	@ls $(BENCH_STORAGE)/*/0001_baseline.json
 
 bench-check: $(STAMP)
-	$(BIN)/python -m pytest tests/benchmarks --benchmark-only --benchmark-enable \
-	  --benchmark-storage=file://$(BENCH_DIR)/storage --benchmark-compare=$(BENCH_DIR)/baseline.json \
-	  --benchmark-compare-fail=median:30% --benchmark-columns=min,median,mean,ops,rounds
+	@ls $(BENCH_STORAGE)/$(BENCH_BASELINE)*.json >/dev/null 2>&1 || \
+	  { echo "bench-check: no baseline $(BENCH_STORAGE)/$(BENCH_BASELINE)*.json; run make bench-baseline"; exit 2; }
+	$(BENCH_PYTEST) --benchmark-storage=file://$(BENCH_STORAGE) \
+	  --benchmark-compare='$(BENCH_BASELINE)' --benchmark-compare-fail=median:$(BENCH_TOLERANCE)%
+
+# Stable-Baselines3 side by side (optional [sb3] extra; figures in docs/benchmarks.md).
+SB3_ARGS ?=
+$(VENV)/.sb3-installed: $(STAMP)
+	$(BIN)/python -m pip install $(PIP_FLAGS) -c constraints.txt -e ".[sb3]"
+	touch $@
+
+compare-sb3: $(VENV)/.sb3-installed
+	$(BIN)/python scripts/compare_sb3.py $(SB3_ARGS)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache .benchmarks

@@ -2,8 +2,9 @@
 
 ``net="paper"``: the original VNPLV/CVN CNN — conv 32@4x4/2 -> 64@4x4/2 -> 64@3x3/2 ->
 64@2x2/1 -> dense 1024 -> 256 -> 128 -> 32 -> outputs, ReLU (needs H, W >= 26; 51 x 51 gives
-1,024 flattened features). ``net="small"``: conv 32@3x3/1 -> 64@3x3/2 -> 64@3x3/2 (padding 1) ->
-dense 256 -> outputs, for tiny grids (GridWorld 10 x 10) where the paper CNN cannot run.
+1,024 flattened features). ``net="small"``: conv 16@3x3/2 -> 32@3x3/2 (padding 1) -> dense 256 ->
+outputs, for tiny grids (GridWorld 10 x 10) where the paper CNN cannot run (0.33 MFLOP
+per 19 x 19 view, 40 x less than the paper CNN on 51 x 51).
 
 Views that are not centred on the agent (GridWorld shows the whole grid) can be
 re-centred on the agent pixel first (``centre=(agent_value, pad_value)``,
@@ -22,6 +23,7 @@ is applied through the optimizer as weight decay ``2 * l2`` on those weights onl
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import torch
@@ -103,9 +105,8 @@ class ConvTrunk(nn.Module):
                 nn.Flatten())
         else:
             self.convs = nn.Sequential(
-                nn.Conv2d(c, 32, 3, stride=1, padding=1), nn.ReLU(),
-                nn.Conv2d(32, 64, 3, stride=2, padding=1), nn.ReLU(),
-                nn.Conv2d(64, 64, 3, stride=2, padding=1), nn.ReLU(),
+                nn.Conv2d(c, 16, 3, stride=2, padding=1), nn.ReLU(),
+                nn.Conv2d(16, 32, 3, stride=2, padding=1), nn.ReLU(),
                 nn.Flatten())
         with torch.no_grad():
             self.out_dim = int(self.convs(torch.zeros(1, *shape)).shape[1])
@@ -196,6 +197,41 @@ def param_groups(module: nn.Module, l2: float) -> list[dict]:
     if decay:
         groups.insert(0, {"params": decay, "weight_decay": 2.0 * float(l2)})
     return groups
+
+
+class FusedRMSprop(torch.optim.Adam):
+    """RMSprop (``p -= lr * g / (sqrt(v) + eps)``, ``v = alpha v + (1 - alpha) g^2``, L2
+    weight decay added to ``g``) computed by PyTorch's fused CPU Adam kernel.
+
+    Adam with ``beta1 = 0`` is RMSprop with a bias-corrected ``v``; dividing ``lr`` and
+    ``eps`` by ``sqrt(1 - alpha^t)`` before each step cancels the correction exactly, so
+    the updates equal ``torch.optim.RMSprop``'s up to float rounding (tested). One fused
+    pass over the weights instead of five: the optimizer step of the paper CNN drops from
+    about 11 ms to about 2 ms on one core.
+    """
+
+    def __init__(self, params, lr: float, alpha: float = 0.99, eps: float = 1e-8):
+        super().__init__(params, lr=lr, betas=(0.0, alpha), eps=eps, fused=True)
+        for g in self.param_groups:
+            g["rms_lr"], g["rms_eps"] = lr, eps
+
+    @torch.no_grad()
+    def step(self, closure=None):  # type: ignore[override]
+        for g in self.param_groups:
+            p0 = next((p for p in g["params"] if p.grad is not None), None)
+            st = self.state.get(p0, {}) if p0 is not None else {}
+            t = int(st["step"]) + 1 if "step" in st else 1
+            corr = math.sqrt(1.0 - g["betas"][1] ** t)
+            g["lr"], g["eps"] = g["rms_lr"] / corr, g["rms_eps"] / corr
+        return super().step(closure)
+
+
+def rmsprop(groups: list[dict], lr: float, alpha: float, eps: float) -> torch.optim.Optimizer:
+    """:class:`FusedRMSprop` where this torch has a fused CPU Adam, else torch's RMSprop."""
+    try:
+        return FusedRMSprop(groups, lr=lr, alpha=alpha, eps=eps)
+    except (RuntimeError, TypeError):
+        return torch.optim.RMSprop(groups, lr=lr, alpha=alpha, eps=eps, foreach=True)
 
 
 def adam(groups: list[dict], lr: float) -> torch.optim.Adam:

@@ -306,6 +306,9 @@ def cell_incompatibility(cell: Cell, env_kind: str) -> str | None:
     reg = get_registry()
     agent_types = set(reg.info("agent", cell.agent.name).capabilities["action_types"])
     action_type = cell_action_type(cell, agent_types)
+    why = multi_env_problem(cell.env_params(), env_kind)
+    if why:
+        return why
     if env_kind == "grid" and action_type != "discrete":
         return "the grid-world has discrete actions only; this agent is continuous"
     if action_type not in agent_types:
@@ -314,6 +317,31 @@ def cell_incompatibility(cell: Cell, env_kind: str) -> str | None:
         types = set(reg.info("augmentation", part).capabilities["action_types"])
         if action_type not in types:
             return f"augmentation {part!r} supports {sorted(types)} actions, not {action_type!r}"
+    return None
+
+
+#: ``env: {kind: ...}``: the single-vessel Gymnasium env or the multi-vessel PettingZoo env
+ENV_MODES = ("single", "multi")
+
+
+def multi_env_problem(params: dict[str, Any], env_kind: str) -> str | None:
+    """Why an env setting's ``kind`` / multi-vessel keys cannot work (``None`` when fine)."""
+    kind = params.get("kind", "single")
+    if kind not in ENV_MODES:
+        return f"env kind must be 'single' or 'multi', got {kind!r}"
+    if kind != "multi":
+        extra = sorted(k for k in ("ego", "traffic", "traffic_vessels", "traffic_agents")
+                       if k in params)
+        if extra:
+            return f"env keys {extra} need kind: multi"
+        return None
+    if env_kind == "grid":
+        return "the multi-vessel env (kind: multi) needs a real map, not a grid-world map"
+    traffic = params.get("traffic")
+    if traffic is not None and traffic not in ("synthetic", "ais", "none"):
+        return f"traffic must be synthetic, ais or none, got {traffic!r}"
+    if traffic == "ais" and not params.get("ais"):
+        return "traffic: ais needs ais: <path to an AIS CSV or NMEA file>"
     return None
 
 

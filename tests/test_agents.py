@@ -348,3 +348,46 @@ def test_base_agent_subclass_minimal():
 
     agent = Always(NAV_OBS, DISCRETE)
     assert isinstance(agent, Agent) and agent.act(None) == 0 and agent.update() == {}
+
+
+# -- network pieces ---------------------------------------------------------------------------
+def test_fused_rmsprop_equals_torch_rmsprop():
+    from harness.nets import FusedRMSprop, param_groups
+
+    torch.manual_seed(0)
+    a, b = QNetwork((1, 10, 10), 4, "small"), QNetwork((1, 10, 10), 4, "small")
+    b.load_state_dict(a.state_dict())
+    oa = torch.optim.RMSprop(param_groups(a, 0.001), lr=1e-3, alpha=0.95, eps=1e-7)
+    ob = FusedRMSprop(param_groups(b, 0.001), lr=1e-3, alpha=0.95, eps=1e-7)
+    x = torch.randint(0, 256, (16, 1, 10, 10), dtype=torch.uint8)
+    for _ in range(5):
+        for net, opt in ((a, oa), (b, ob)):
+            opt.zero_grad()
+            (net(x) ** 2).mean().backward()
+            opt.step()
+    moved = max((pa - p0).abs().max().item() for pa, p0 in
+                zip(a.parameters(), QNetwork((1, 10, 10), 4, "small").parameters()))
+    assert moved > 1e-3
+    for pa, pb in zip(a.parameters(), b.parameters()):
+        torch.testing.assert_close(pa, pb, rtol=1e-5, atol=1e-7)
+
+
+def test_centre_on_agent_commutes_with_rotations_and_mirrors():
+    from harness.augment import transform_obs
+    from harness.nets import CentreOnAgent
+
+    rng = np.random.default_rng(0)
+    obs = rng.choice([0, 128], size=(6, 1, 10, 10)).astype(np.uint8)
+    for i in range(6):
+        obs[i, 0, rng.integers(10), rng.integers(10)] = 192
+    centre = CentreOnAgent((1, 10, 10), 192, 128)
+    out = centre(torch.from_numpy(obs)).numpy()
+    assert out.shape == (6, 1, 19, 19) and (out[:, 0, 9, 9] == 192).all()
+    for sym in [(False, 1), (False, 2), (True, 0), (True, 3)]:
+        rotated = centre(torch.from_numpy(transform_obs(obs, sym))).numpy()
+        np.testing.assert_array_equal(rotated, transform_obs(out, sym))
+    # outside the grid reads as wall
+    one = np.zeros((1, 1, 10, 10), np.uint8)
+    one[0, 0, 0, 0] = 192
+    o = centre(torch.from_numpy(one)).numpy()[0, 0]
+    assert (o[:9] == 128).all() and (o[:, :9] == 128).all() and (o[9:, 9:] != 128).all()

@@ -43,7 +43,7 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str):
     from harness.registry import get_registry
 
     env_kind = get_registry().info("map", map_ref.name).capabilities["env_kind"]
-    params = {k: v for k, v in cell.env_params().items() if k != "action_type"}
+    params = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
     if env_kind == "grid":
         return gymnasium.make("harness/GridWorld-v0", map=map_ref.name, map_params=map_ref.params,
                               **params)
@@ -52,6 +52,24 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str):
                           simplifier=cell.planners.simplifier,
                           simplifier_params=cell.planners.simplifier_params,
                           action_type=action_type, **params)
+
+
+def is_multi(cell: Cell) -> bool:
+    """Whether the cell runs in the multi-vessel env (suite ``env: {kind: multi, ...}``)."""
+    return cell.env_params().get("kind", "single") == "multi"
+
+
+def make_multi_env(cell: Cell, map_ref: PluginRef, action_type: str):
+    """The cell's ``harness/MultiVesselNav-v0`` (PettingZoo ParallelEnv) on one map."""
+    from harness.envs import make_multi
+
+    params = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
+    return make_multi("harness/MultiVesselNav-v0", map=map_ref.name,
+                      map_params=map_ref.params or None, planner=cell.planners.planner,
+                      planner_params=cell.planners.planner_params or None,
+                      simplifier=cell.planners.simplifier,
+                      simplifier_params=cell.planners.simplifier_params or None,
+                      action_type=action_type, **params)
 
 
 def _config(cell: Cell, env_kind: str) -> dict[str, Any]:
@@ -96,9 +114,17 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
     reg = get_registry()
     agent_types = set(reg.info("agent", cell.agent.name).capabilities["action_types"])
     action_type = cell_action_type(cell, agent_types)
-    env = make_env(cell, cell.train_map, action_type)
-    test_env = make_env(cell, cell.train_map, action_type)
-    agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)
+    if is_multi(cell):  # one shared network for every vessel of the multi-vessel env
+        from harness.training_multi import evaluate_multi as evaluate
+        from harness.training_multi import train_multi as train
+
+        build_env = make_multi_env
+    else:
+        build_env = make_env
+    env = build_env(cell, cell.train_map, action_type)
+    test_env = build_env(cell, cell.train_map, action_type)
+    agent = make_agent(cell.agent.name, env.agent_env() if is_multi(cell) else env,
+                       seed=cell.cell_seed, **cell.agent.params)
     augmentation = make_augmentation(cell.augmentation.name, **cell.augmentation.params)
     spec = cell.train
     total_plans = spec.batches * spec.plans
@@ -141,7 +167,7 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
         agent.load_state_dict(best_state)
     evaluation = {}
     for tmap in cell.test_maps:
-        tenv = env if tmap == cell.train_map else make_env(cell, tmap, action_type)
+        tenv = env if tmap == cell.train_map else build_env(cell, tmap, action_type)
         ev = evaluate(agent, tenv, plans=cell.evaluate.plans, seed=eval_seed(cell, tmap, "evaluate"),
                       progress=relay(f"eval {tmap.name}"))
         evaluation[tmap.name] = {"plans": ev.plans, "successes": ev.successes, "ratd": ev.ratd,

@@ -13,11 +13,21 @@ from harness.runner.stats import bootstrap_mean_ci, wilson_interval
 
 LEADERBOARD_COLUMNS = [
     "suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map", "test_map",
-    "env_kind", "d_max", "velocity", "obstacles", "seed", "plans", "ratd", "ratd_low", "ratd_high",
-    "hit_land", "hit_obstacle", "vanish", "timeout", "train_steps", "wall_s", "cell",
+    "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic", "seed", "plans", "ratd",
+    "ratd_low", "ratd_high", "hit_land", "hit_obstacle", "hit_vessel", "vanish", "timeout",
+    "train_steps", "wall_s", "cell",
 ]
 GROUP_COLUMNS = ["suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map",
-                 "test_map", "env_kind", "d_max", "velocity", "obstacles"]
+                 "test_map", "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic"]
+
+
+def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
+    """``env`` "single" (VesselNav / GridWorld) or "multi" (MultiVesselNav, with its number
+    of ego vessels and kind of traffic)."""
+    if env.get("kind") != "multi":
+        return {"env": "single", "ego": None, "traffic": None}
+    traffic = env.get("traffic") or ("ais" if env.get("ais") else "synthetic")
+    return {"env": "multi", "ego": env.get("ego", 4), "traffic": traffic}
 
 
 def read_results(out_dir: str | Path) -> list[dict[str, Any]]:
@@ -48,9 +58,10 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 "simplifier": cfg["planners"]["simplifier"], "train_map": cfg["train_map"]["name"],
                 "test_map": test_map, "env_kind": cfg.get("env_kind", "nav"),
                 "d_max": env.get("d_max"), "velocity": env.get("velocity"),
-                "obstacles": env.get("obstacles"), "seed": cfg["seed"], "plans": n,
+                "obstacles": env.get("obstacles"), **_env_mode(env), "seed": cfg["seed"], "plans": n,
                 "ratd": 100.0 * succ / n if n else float("nan"), "ratd_low": low, "ratd_high": high,
                 "hit_land": counts.get("hit_land", 0) / n, "hit_obstacle": counts.get("hit_obstacle", 0) / n,
+                "hit_vessel": counts.get("hit_vessel", 0) / n,
                 "vanish": counts.get("vanish_target", 0) / n, "timeout": counts.get("timeout", 0) / n,
                 "train_steps": res.get("train_steps", 0), "wall_s": round(res.get("wall_s", 0.0), 2),
                 "cell": res["cell"],
@@ -103,12 +114,16 @@ def write_tables(out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
 def format_board(board: pd.DataFrame, max_rows: int = 40) -> str:
     if board.empty:
         return "(no finished cells)"
+    multi = bool((board["env"] == "multi").any())
     cols = ["label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
-            "seed", "plans", "ratd", "ratd_low", "ratd_high", "hit_land", "hit_obstacle", "vanish",
+            *(["env", "traffic"] if multi else []), "seed", "plans", "ratd", "ratd_low",
+            "ratd_high", "hit_land", "hit_obstacle", *(["hit_vessel"] if multi else []), "vanish",
             "timeout"]
     view = board[cols].head(max_rows).copy()
     for c in ("ratd", "ratd_low", "ratd_high"):
         view[c] = view[c].map(lambda v: f"{v:.1f}")
-    for c in ("hit_land", "hit_obstacle", "vanish", "timeout"):
+    for c in ("hit_land", "hit_obstacle", "hit_vessel", "vanish", "timeout"):
+        if c not in view:
+            continue
         view[c] = view[c].map(lambda v: f"{v:.2f}")
     return view.to_string(index=False)

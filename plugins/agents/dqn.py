@@ -29,7 +29,7 @@ from harness.agent import (
     seeded_torch,
     view_centre,
 )
-from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups
+from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
 from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
 
 
@@ -92,8 +92,7 @@ class DQN(BaseAgent):
         if c.optimizer == "adam":
             self.optimizer = adam(groups, c.lr)
         else:
-            self.optimizer = torch.optim.RMSprop(groups, lr=c.lr, alpha=c.rms_alpha,
-                                                 eps=c.rms_eps, foreach=True)
+            self.optimizer = rmsprop(groups, c.lr, c.rms_alpha, c.rms_eps)
         self.replay = ReplayBuffer(c.buffer_size, self.obs_shape, (), seed=self.seed + 1)
         self.updates = 0
 

@@ -1,0 +1,259 @@
+"""Stable-Baselines3 side by side with the built-in agents (the optional ``[sb3]`` extra).
+
+* :class:`HarnessCNN` — the built-in agents' conv trunk (:class:`harness.nets.ConvTrunk`,
+  ``paper`` or ``small``) as an SB3 features extractor, so that with
+  ``net_arch=list(PAPER_DENSE)`` an SB3 DQN/TD3 has exactly the built-in networks
+  (:func:`policy_kwargs`).
+* :class:`SB3Agent` — wraps a trained SB3 model in the :class:`harness.agent.Agent`
+  protocol (``act`` = ``model.predict``), so :func:`harness.training.evaluate` evaluates it
+  on the same plans as a built-in agent.
+* :class:`TD3SplitLR` — SB3's TD3 with separate actor and critic learning rates (SB3 has
+  one learning rate for both; the built-in ``td3``/``ddpg`` use 1e-4 / 1e-3).
+* :func:`sb3_dqn`, :func:`sb3_td3` — SB3 models whose hyper-parameters are read from the
+  built-in ``dqn`` / ``td3`` configs (buffer, batch, gamma, learning rates, optimiser,
+  target updates, exploration), with the built-in networks by default.
+* :class:`StepScheduled` — a built-in agent whose exploration schedule follows environment
+  steps (as SB3's ``exploration_fraction``) instead of plans, for equal-budget runs.
+
+What cannot be matched (SB3 has no hook for it) is listed in :data:`DIFFERENCES`.
+
+Importing this module needs ``stable-baselines3`` (``pip install vessel-harness[sb3]``).
+``scripts/compare_sb3.py`` (``make compare-sb3``) runs the comparison.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium
+import numpy as np
+import torch
+from stable_baselines3 import DQN, TD3
+from stable_baselines3.common.noise import NormalActionNoise
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+from harness.agent import Agent, action_type_of
+from harness.augment import SampleTransform, Transition
+from harness.nets import PAPER_DENSE, SMALL_DENSE, ConvTrunk, resolve_net
+
+
+class HarnessCNN(BaseFeaturesExtractor):
+    """The built-in conv trunk as an SB3 features extractor (``net``: paper/small/auto).
+
+    SB3 hands it float observations already divided by 255 (``normalize_images``); the
+    trunk divides only uint8 input, so the scaling is the built-in agents' exactly.
+    """
+
+    def __init__(self, observation_space: gymnasium.spaces.Box, net: str = "auto"):
+        kind = resolve_net(net, observation_space.shape)
+        trunk = ConvTrunk(observation_space.shape, kind)
+        super().__init__(observation_space, features_dim=trunk.out_dim)
+        self.kind = kind
+        self.trunk = trunk
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        return self.trunk(observations)
+
+
+def policy_kwargs(observation_space: gymnasium.spaces.Box, net: str = "auto",
+                  **extra: Any) -> dict[str, Any]:
+    """SB3 ``policy_kwargs`` giving the built-in network (trunk + dense layers) for ``net``.
+
+    ``net="nature"`` keeps SB3's default NatureCNN features extractor (with the built-in
+    dense layers after it).
+    """
+    if net == "nature":
+        kind = "paper"
+        kw: dict[str, Any] = {}
+    else:
+        kind = resolve_net(net, observation_space.shape)
+        kw = {"features_extractor_class": HarnessCNN, "features_extractor_kwargs": {"net": kind}}
+    dense = list(PAPER_DENSE if kind == "paper" else SMALL_DENSE)
+    return {**kw, "net_arch": dense, **extra}
+
+
+class TD3SplitLR(TD3):
+    """SB3 TD3 with ``actor_lr`` and ``critic_lr`` (constant) instead of one learning rate."""
+
+    def __init__(self, *args: Any, actor_lr: float = 1e-4, critic_lr: float = 1e-3, **kwargs: Any):
+        self.actor_lr = float(actor_lr)
+        self.critic_lr = float(critic_lr)
+        kwargs.setdefault("learning_rate", self.critic_lr)
+        super().__init__(*args, **kwargs)
+
+    def _update_learning_rate(self, optimizers: Any) -> None:
+        self.logger.record("train/learning_rate", self.critic_lr)
+        for opt, lr in ((self.actor.optimizer, self.actor_lr), (self.critic.optimizer, self.critic_lr)):
+            for group in opt.param_groups:
+                group["lr"] = lr
+
+
+class SB3Agent:
+    """A trained SB3 model behind the :class:`~harness.agent.Agent` protocol (evaluation only).
+
+    ``act(obs, explore=False)`` is ``model.predict(obs, deterministic=not explore)``;
+    continuous actions come back as float32 arrays, discrete ones as ``int``. It does not
+    learn through the protocol (``capabilities["learns"]`` is False): train the model with
+    ``model.learn``.
+    """
+
+    name: ClassVar[str] = "sb3"
+    capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"},
+                                              "learns": False}
+
+    def __init__(self, model: Any):
+        self.model = model
+        self.action_type = action_type_of(model.action_space)
+        self.sample_transform: SampleTransform | None = None
+        self.progress = 0.0
+
+    def act(self, obs: np.ndarray, explore: bool = False) -> Any:
+        action, _ = self.model.predict(np.asarray(obs), deterministic=not explore)
+        if self.action_type == "discrete":
+            return int(np.asarray(action).reshape(()))
+        return np.asarray(action, dtype=np.float32).reshape(self.model.action_space.shape)
+
+    def begin_episode(self) -> None:
+        return None
+
+    def observe(self, transitions: Sequence[Transition]) -> None:
+        return None
+
+    def update(self) -> dict[str, float]:
+        return {}
+
+    def set_progress(self, fraction: float) -> None:
+        self.progress = float(fraction)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"policy": self.model.policy.state_dict()}
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        self.model.policy.load_state_dict(state["policy"])
+
+    def save(self, path: str | Path) -> None:
+        self.model.save(str(path))
+
+    def load(self, path: str | Path) -> None:
+        self.model.set_parameters(str(path))
+
+
+#: differences between the SB3 models of :func:`sb3_dqn` / :func:`sb3_td3` and the built-ins
+DIFFERENCES = {
+    "dqn": [
+        "SB3 DQN's loss is the Huber loss (fixed); the built-in dqn uses the paper's squared TD error",
+        "the built-in L2 penalty of 0.001 on the dense kernels has no SB3 equivalent (SB3: none)",
+        "SB3 acts uniformly at random for its first learning_starts steps (epsilon is 1 there anyway)",
+    ],
+    "td3": [
+        "SB3's twin critics share one conv trunk (ContinuousCritic); the built-in td3 gives each "
+        "critic its own trunk (3 trunks updated per step instead of 2)",
+        "the built-in L2 penalty of 0.001 on the dense kernels has no SB3 equivalent (SB3: none)",
+        "SB3 acts uniformly at random for its first learning_starts steps; the built-in td3 acts "
+        "with its policy plus noise from the start",
+    ],
+}
+
+
+def _builtin_config(name: str) -> Any:
+    from harness.registry import get_registry
+
+    return get_registry().get("agent", name).Config()
+
+
+def sb3_dqn(env: Any, seed: int = 0, net: str = "auto", **overrides: Any) -> DQN:
+    """An SB3 DQN with the built-in ``dqn`` defaults: RMSprop (lr, rho, eps), buffer, batch,
+    gamma, learning_starts, target copy every ``target_update_interval`` steps (one update
+    per step: the same count), epsilon 1.0 -> 0.1 over the first half of the run (of
+    ``total_timesteps``), no gradient clipping, and the built-in network (``net``; or
+    ``"nature"`` for SB3's NatureCNN)."""
+    c = _builtin_config("dqn")
+    kw: dict[str, Any] = dict(
+        learning_rate=c.lr, buffer_size=c.buffer_size, learning_starts=c.learning_starts,
+        batch_size=c.batch_size, gamma=c.gamma, train_freq=1, gradient_steps=1,
+        target_update_interval=c.target_update_interval, exploration_fraction=c.eps_fraction,
+        exploration_initial_eps=c.eps_start, exploration_final_eps=c.eps_end,
+        max_grad_norm=c.max_grad_norm if c.max_grad_norm > 0 else float("inf"),
+        policy_kwargs=policy_kwargs(env.observation_space, net,
+                                    optimizer_class=torch.optim.RMSprop,
+                                    optimizer_kwargs={"alpha": c.rms_alpha, "eps": c.rms_eps}),
+        seed=seed, verbose=0, device="cpu")
+    kw.update(overrides)
+    return DQN("CnnPolicy", env, **kw)
+
+
+def sb3_td3(env: Any, seed: int = 0, net: str = "auto", **overrides: Any) -> TD3SplitLR:
+    """An SB3 TD3 with the built-in ``td3`` defaults: Adam actor/critic learning rates,
+    buffer, batch, gamma, learning_starts, Polyak tau, policy delay, target smoothing noise
+    and clip, Gaussian exploration noise, and the built-in networks (``net``)."""
+    c = _builtin_config("td3")
+    dim = int(np.prod(env.action_space.shape))
+    kw: dict[str, Any] = dict(
+        actor_lr=c.actor_lr, critic_lr=c.critic_lr, buffer_size=c.buffer_size,
+        learning_starts=c.learning_starts, batch_size=c.batch_size, gamma=c.gamma, tau=c.tau,
+        train_freq=1, gradient_steps=1, policy_delay=c.policy_delay,
+        target_policy_noise=c.target_noise, target_noise_clip=c.target_noise_clip,
+        action_noise=NormalActionNoise(np.zeros(dim), np.full(dim, c.exploration_noise)),
+        policy_kwargs=policy_kwargs(env.observation_space, net),
+        seed=seed, verbose=0, device="cpu")
+    kw.update(overrides)
+    return TD3SplitLR("CnnPolicy", env, **kw)
+
+
+class StepScheduled:
+    """A built-in agent whose ``set_progress`` follows environment steps, not plans.
+
+    :func:`harness.training.train` tells an agent the fraction of *plans* done (epsilon
+    decays over the first half of the plans); SB3 schedules over *steps*. Wrapped, the
+    agent sees ``steps / total_steps`` at every exploring ``act`` and the plan fraction is
+    ignored, so with ``train(..., max_steps=total_steps)`` both follow the same schedule.
+    Everything else is forwarded.
+    """
+
+    def __init__(self, agent: Agent, total_steps: int):
+        self.agent = agent
+        self.total_steps = max(int(total_steps), 1)
+        self.steps = 0
+        self.name = agent.name
+        self.capabilities = agent.capabilities
+        agent.set_progress(0.0)
+
+    @property
+    def sample_transform(self) -> SampleTransform | None:
+        return self.agent.sample_transform
+
+    @sample_transform.setter
+    def sample_transform(self, value: SampleTransform | None) -> None:
+        self.agent.sample_transform = value
+
+    def act(self, obs: np.ndarray, explore: bool = False) -> Any:
+        if explore:
+            self.agent.set_progress(self.steps / self.total_steps)
+            self.steps += 1
+        return self.agent.act(obs, explore)
+
+    def set_progress(self, fraction: float) -> None:
+        return None
+
+    def begin_episode(self) -> None:
+        self.agent.begin_episode()
+
+    def observe(self, transitions: Sequence[Transition]) -> None:
+        self.agent.observe(transitions)
+
+    def update(self) -> dict[str, float]:
+        return self.agent.update()
+
+    def state_dict(self) -> dict[str, Any]:
+        return self.agent.state_dict()
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        self.agent.load_state_dict(state)
+
+    def save(self, path: str | Path) -> None:
+        self.agent.save(path)
+
+    def load(self, path: str | Path) -> None:
+        self.agent.load(path)

@@ -1,0 +1,115 @@
+"""Replay augmentation and storage: ``pytest tests/benchmarks/test_bench_augment.py --benchmark-only``.
+
+The hot paths between two episodes of training (paper Algorithm 1): augmenting one
+finished episode (``sar``: 4 rotated copies per step; ``her``: up to k = 4 relabelled
+goals per step, each redrawing two local views; ``sar+her``), storing the result in the
+replay buffer, and the single local view that HER redraws. The episode is a whole plan
+on Halifax (``episode="plan"``, 30 obstacles) steered by the ``greedy`` agent, so it is
+as long as a successful plan. Replay sampling and the memory of a full buffer are in
+test_bench_agents.py. ``extra_info["transitions_per_s"]``: stored transitions per second
+from the median round.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+import pytest
+
+import harness  # noqa: F401  (registers the envs)
+from harness.agent import make_agent
+from harness.augment import Transition, make_augmentation
+from harness.errors import HarnessError
+from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
+
+
+def _record(action_type: str):
+    try:
+        env = gymnasium.make("harness/VesselNav-v0", map="halifax", obstacles=30,
+                             episode="plan", action_type=action_type)
+    except HarnessError as exc:  # pragma: no cover - map data missing
+        pytest.skip(f"halifax unavailable: {exc}")
+    agent = make_agent("greedy", env, seed=0)
+    # the first plan of a few seeds whose greedy episode is longest: a realistic, long episode
+    best: list[Transition] = []
+    best_seed = 0
+    for seed in range(8):
+        obs, _ = env.reset(seed=seed)
+        episode = []
+        while True:
+            action = agent.act(obs)
+            nxt, r, term, trunc, info = env.step(action)
+            episode.append(Transition(obs, action, float(r), nxt, bool(term), bool(trunc), info))
+            obs = nxt
+            if term or trunc:
+                break
+        if len(episode) > len(best):
+            best, best_seed = episode, seed
+    # replay the chosen plan so the environment holds its obstacles (HER asks it for views)
+    obs, _ = env.reset(seed=best_seed)
+    for t in best:
+        env.step(t.action)
+    return env, best
+
+
+@pytest.fixture(scope="module")
+def discrete_episode():
+    return _record("discrete")
+
+
+@pytest.fixture(scope="module")
+def continuous_episode():
+    return _record("continuous")
+
+
+def _bench_augment(benchmark, env, episode, spec):
+    aug = make_augmentation(spec)
+    aug.bind(env)
+    out = benchmark(aug.augment, episode, env)
+    benchmark.extra_info.update(episode_steps=len(episode), stored=len(out),
+                                transitions_per_s=round(len(out) / benchmark.stats.stats.median))
+    return out
+
+
+@pytest.mark.parametrize("spec", ["sar", "her", "sar+her"])
+def test_bench_augment_episode_discrete(benchmark, discrete_episode, spec):
+    env, episode = discrete_episode
+    out = _bench_augment(benchmark, env, episode, spec)
+    factor = {"sar": 4, "her": 1, "sar+her": 4}[spec]
+    assert len(out) >= factor * len(episode)
+
+
+@pytest.mark.parametrize("spec", ["sar", "her"])
+def test_bench_augment_episode_continuous(benchmark, continuous_episode, spec):
+    env, episode = continuous_episode
+    out = _bench_augment(benchmark, env, episode, spec)
+    assert len(out) >= len(episode)
+
+
+def test_bench_replay_extend_augmented_episode(benchmark, discrete_episode):
+    """Store one sar+her-augmented episode into a 100,000-transition ring buffer."""
+    env, episode = discrete_episode
+    aug = make_augmentation("sar+her")
+    aug.bind(env)
+    batch = aug.augment(episode, env)
+    buf = ReplayBuffer(DEFAULT_CAPACITY, batch[0].obs.shape, seed=0)
+    benchmark(buf.extend, batch)
+    benchmark.extra_info.update(stored=len(batch),
+                                transitions_per_s=round(len(batch) / benchmark.stats.stats.median))
+    assert len(buf) > 0
+
+
+def test_bench_single_local_view(benchmark, discrete_episode):
+    """``env.unwrapped.local_view(position, goal)``: one view with a relabelled goal (HER)."""
+    env, episode = discrete_episode
+    u = env.unwrapped
+    pairs = [(t.info["prev_position"], episode[-1].info["position"]) for t in episode]
+    it = iter(range(10**12))
+
+    def one():
+        p, g = pairs[next(it) % len(pairs)]
+        return u.local_view(p, g)
+
+    view = benchmark(one)
+    assert view.shape == episode[0].obs.shape and view.dtype == np.uint8
+    benchmark.extra_info["views_per_s"] = round(1 / benchmark.stats.stats.median)

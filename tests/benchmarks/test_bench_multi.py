@@ -1,0 +1,101 @@
+"""MultiVesselNav-v0 throughput (``pytest tests/benchmarks/test_bench_multi.py --benchmark-only``).
+
+Target (issue "AIS traffic and the PettingZoo variant"): >= 50,000 agent-steps per second
+with 50 vessels on Halifax, every view of a step from one batched cut. ``extra_info`` of
+each benchmark carries the rates of its fastest round:
+
+* ``agent_steps_per_s``: steps of controlled (learning) vessels, i.e. observations made;
+* ``vessel_steps_per_s``: steps of every vessel, scripted AIS traffic included (every vessel
+  is an agent of the environment; the scripted ones cost a track look-up and their pixels in
+  the shared raster).
+
+The *steady* benchmarks keep all 50 vessels sailing (a tiny ``velocity`` so that random
+moves end no plan): the cost of ``step()`` itself. The *full loop* benchmarks use normal
+speed and random actions: most plans end after a few steps and every episode needs new
+plans (planner query + simplification per ego), which then dominates, as in
+``test_bench_env.py``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness.envs.multi_vessel import MultiVesselNavEnv
+from harness.errors import HarnessError
+
+STEPS = 500
+
+
+@pytest.fixture(scope="module")
+def halifax():
+    from harness.envs.vessel_nav import VesselNavEnv
+
+    try:
+        return VesselNavEnv(map="halifax").geomap
+    except HarnessError as exc:  # pragma: no cover - map data missing
+        pytest.skip(f"halifax unavailable: {exc}")
+
+
+def _loop(env: MultiVesselNavEnv, steps: int, seed: int = 0) -> dict[str, int]:
+    rng = np.random.default_rng(seed)
+    actions = rng.integers(0, 8, (steps, len(env.possible_agents))).tolist()
+    idx = env.agent_name_mapping
+    n_agent = n_vessel = 0
+    step, reset = env.step, env.reset
+    for row in actions:
+        if not env.agents:
+            reset()
+        acts = {a: row[idx[a]] for a in env.agents}
+        n_agent += len(acts)
+        step(acts)
+        n_vessel += len(env._records[-1][0])
+    return {"agent_steps": n_agent, "vessel_steps": n_vessel}
+
+
+def _bench(benchmark, env: MultiVesselNavEnv, steps: int = STEPS) -> None:
+    counts: dict[str, int] = {}
+
+    def run():
+        env.reset(seed=0)
+        counts.update(_loop(env, steps))
+
+    benchmark.pedantic(run, rounds=5, iterations=1, warmup_rounds=1)
+    best = benchmark.stats.stats.min
+    benchmark.extra_info["agent_steps_per_s"] = round(counts["agent_steps"] / best)
+    benchmark.extra_info["vessel_steps_per_s"] = round(counts["vessel_steps"] / best)
+    benchmark.extra_info["agents_per_step"] = round(counts["agent_steps"] / steps, 1)
+    benchmark.extra_info["vessels_per_step"] = round(counts["vessel_steps"] / steps, 1)
+
+
+def test_bench_steady_50_agents(benchmark, halifax):
+    """50 learning vessels, no traffic: 50 views, 50 x 50 vessel pairs per step."""
+    env = MultiVesselNavEnv(map=halifax, ego=50, traffic="none", velocity=1e-5,
+                            max_steps=10**9)
+    _bench(benchmark, env)
+
+
+def test_bench_steady_10_agents_40_traffic(benchmark, halifax):
+    """10 learning vessels among 40 synthetic AIS vessels (50 vessels)."""
+    env = MultiVesselNavEnv(map=halifax, ego=10, traffic="synthetic", traffic_vessels=40,
+                            velocity=1e-5, max_steps=10**9)
+    _bench(benchmark, env)
+
+
+def test_bench_steady_50_traffic_agents(benchmark, halifax):
+    """50 synthetic AIS vessels, all of them learning agents (``traffic_agents=True``)."""
+    env = MultiVesselNavEnv(map=halifax, ego=0, traffic="synthetic", traffic_vessels=50,
+                            traffic_agents=True, velocity=1e-5, max_steps=10**9)
+    _bench(benchmark, env)
+
+
+def test_bench_full_loop_50_agents(benchmark, halifax):
+    """50 learning vessels, random actions at normal speed, new plans at every episode."""
+    env = MultiVesselNavEnv(map=halifax, ego=50, traffic="none")
+    _bench(benchmark, env)
+
+
+def test_bench_full_loop_4_agents_46_traffic(benchmark, halifax):
+    """The suite setting: 4 learning vessels among 46 synthetic AIS vessels, random actions."""
+    env = MultiVesselNavEnv(map=halifax, ego=4, traffic="synthetic", traffic_vessels=46)
+    _bench(benchmark, env, steps=2000)

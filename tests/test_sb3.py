@@ -1,0 +1,174 @@
+"""Stable-Baselines3 on the harness environments, unmodified (the optional ``[sb3]`` extra).
+
+SB3's own env checker passes on both environments in both action types; SB3 DQN and TD3
+with the built-in networks train on VesselNav-v0 for a few steps and are evaluated through
+the Agent protocol; scripts/compare_sb3.py runs end to end on a tiny budget.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import sys
+import warnings
+from pathlib import Path
+
+import gymnasium
+import numpy as np
+import pytest
+import torch
+
+pytest.importorskip("stable_baselines3")
+
+from stable_baselines3.common.env_checker import check_env  # noqa: E402
+
+import harness  # noqa: E402,F401
+from harness import sb3 as hsb3  # noqa: E402
+from harness.agent import make_agent  # noqa: E402
+from harness.errors import HarnessError  # noqa: E402
+from harness.nets import Actor, Critic, QNetwork  # noqa: E402
+from harness.training import evaluate, train  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(autouse=True)
+def _one_thread():
+    """One torch thread: tiny batches gain nothing from two, and it keeps a shared machine calm."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
+def _vessel(**kw):
+    try:
+        return gymnasium.make("harness/VesselNav-v0", map="halifax", obstacles=30, **kw)
+    except HarnessError as exc:  # pragma: no cover - map data missing
+        pytest.skip(f"halifax unavailable: {exc}")
+
+
+@pytest.fixture(scope="module")
+def discrete_env():
+    return _vessel(action_type="discrete")
+
+
+@pytest.fixture(scope="module")
+def continuous_env():
+    return _vessel(action_type="continuous")
+
+
+@pytest.mark.parametrize("kw", [{"action_type": "discrete"}, {"action_type": "continuous"},
+                                {"action_type": "discrete", "episode": "plan"},
+                                {"action_type": "discrete", "view_channels": "layers"}],
+                         ids=["discrete", "continuous", "plan-episodes", "layers"])
+def test_sb3_check_env_vesselnav(kw):
+    env = _vessel(**kw)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped, warn=True)
+    # SB3 must not find anything to warn about in the spaces (image space, dtype, bounds)
+    msgs = [str(w.message) for w in caught if "stable_baselines3" in str(w.filename)]
+    assert not msgs, msgs
+
+
+def test_sb3_check_env_gridworld():
+    env = gymnasium.make("harness/GridWorld-v0")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped, warn=True)
+    msgs = [str(w.message) for w in caught if "stable_baselines3" in str(w.filename)]
+    # the only complaint allowed: 10 x 10 is below NatureCNN's 36 x 36 (we pass our own CNN)
+    assert all("36x36" in m or "minimal resolution" in m for m in msgs), msgs
+
+
+def _shapes(module: torch.nn.Module) -> list[tuple[int, ...]]:
+    return [tuple(p.shape) for p in module.parameters()]
+
+
+def test_sb3_dqn_has_the_builtin_network_and_hyperparameters(discrete_env):
+    model = hsb3.sb3_dqn(discrete_env, seed=0)
+    ours = QNetwork(discrete_env.observation_space.shape, 8, "auto")
+    assert _shapes(model.q_net) == _shapes(ours)
+    assert isinstance(model.q_net.features_extractor, hsb3.HarnessCNN)
+    assert model.q_net.features_extractor.kind == "paper"
+    cfg = make_agent("dqn", discrete_env).config
+    assert (model.gamma, model.batch_size, model.buffer_size, model.target_update_interval,
+            model.learning_starts) == (cfg.gamma, cfg.batch_size, cfg.buffer_size,
+                                       cfg.target_update_interval, cfg.learning_starts)
+    opt = model.policy.optimizer
+    assert isinstance(opt, torch.optim.RMSprop)
+    assert opt.defaults["alpha"] == cfg.rms_alpha and opt.defaults["lr"] == pytest.approx(cfg.lr)
+    assert (model.exploration_initial_eps, model.exploration_final_eps,
+            model.exploration_fraction) == (cfg.eps_start, cfg.eps_end, cfg.eps_fraction)
+
+
+def test_sb3_nature_cnn_option(discrete_env):
+    from stable_baselines3.common.torch_layers import NatureCNN
+
+    model = hsb3.sb3_dqn(discrete_env, seed=0, net="nature")
+    assert isinstance(model.q_net.features_extractor, NatureCNN)
+
+
+def test_sb3_td3_has_the_builtin_networks(continuous_env):
+    model = hsb3.sb3_td3(continuous_env, seed=0)
+    shape = continuous_env.observation_space.shape
+    assert _shapes(model.actor) == _shapes(Actor(shape, 2, "auto"))
+    # SB3's twin critics share one trunk: trunk + two of our dense heads
+    ours = Critic(shape, 2, "auto")
+    sb3_critic = _shapes(model.critic)
+    trunk = _shapes(ours.trunk)
+    head = _shapes(ours.head)
+    assert sb3_critic == trunk + head + head
+
+
+def test_sb3_dqn_and_td3_train_and_evaluate(discrete_env, continuous_env):
+    for env, make in ((discrete_env, hsb3.sb3_dqn), (continuous_env, hsb3.sb3_td3)):
+        model = make(env, seed=0, learning_starts=16, buffer_size=1000)
+        model.learn(total_timesteps=32)
+        assert model.num_timesteps == 32 and model._n_updates > 0
+        agent = hsb3.SB3Agent(model)
+        a = agent.act(env.observation_space.sample())
+        assert env.action_space.contains(a)
+        res = evaluate(agent, gymnasium.make(env.spec.id, **env.spec.kwargs), 1, seed=5)
+        assert res.plans == 1 and res.steps > 0
+        if make is hsb3.sb3_td3:
+            cfg = make_agent("td3", env).config
+            assert model.actor.optimizer.param_groups[0]["lr"] == pytest.approx(cfg.actor_lr)
+            assert model.critic.optimizer.param_groups[0]["lr"] == pytest.approx(cfg.critic_lr)
+
+
+def test_step_scheduled_follows_steps_not_plans():
+    env = gymnasium.make("harness/GridWorld-v0")
+    plain = make_agent("dqn", env, seed=0, buffer_size=1000)
+    train(plain, env, plans=10**6, seed=0, max_steps=60, updates_per_step=0)
+    assert plain.epsilon > 0.99  # plan fraction ~0: no decay
+    inner = make_agent("dqn", env, seed=0, buffer_size=1000)
+    res = train(hsb3.StepScheduled(inner, 60), env, plans=10**6, seed=0, max_steps=60,
+                updates_per_step=0)
+    assert res.steps >= 60 and res.stored == res.steps
+    assert inner.epsilon == pytest.approx(inner.config.eps_end)
+
+
+def test_compare_script_runs_end_to_end(tmp_path):
+    spec = importlib.util.spec_from_file_location("compare_sb3", ROOT / "scripts" / "compare_sb3.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["compare_sb3"] = mod  # dataclasses look their module up
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        sys.modules.pop("compare_sb3", None)
+    out = tmp_path / "cmp"
+    assert mod.main(["--tasks", "gridworld", "--grid-steps", "40", "--grid-eval-plans", "4",
+                     "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "runs.csv").open()))
+    impls = [(r["impl"], r["algo"]) for r in rows]
+    assert impls == [("harness", "dqn"), ("sb3", "dqn"), ("reference", "greedy"),
+                     ("reference", "random")]
+    # the same environment budget: SB3 gets exactly the steps the built-in loop took
+    assert rows[0]["steps"] == rows[1]["steps"] and int(rows[0]["steps"]) >= 40
+    assert all(int(r["eval_plans"]) == 4 for r in rows)
+    ratios = list(csv.DictReader((out / "ratios.csv").open()))
+    assert len(ratios) == 1 and float(ratios[0]["speed_ratio"]) > 0
+    assert "| gridworld | dqn | dqn |" in (out / "comparison.md").read_text()
+    assert np.isfinite(float(ratios[0]["harness_ratd"]))
