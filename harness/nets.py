@@ -105,7 +105,7 @@ class ConvTrunk(nn.Module):
                 nn.Flatten())
         else:
             self.convs = nn.Sequential(
-                nn.Conv2d(c, 16, 3, stride=2, padding=1), nn.ReLU(),
+                nn.Conv2d(c, 16, 3, stride=1, padding=1), nn.ReLU(),
                 nn.Conv2d(16, 32, 3, stride=2, padding=1), nn.ReLU(),
                 nn.Flatten())
         with torch.no_grad():

@@ -139,6 +139,31 @@ def test_one_ego_without_traffic_is_vessel_nav_in_plan_mode(halifax):
     assert steps["arrive_target"] > 5 and sum(steps.values()) > 50
 
 
+@pytest.mark.parametrize("mode", ["goal", "plan"])
+def test_episode_mode_flags(halifax, mode):
+    """``episode_*`` infos say what a single-agent env in that episode mode would: in "goal"
+    mode an intermediate goal ends a (terminal) episode, in "plan" mode only the plan end."""
+    env = MultiVesselNavEnv(map=halifax, ego=2, traffic="none", episode=mode)
+    env.reset(seed=4)
+    flags = Counter()
+    while env.agents:
+        _, _, term, trunc, infos = env.step(_greedy(env))
+        for a, i in infos.items():
+            if i["outcome"] == "arrive_target" and not i["plan_ended"]:
+                flags["target"] += 1
+                assert i["episode_ended"] == i["episode_terminated"] == (mode == "goal")
+                assert not term[a] and not trunc[a] and a in env.agents
+            if i["plan_ended"]:
+                flags["end"] += 1
+                assert i["episode_ended"]
+                assert i["episode_terminated"] == (i["outcome"] != "timeout")
+            if not i["plan_ended"] and i["outcome"] == "normal":
+                assert not i["episode_ended"]
+    assert flags["target"] >= 1 and flags["end"] == 2
+    nav_like = env.agent_env("ego_0")
+    assert nav_like.episode_mode == mode
+
+
 def _head_on(halifax):
     """Two egos 0.002 deg apart on a horizontal line of water, facing each other."""
     water = ~halifax.land
@@ -244,6 +269,7 @@ def test_views_draw_the_others_but_not_oneself(halifax, traffic):
         for a in env.agents:
             v = env.vessels[a]
             ae = env.agent_env(a)
+            assert isinstance(ae, AgentEnv) and ae.unwrapped is ae and ae.agent == a
             view = obs[a]
             # the view is exactly what the agent's own local_view draws for this moment
             assert np.array_equal(view, ae.local_view(tuple(env._pos[v.index]), v.goal))

@@ -116,7 +116,7 @@ def _report_lines(tracks: Any) -> list[str]:
     if r.time_span:
         import pandas as pd
 
-        a, b = (pd.Timestamp(t, unit="s", tz="UTC").isoformat() for t in r.time_span)
+        a, b = (pd.Timestamp(round(t, 3), unit="s", tz="UTC").isoformat() for t in r.time_span)
         lines.append(f"  time span {a} .. {b}")
     lines.append(f"  resampled to {tracks.time_step:g} s: {len(tracks)} tracks, "
                  f"{tracks.n_steps} steps, at most {int(tracks.counts().max())} vessels at once")
@@ -171,7 +171,7 @@ def render_tracks(geomap: Any, tracks: Any, raw: Any = None, dpi: int = 150,
     ax.ticklabel_format(useOffset=False, style="plain")
     r = tracks.report
     kind = "SYNTHETIC traffic" if tracks.synthetic else "AIS"
-    ax.set_title(title or f"{kind}: {Path(r.source).name if not tracks.synthetic else r.source}\n"
+    ax.set_title(title or f"{kind}: {Path(r.source).name}\n"
                  f"{len(vessels)} vessels, {len(tracks)} tracks, {r.kept} of {r.rows} reports kept "
                  f"on {geomap.name}", fontsize=9)
     if raw is not None and len(raw):

@@ -148,7 +148,7 @@ class MultiVesselNavEnv(ParallelEnv):
     ):
         unknown = sorted(set(vessel_params) - set(_NAV_PARAMS))
         if unknown:
-            raise ConfigError(f"MultiVesselNav has no parameter {', '.join(map_repr(unknown))}; "
+            raise ConfigError(f"MultiVesselNav has no parameter {', '.join(_reprs(unknown))}; "
                               "see docs/multi-vessel.md for the parameters")
         self.n_ego = _number("ego", ego, low=0, strict=False, integer=True)
         self.episode_mode = _choice("episode", episode, ("goal", "plan"))
@@ -320,7 +320,6 @@ class MultiVesselNavEnv(ParallelEnv):
         rng = np.random.default_rng(np.random.SeedSequence(self._plan_seed, spawn_key=(1 << 20, e)))
         self._t = 0
         self._records = []
-        self._agent_envs = {}
 
         # -- traffic -------------------------------------------------------------------
         tr = self.traffic
@@ -487,7 +486,7 @@ class MultiVesselNavEnv(ParallelEnv):
                 "plan_success": success, "position": pos, "prev_position": (p0l[k][0], p0l[k][1]),
                 "goal": (gl[k][0], gl[k][1]), "episode_in_plan": v.episode_in_plan,
                 "step_in_episode": v.step_in_episode, "episode_terminated": ep_term,
-                "episode_truncated": ep_trunc, "episode_ended": ep_term or ep_trunc or code == _TARGET,
+                "episode_truncated": ep_trunc, "episode_ended": ep_term or ep_trunc,
                 "t": t, "role": v.role, "hit": self._vessel_name(int(keys[h])) if h >= 0 else "",
             }
         # the views come after the bookkeeping: a reached goal is replaced by the next one
@@ -897,7 +896,7 @@ def _layers_batch(views: np.ndarray) -> np.ndarray:
     return out
 
 
-def map_repr(names: list[str]) -> list[str]:
+def _reprs(names: list[str]) -> list[str]:
     return [repr(n) for n in names]
 
 

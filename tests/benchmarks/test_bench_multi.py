@@ -78,14 +78,15 @@ def test_bench_steady_50_agents(benchmark, halifax):
 def test_bench_steady_10_agents_40_traffic(benchmark, halifax):
     """10 learning vessels among 40 synthetic AIS vessels (50 vessels)."""
     env = MultiVesselNavEnv(map=halifax, ego=10, traffic="synthetic", traffic_vessels=40,
-                            velocity=1e-5, max_steps=10**9)
+                            traffic_duration=6 * 3600.0, velocity=1e-5, max_steps=10**9)
     _bench(benchmark, env)
 
 
 def test_bench_steady_50_traffic_agents(benchmark, halifax):
     """50 synthetic AIS vessels, all of them learning agents (``traffic_agents=True``)."""
     env = MultiVesselNavEnv(map=halifax, ego=0, traffic="synthetic", traffic_vessels=50,
-                            traffic_agents=True, velocity=1e-5, max_steps=10**9)
+                            traffic_duration=6 * 3600.0, traffic_agents=True, velocity=1e-5,
+                            max_steps=10**9)
     _bench(benchmark, env)
 
 
@@ -97,5 +98,6 @@ def test_bench_full_loop_50_agents(benchmark, halifax):
 
 def test_bench_full_loop_4_agents_46_traffic(benchmark, halifax):
     """The suite setting: 4 learning vessels among 46 synthetic AIS vessels, random actions."""
-    env = MultiVesselNavEnv(map=halifax, ego=4, traffic="synthetic", traffic_vessels=46)
+    env = MultiVesselNavEnv(map=halifax, ego=4, traffic="synthetic", traffic_vessels=46,
+                            traffic_duration=6 * 3600.0)
     _bench(benchmark, env, steps=2000)
