@@ -45,6 +45,9 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str):
     env_kind = get_registry().info("map", map_ref.name).capabilities["env_kind"]
     params = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
     if env_kind == "grid":
+        # a suite's real-map settings (d_max, obstacles, ...) do not apply to the grid-world;
+        # anything else goes through, so a misspelt parameter still fails loudly
+        params = {k: v for k, v in params.items() if k not in _nav_only_params()}
         return gymnasium.make("harness/GridWorld-v0", map=map_ref.name, map_params=map_ref.params,
                               **params)
     return gymnasium.make("harness/VesselNav-v0", map=map_ref.name, map_params=map_ref.params,
@@ -52,6 +55,17 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str):
                           simplifier=cell.planners.simplifier,
                           simplifier_params=cell.planners.simplifier_params,
                           action_type=action_type, **params)
+
+
+def _nav_only_params() -> set[str]:
+    import inspect
+
+    from harness.envs.grid_world import GridWorldEnv
+    from harness.envs.vessel_nav import VesselNavEnv
+
+    nav = set(inspect.signature(VesselNavEnv.__init__).parameters)
+    grid = set(inspect.signature(GridWorldEnv.__init__).parameters)
+    return nav - grid
 
 
 def is_multi(cell: Cell) -> bool:

@@ -46,7 +46,7 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
         if res.get("status") != "ok":
             continue
         cfg = res["config"]
-        env = cfg.get("env", {})
+        env = cfg.get("env", {}) if cfg.get("env_kind", "nav") != "grid" else {}  # real-map settings only
         for test_map, ev in res["evaluation"].items():
             n = int(ev["plans"])
             succ = int(ev["successes"])
