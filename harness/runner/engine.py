@@ -3,6 +3,7 @@ record failures, rebuild the leaderboards."""
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -118,11 +119,15 @@ def _progress_printer(total: int) -> Callable[[str, dict[str, Any]], None]:
             else:
                 print(f"[{state['done']}/{total}] {msg}", file=sys.stderr, flush=True)
         elif event == "cell_progress":
-            text = (f"{data['cell'][:40]} {data.get('phase', '')} {data.get('done', 0)}/"
-                    f"{data.get('total', 0)} RATD {data.get('ratd', float('nan')):.1f}%")
+            done, n_plans = data.get("done", 0), data.get("total", 0)
+            eta = ""
+            if done and n_plans and data.get("elapsed_s"):
+                eta = f" ETA {data['elapsed_s'] / done * (n_plans - done):.0f}s"
+            text = (f"{data['cell'][:40]} {data.get('phase', '')} {done}/{n_plans} plans "
+                    f"RATD {data.get('ratd', float('nan')):.1f}%{eta}")
             if bar is not None:
                 bar.set_postfix_str(text)
-            elif data.get("done") == data.get("total"):
+            elif done == n_plans:
                 print(f"  {text}", file=sys.stderr, flush=True)
         elif event == "close" and bar is not None:
             bar.close()
@@ -139,20 +144,40 @@ def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
             yield cell, run_cell(cell, out_dir, progress=lambda d: report("cell_progress", d))
         return
     import multiprocessing as mp
+    import queue as queue_mod
 
     ctx = mp.get_context("spawn")
     threads = max(1, (os.cpu_count() or 1) // jobs)
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
-                             initargs=(threads, dict(os.environ))) as pool:
-        pending: dict[Future, Cell] = {pool.submit(run_cell, c, out_dir): c for c in cells}
+    with ctx.Manager() as manager, ProcessPoolExecutor(
+            max_workers=jobs, mp_context=ctx, initializer=_init_worker,
+            initargs=(threads, dict(os.environ))) as pool:
+        events = manager.Queue()
+        relay = _QueueProgress(events)
+        pending: dict[Future, Cell] = {pool.submit(run_cell, c, out_dir, relay): c for c in cells}
         while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            done, _ = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            while True:  # in-cell progress from the workers
+                try:
+                    report("cell_progress", events.get_nowait())
+                except queue_mod.Empty:
+                    break
             for fut in done:
                 cell = pending.pop(fut)
                 try:
                     yield cell, fut.result()
                 except Exception as exc:  # the worker died (killed, out of memory)
                     yield cell, {"status": "failed", "error": f"worker died: {exc!r}"}
+
+
+class _QueueProgress:
+    """Picklable progress callback: workers put in-cell progress on a manager queue."""
+
+    def __init__(self, events) -> None:
+        self.events = events
+
+    def __call__(self, data: dict[str, Any]) -> None:
+        with contextlib.suppress(Exception):  # progress must never break a cell
+            self.events.put_nowait(data)
 
 
 def _init_worker(threads: int, environ: dict[str, str]) -> None:
