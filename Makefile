@@ -43,10 +43,12 @@ lint: $(STAMP)
 # pytest-benchmark storage run: $(BENCH_STORAGE)/<machine-id>/0001_baseline.json, found with
 # --benchmark-compare='*/0001_baseline' (--benchmark-compare takes a run number or name
 # prefix inside --benchmark-storage, any machine-id folder). `make bench-baseline` replaces it.
+# BENCH_ARGS='-k planners' selects benchmarks; BENCH_FIELD=min is steadier on a loaded machine.
 BENCH_DIR := results/benchmarks
 BENCH_STORAGE ?= $(BENCH_DIR)/storage
 BENCH_BASELINE ?= */0001_baseline
 BENCH_TOLERANCE ?= 30
+BENCH_FIELD ?= median
 BENCH_ARGS ?=
 BENCH_PYTEST = $(BIN)/python -m pytest tests/benchmarks -q --benchmark-only --benchmark-enable \
   --benchmark-columns=min,median,mean,ops,rounds --benchmark-sort=fullname $(BENCH_ARGS)
@@ -66,7 +68,7 @@ bench-check: $(STAMP)
 	@ls $(BENCH_STORAGE)/$(BENCH_BASELINE)*.json >/dev/null 2>&1 || \
 	  { echo "bench-check: no baseline $(BENCH_STORAGE)/$(BENCH_BASELINE)*.json; run make bench-baseline"; exit 2; }
 	$(BENCH_PYTEST) --benchmark-storage=file://$(BENCH_STORAGE) \
-	  --benchmark-compare='$(BENCH_BASELINE)' --benchmark-compare-fail=median:$(BENCH_TOLERANCE)%
+	  --benchmark-compare='$(BENCH_BASELINE)' --benchmark-compare-fail=$(BENCH_FIELD):$(BENCH_TOLERANCE)%
 
 # Stable-Baselines3 side by side (optional [sb3] extra; figures in docs/benchmarks.md).
 SB3_ARGS ?=

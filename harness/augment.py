@@ -56,6 +56,7 @@ class SampleBatch(NamedTuple):
     rewards: np.ndarray  # (B,) float32
     next_obs: np.ndarray  # (B, C, H, W) uint8
     terminated: np.ndarray  # (B,) float32, 1.0 where the episode ended in a terminal state
+    discounts: np.ndarray | None = None  # (B,) float32 bootstrap discounts (n-step), or None
 
 
 SampleTransform = Callable[[SampleBatch, np.random.Generator], SampleBatch]
@@ -288,7 +289,8 @@ def transform_transition(t: Transition, sym: Symmetry, geom: ActionGeometry,
                          tag: str) -> Transition:
     """``t`` with state, next state and action under ``sym``."""
     info = dict(t.info)
-    info["augmented"] = tag
+    prev = info.get("augmented")
+    info["augmented"] = f"{prev}+{tag}" if prev else tag
     info["symmetry"] = sym
     return Transition(transform_obs(t.obs, sym), geom.action(t.action, sym), t.reward,
                       transform_obs(t.next_obs, sym), t.terminated, t.truncated, info)

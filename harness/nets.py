@@ -133,17 +133,27 @@ def _dense(kind: str) -> tuple[int, ...]:
 
 
 class QNetwork(nn.Module):
-    """Image -> one value per discrete action (DQN)."""
+    """Image -> one value per discrete action (DQN).
+
+    ``dueling=True`` (Wang et al. 2016): the last layer gives a state value and action
+    advantages, ``Q = V + A - mean(A)`` — small action differences on top of large values
+    are learned faster.
+    """
 
     def __init__(self, obs_shape: Sequence[int], n_actions: int, net: str = "auto",
-                 centre: tuple[int, int] | None = None):
+                 centre: tuple[int, int] | None = None, dueling: bool = False):
         super().__init__()
         kind = resolve_net(net, trunk_input_shape(obs_shape, centre))
         self.trunk = ConvTrunk(obs_shape, kind, centre)
-        self.head = mlp(self.trunk.out_dim, _dense(kind), n_actions)
+        self.dueling = dueling
+        self.head = mlp(self.trunk.out_dim, _dense(kind), n_actions + int(dueling))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.head(self.trunk(obs))
+        out = self.head(self.trunk(obs))
+        if not self.dueling:
+            return out
+        adv = out[:, 1:]
+        return out[:, :1] + adv - adv.mean(dim=1, keepdim=True)
 
 
 class Actor(nn.Module):

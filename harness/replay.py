@@ -42,6 +42,7 @@ class ReplayBuffer:
                                 dtype=np.int64 if self.discrete else np.float32)
         self.rewards = np.zeros(self.capacity, dtype=np.float32)
         self.terminated = np.zeros(self.capacity, dtype=np.float32)
+        self.discounts: np.ndarray | None = None  # per-transition discounts (n-step), on demand
         self.pos = 0
         self.full = False
         self.added = 0  # transitions ever added
@@ -53,12 +54,18 @@ class ReplayBuffer:
     @property
     def nbytes(self) -> int:
         """Bytes of the arrays at full capacity."""
-        return sum(a.nbytes for a in (self.obs, self.next_obs, self.actions, self.rewards,
-                                      self.terminated))
+        arrays = [self.obs, self.next_obs, self.actions, self.rewards, self.terminated]
+        if self.discounts is not None:
+            arrays.append(self.discounts)
+        return sum(a.nbytes for a in arrays)
 
     def add(self, obs: np.ndarray, action: Any, reward: float, next_obs: np.ndarray,
-            terminated: bool) -> None:
+            terminated: bool, discount: float | None = None) -> None:
         i = self.pos
+        if discount is not None and self.discounts is None:
+            self.discounts = np.zeros(self.capacity, dtype=np.float32)
+        if self.discounts is not None:
+            self.discounts[i] = np.nan if discount is None else discount
         self.obs[i] = obs
         self.next_obs[i] = next_obs
         self.actions[i] = action
@@ -68,13 +75,21 @@ class ReplayBuffer:
         self.full = self.full or self.pos == 0
         self.added += 1
 
-    def extend(self, transitions: Sequence[Transition]) -> None:
-        """Add many transitions (vectorised copies into the ring)."""
+    def extend(self, transitions: Sequence[Transition],
+               discounts: Sequence[float] | None = None) -> None:
+        """Add many transitions (vectorised copies into the ring).
+
+        ``discounts``: the bootstrap discount of each (``gamma ** n`` for n-step returns);
+        once given, the buffer keeps a discount per slot and batches carry them.
+        """
         n = len(transitions)
         if n == 0:
             return
+        if discounts is not None and len(discounts) != n:
+            raise ConfigError("extend(): one discount per transition expected")
         if n > self.capacity:
             transitions = transitions[-self.capacity:]
+            discounts = None if discounts is None else discounts[-self.capacity:]
             self.added += n - self.capacity
             n = self.capacity
         idx = (self.pos + np.arange(n)) % self.capacity
@@ -84,6 +99,10 @@ class ReplayBuffer:
                                        dtype=self.actions.dtype).reshape(n, *self.action_shape)
         self.rewards[idx] = [t.reward for t in transitions]
         self.terminated[idx] = [float(t.terminated) for t in transitions]
+        if discounts is not None:
+            if self.discounts is None:
+                self.discounts = np.zeros(self.capacity, dtype=np.float32)
+            self.discounts[idx] = discounts
         self.full = self.full or self.pos + n >= self.capacity
         self.pos = int((self.pos + n) % self.capacity)
         self.added += n
@@ -95,8 +114,48 @@ class ReplayBuffer:
             raise ConfigError("cannot sample from an empty replay buffer")
         idx = self.rng.integers(0, size, size=batch_size)
         return SampleBatch(self.obs[idx], self.actions[idx], self.rewards[idx],
-                           self.next_obs[idx], self.terminated[idx])
+                           self.next_obs[idx], self.terminated[idx],
+                           None if self.discounts is None else self.discounts[idx])
 
     def state_dict(self) -> dict[str, Any]:
         """Counters only (the contents are not checkpointed: 520 MB at full size)."""
         return {"pos": self.pos, "full": self.full, "added": self.added}
+
+
+def n_step_transitions(transitions: Sequence[Transition], n: int,
+                       gamma: float) -> tuple[list[Transition], list[float]]:
+    """n-step returns within each stream of one episode's (augmented) transitions.
+
+    A *stream* is the sequence of transitions with the same provenance
+    (``info["augmented"]`` and ``info["symmetry"]``): the real steps, or their copies under
+    one symmetry, in order. Relabelled transitions (HER, provenance containing ``"her"``)
+    are not sequences and stay 1-step. Each output transition ``t`` carries the reward
+    ``sum_j gamma^j r_{t+j}`` over up to ``n`` steps (stopping at a terminal step), the state
+    after the last of them, and the bootstrap discount ``gamma^k`` (k steps taken).
+    """
+    if n <= 1:
+        return list(transitions), [gamma] * len(transitions)
+    streams: dict[Any, list[int]] = {}
+    for i, t in enumerate(transitions):
+        tag = t.info.get("augmented") if t.info else None
+        key: Any = ("single", i) if tag and "her" in str(tag) else (tag, t.info.get("symmetry")
+                                                                      if t.info else None)
+        streams.setdefault(key, []).append(i)
+    out: list[Transition | None] = [None] * len(transitions)
+    disc = [gamma] * len(transitions)
+    for idx in streams.values():
+        seq = [transitions[i] for i in idx]
+        for j, i in enumerate(idx):
+            ret, g, k = 0.0, 1.0, 0
+            last = seq[j]
+            for step in seq[j:j + n]:
+                ret += g * step.reward
+                g *= gamma
+                k += 1
+                last = step
+                if step.terminated:
+                    break
+            t = seq[j]
+            out[i] = t._replace(reward=ret, next_obs=last.next_obs, terminated=last.terminated)
+            disc[i] = gamma ** k
+    return [t for t in out if t is not None], disc

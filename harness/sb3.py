@@ -34,31 +34,47 @@ from stable_baselines3 import DQN, TD3
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from harness.agent import Agent, action_type_of
+from harness.agent import Agent, EnvSpec, action_type_of, view_centre
 from harness.augment import SampleTransform, Transition
-from harness.nets import PAPER_DENSE, SMALL_DENSE, ConvTrunk, resolve_net
+from harness.nets import PAPER_DENSE, SMALL_DENSE, ConvTrunk, resolve_net, trunk_input_shape
 
 
 class HarnessCNN(BaseFeaturesExtractor):
-    """The built-in conv trunk as an SB3 features extractor (``net``: paper/small/auto).
+    """The built-in conv trunk as an SB3 features extractor.
 
-    SB3 hands it float observations already divided by 255 (``normalize_images``); the
-    trunk divides only uint8 input, so the scaling is the built-in agents' exactly.
+    ``net``: paper/small/auto as the built-in agents; ``centre``: ``(agent_value,
+    pad_value)`` to re-centre views that are not agent-centred (GridWorld), as the built-in
+    agents do with ``centre_view="auto"``. SB3 hands it float observations already divided
+    by 255 (``normalize_images``); the trunk divides only uint8 input, so the scaling is the
+    built-in agents' exactly. Re-centring compares pixels with ``agent_value``, so it gets
+    the observation back in uint8 units first.
     """
 
-    def __init__(self, observation_space: gymnasium.spaces.Box, net: str = "auto"):
-        kind = resolve_net(net, observation_space.shape)
-        trunk = ConvTrunk(observation_space.shape, kind)
+    def __init__(self, observation_space: gymnasium.spaces.Box, net: str = "auto",
+                 centre: Sequence[int] | None = None):
+        centre_t = None if centre is None else (int(centre[0]), int(centre[1]))
+        kind = resolve_net(net, trunk_input_shape(observation_space.shape, centre_t))
+        trunk = ConvTrunk(observation_space.shape, kind, centre_t)
         super().__init__(observation_space, features_dim=trunk.out_dim)
         self.kind = kind
         self.trunk = trunk
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        if self.trunk.centre is not None and observations.is_floating_point():
+            observations = observations.mul(255.0).round_().to(torch.uint8)
         return self.trunk(observations)
 
 
+def builtin_network(agent_name: str, env: Any) -> tuple[str, tuple[int, int] | None]:
+    """``(kind, centre)`` of the trunk the built-in agent ``agent_name`` builds for ``env``."""
+    cfg = _builtin_config(agent_name)
+    centre = view_centre(EnvSpec.from_env(env), getattr(cfg, "centre_view", "off"))
+    kind = resolve_net(cfg.net, trunk_input_shape(env.observation_space.shape, centre))
+    return kind, centre
+
+
 def policy_kwargs(observation_space: gymnasium.spaces.Box, net: str = "auto",
-                  **extra: Any) -> dict[str, Any]:
+                  centre: Sequence[int] | None = None, **extra: Any) -> dict[str, Any]:
     """SB3 ``policy_kwargs`` giving the built-in network (trunk + dense layers) for ``net``.
 
     ``net="nature"`` keeps SB3's default NatureCNN features extractor (with the built-in
@@ -68,8 +84,10 @@ def policy_kwargs(observation_space: gymnasium.spaces.Box, net: str = "auto",
         kind = "paper"
         kw: dict[str, Any] = {}
     else:
-        kind = resolve_net(net, observation_space.shape)
-        kw = {"features_extractor_class": HarnessCNN, "features_extractor_kwargs": {"net": kind}}
+        centre_t = None if centre is None else (int(centre[0]), int(centre[1]))
+        kind = resolve_net(net, trunk_input_shape(observation_space.shape, centre_t))
+        kw = {"features_extractor_class": HarnessCNN,
+              "features_extractor_kwargs": {"net": kind, "centre": centre_t}}
     dense = list(PAPER_DENSE if kind == "paper" else SMALL_DENSE)
     return {**kw, "net_arch": dense, **extra}
 
@@ -163,11 +181,17 @@ def _builtin_config(name: str) -> Any:
     return get_registry().get("agent", name).Config()
 
 
-def sb3_dqn(env: Any, seed: int = 0, net: str = "auto", **overrides: Any) -> DQN:
+def _net(net: str, agent_name: str, env: Any) -> tuple[str, tuple[int, int] | None]:
+    """``net="builtin"``: exactly the built-in agent's trunk for ``env`` (kind and centring)."""
+    return builtin_network(agent_name, env) if net == "builtin" else (net, None)
+
+
+def sb3_dqn(env: Any, seed: int = 0, net: str = "builtin", **overrides: Any) -> DQN:
     """An SB3 DQN with the built-in ``dqn`` defaults: RMSprop (lr, rho, eps), buffer, batch,
     gamma, learning_starts, target copy every ``target_update_interval`` steps (one update
     per step: the same count), epsilon 1.0 -> 0.1 over the first half of the run (of
-    ``total_timesteps``), no gradient clipping, and the built-in network (``net``; or
+    ``total_timesteps``), no gradient clipping, and the network the built-in ``dqn`` builds
+    for ``env`` (``net="builtin"``; ``"paper"``/``"small"``/``"auto"`` without re-centring;
     ``"nature"`` for SB3's NatureCNN)."""
     c = _builtin_config("dqn")
     kw: dict[str, Any] = dict(
@@ -176,7 +200,7 @@ def sb3_dqn(env: Any, seed: int = 0, net: str = "auto", **overrides: Any) -> DQN
         target_update_interval=c.target_update_interval, exploration_fraction=c.eps_fraction,
         exploration_initial_eps=c.eps_start, exploration_final_eps=c.eps_end,
         max_grad_norm=c.max_grad_norm if c.max_grad_norm > 0 else float("inf"),
-        policy_kwargs=policy_kwargs(env.observation_space, net,
+        policy_kwargs=policy_kwargs(env.observation_space, *_net(net, "dqn", env),
                                     optimizer_class=torch.optim.RMSprop,
                                     optimizer_kwargs={"alpha": c.rms_alpha, "eps": c.rms_eps}),
         seed=seed, verbose=0, device="cpu")
@@ -184,10 +208,11 @@ def sb3_dqn(env: Any, seed: int = 0, net: str = "auto", **overrides: Any) -> DQN
     return DQN("CnnPolicy", env, **kw)
 
 
-def sb3_td3(env: Any, seed: int = 0, net: str = "auto", **overrides: Any) -> TD3SplitLR:
+def sb3_td3(env: Any, seed: int = 0, net: str = "builtin", **overrides: Any) -> TD3SplitLR:
     """An SB3 TD3 with the built-in ``td3`` defaults: Adam actor/critic learning rates,
     buffer, batch, gamma, learning_starts, Polyak tau, policy delay, target smoothing noise
-    and clip, Gaussian exploration noise, and the built-in networks (``net``)."""
+    and clip, Gaussian exploration noise, and the built-in ``td3``'s networks (``net`` as
+    for :func:`sb3_dqn`)."""
     c = _builtin_config("td3")
     dim = int(np.prod(env.action_space.shape))
     kw: dict[str, Any] = dict(
@@ -196,7 +221,7 @@ def sb3_td3(env: Any, seed: int = 0, net: str = "auto", **overrides: Any) -> TD3
         train_freq=1, gradient_steps=1, policy_delay=c.policy_delay,
         target_policy_noise=c.target_noise, target_noise_clip=c.target_noise_clip,
         action_noise=NormalActionNoise(np.zeros(dim), np.full(dim, c.exploration_noise)),
-        policy_kwargs=policy_kwargs(env.observation_space, net),
+        policy_kwargs=policy_kwargs(env.observation_space, *_net(net, "td3", env)),
         seed=seed, verbose=0, device="cpu")
     kw.update(overrides)
     return TD3SplitLR("CnnPolicy", env, **kw)

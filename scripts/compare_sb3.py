@@ -168,7 +168,8 @@ def summarise(rows: list[dict[str, Any]], tasks: Sequence[Task]) -> list[dict[st
 
 def markdown(rows: list[dict[str, Any]], ratios: list[dict[str, Any]], meta: dict[str, Any]) -> str:
     lines = [f"Command: `{meta['command']}`  ",
-             f"Machine: {meta['cpu']}, {meta['cores']} cores, torch threads {meta['threads']}; "
+             f"Machine: {meta['cpu']}, {meta['cores']} cores, torch threads {meta['threads']}"
+             f"{', flush-denormal on' if meta['flush_denormal'] else ''}; "
              f"load average {meta['load_before']} before, {meta['load_after']} after "
              f"(shared machine: other jobs ran at the same time).  ",
              f"Versions: stable-baselines3 {meta['sb3']}, torch {meta['torch']}, gymnasium "
@@ -219,7 +220,7 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                    help="environment steps of training per VesselNav run (default 1500)")
     p.add_argument("--grid-steps", type=int, default=5000,
                    help="environment steps of training per GridWorld run (default 5000)")
-    p.add_argument("--eval-plans", type=int, default=100, help="VesselNav evaluation plans")
+    p.add_argument("--eval-plans", type=int, default=50, help="VesselNav evaluation plans")
     p.add_argument("--grid-eval-plans", type=int, default=200, help="GridWorld evaluation plans")
     p.add_argument("--seeds", type=int, nargs="+", default=[0], help="training seeds")
     p.add_argument("--eval-seed", type=int, default=10_000, help="seed of the evaluation plans")
@@ -228,6 +229,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                    help="SB3 features extractor: the built-in conv trunk (default) or NatureCNN")
     p.add_argument("--threads", type=int, default=None,
                    help="torch intra-op threads (default: torch's, one per core)")
+    p.add_argument("--flush-denormal", action="store_true",
+                   help="torch.set_flush_denormal(True) for the whole run (both implementations)")
     p.add_argument("--no-reference", action="store_true", help="skip the greedy/random rows")
     p.add_argument("--out", type=Path, default=Path("results/sb3-comparison"))
     return p.parse_args(argv)
@@ -237,6 +240,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     if args.threads:
         torch.set_num_threads(args.threads)
+    if args.flush_denormal:
+        torch.set_flush_denormal(True)
     tasks = [TASKS[t] for t in args.tasks]
     if args.sb3_net == "nature" and any(t.grid for t in tasks):
         print("note: NatureCNN cannot run on 10 x 10 grids; the GridWorld SB3 run uses the "
@@ -248,8 +253,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         "sb3": stable_baselines3.__version__, "torch": torch.__version__,
         "gymnasium": gymnasium.__version__, "numpy": np.__version__,
         "python": platform.python_version(), "sb3_net": (
-            "the built-in conv trunk (harness.nets.ConvTrunk) + the built-in dense layers"
+            "the built-in agent's own network for the env (harness.nets.ConvTrunk, re-centred "
+            "on GridWorld as the built-in dqn does, + the built-in dense layers)"
             if args.sb3_net == "harness" else "SB3 NatureCNN + the built-in dense layers"),
+        "flush_denormal": bool(args.flush_denormal),
         "load_before": loadavg(), "started": time.strftime("%Y-%m-%d %H:%M:%S"),
         "differences": hsb3.DIFFERENCES, "args": {k: str(v) for k, v in vars(args).items()},
     }
@@ -258,7 +265,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for task in tasks:
         steps = args.grid_steps if task.grid else args.steps
         plans = args.grid_eval_plans if task.grid else args.eval_plans
-        net = "auto" if (task.grid or args.sb3_net == "harness") else "nature"
+        net = "builtin" if (task.grid or args.sb3_net == "harness") else "nature"
         for seed in args.seeds:
             used: dict[str, int] = {}
             for impl, algo in runs_for(task):
@@ -274,7 +281,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     used[algo] = info["steps"]
                 ev = do_eval(task, agent, plans, args.eval_seed)
                 row = {"task": task.name, "env_id": task.env_id, "impl": impl, "algo": algo,
-                       "seed": seed, "net": net if impl == "sb3" else "auto", **info, **ev,
+                       "seed": seed, "net": net if impl == "sb3" else "builtin", **info, **ev,
                        "threads": torch.get_num_threads(), "load_before": load0,
                        "load_after": loadavg()}
                 row["steps_per_s"] = row["steps"] / row["train_wall_s"]

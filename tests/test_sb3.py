@@ -86,13 +86,28 @@ def _shapes(module: torch.nn.Module) -> list[tuple[int, ...]]:
     return [tuple(p.shape) for p in module.parameters()]
 
 
+def _same_q(model, agent, env, n: int = 16) -> None:
+    """Copy the built-in agent's weights into the SB3 Q-network: same Q-values."""
+    ours = agent.q
+    assert _shapes(model.q_net) == _shapes(ours)
+    with torch.no_grad():
+        for p_sb3, p_ours in zip(model.q_net.parameters(), ours.parameters()):
+            p_sb3.copy_(p_ours)
+    obs = np.stack([env.reset(seed=i)[0] for i in range(n)])
+    with torch.no_grad():
+        q_ours = ours(torch.from_numpy(obs)).numpy()
+        q_sb3 = model.q_net(model.policy.obs_to_tensor(obs)[0]).numpy()
+    np.testing.assert_allclose(q_sb3, q_ours, rtol=1e-4, atol=1e-5)
+
+
 def test_sb3_dqn_has_the_builtin_network_and_hyperparameters(discrete_env):
     model = hsb3.sb3_dqn(discrete_env, seed=0)
-    ours = QNetwork(discrete_env.observation_space.shape, 8, "auto")
-    assert _shapes(model.q_net) == _shapes(ours)
+    agent = make_agent("dqn", discrete_env)
+    _same_q(model, agent, discrete_env)
     assert isinstance(model.q_net.features_extractor, hsb3.HarnessCNN)
     assert model.q_net.features_extractor.kind == "paper"
-    cfg = make_agent("dqn", discrete_env).config
+    assert _shapes(model.q_net) == _shapes(QNetwork(discrete_env.observation_space.shape, 8, "paper"))
+    cfg = agent.config
     assert (model.gamma, model.batch_size, model.buffer_size, model.target_update_interval,
             model.learning_starts) == (cfg.gamma, cfg.batch_size, cfg.buffer_size,
                                        cfg.target_update_interval, cfg.learning_starts)
@@ -101,6 +116,14 @@ def test_sb3_dqn_has_the_builtin_network_and_hyperparameters(discrete_env):
     assert opt.defaults["alpha"] == cfg.rms_alpha and opt.defaults["lr"] == pytest.approx(cfg.lr)
     assert (model.exploration_initial_eps, model.exploration_final_eps,
             model.exploration_fraction) == (cfg.eps_start, cfg.eps_end, cfg.eps_fraction)
+
+
+def test_sb3_dqn_gridworld_gets_the_builtin_recentred_network():
+    env = gymnasium.make("harness/GridWorld-v0")
+    model = hsb3.sb3_dqn(env, seed=0, buffer_size=1000)
+    agent = make_agent("dqn", env, buffer_size=1000)
+    _same_q(model, agent, env)
+    assert (model.q_net.features_extractor.trunk.centre is not None) == (agent.q.trunk.centre is not None)
 
 
 def test_sb3_nature_cnn_option(discrete_env):
@@ -113,9 +136,10 @@ def test_sb3_nature_cnn_option(discrete_env):
 def test_sb3_td3_has_the_builtin_networks(continuous_env):
     model = hsb3.sb3_td3(continuous_env, seed=0)
     shape = continuous_env.observation_space.shape
-    assert _shapes(model.actor) == _shapes(Actor(shape, 2, "auto"))
+    agent = make_agent("td3", continuous_env)
+    assert _shapes(model.actor) == _shapes(agent.actor) == _shapes(Actor(shape, 2, "paper"))
     # SB3's twin critics share one trunk: trunk + two of our dense heads
-    ours = Critic(shape, 2, "auto")
+    ours = Critic(shape, 2, "paper")
     sb3_critic = _shapes(model.critic)
     trunk = _shapes(ours.trunk)
     head = _shapes(ours.head)

@@ -30,13 +30,14 @@ from harness.agent import (
     view_centre,
 )
 from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
-from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
+from harness.replay import DEFAULT_CAPACITY, ReplayBuffer, n_step_transitions
 
 
 @dataclass
 class DQNConfig(AgentConfig):
     net: str = hp("auto", "network: 'paper' (original CNN), 'small' (tiny grids), 'auto' (paper if H, W >= 36)")
     gamma: float = hp(0.95, "discount factor (original code)")
+    n_step: int = hp(1, "n-step returns within each episode (1: one-step Q-learning, the paper)")
     optimizer: str = hp("rmsprop", "'rmsprop' (the original) or 'adam'")
     lr: float = hp(0.00025, "learning rate (original code, RMSprop)")
     rms_alpha: float = hp(0.95, "RMSprop smoothing constant rho (Keras rho / torch alpha)")
@@ -50,6 +51,7 @@ class DQNConfig(AgentConfig):
     eps_end: float = hp(0.1, "final epsilon")
     eps_fraction: float = hp(0.5, "fraction of all training plans over which epsilon decays")
     double_dqn: bool = hp(False, "use Double DQN targets (online argmax, target value)")
+    dueling: bool = hp(False, "dueling head: Q = V + A - mean(A) (Wang et al. 2016)")
     loss: str = hp("mse", "'mse' (the paper's squared TD error) or 'huber'")
     max_grad_norm: float = hp(0.0, "clip the gradient norm to this (0: no clipping)")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
@@ -64,6 +66,7 @@ class DQNConfig(AgentConfig):
         check_range(o, "gamma", self.gamma, 0.0, 1.0)
         check_range(o, "lr", self.lr, 0.0, lo_open=True)
         check_range(o, "batch_size", self.batch_size, 1)
+        check_range(o, "n_step", self.n_step, 1)
         check_range(o, "buffer_size", self.buffer_size, 1)
         check_range(o, "target_update_interval", self.target_update_interval, 1)
         for name in ("eps_start", "eps_end", "eps_fraction"):
@@ -84,8 +87,8 @@ class DQN(BaseAgent):
         self.precision = resolve_precision(c.precision)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         with seeded_torch(self.seed):
-            self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre)
-            self.q_target = QNetwork(self.obs_shape, self.n_actions, c.net, centre)
+            self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)
+            self.q_target = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)
         hard_update(self.q_target, self.q)
         self.q_target.requires_grad_(False)
         groups = param_groups(self.q, c.l2)
@@ -109,7 +112,11 @@ class DQN(BaseAgent):
         return int(q.argmax(1).item())
 
     def observe(self, transitions) -> None:
-        self.replay.extend(transitions)
+        c: DQNConfig = self.config
+        if c.n_step > 1:
+            self.replay.extend(*n_step_transitions(transitions, c.n_step, c.gamma))
+        else:
+            self.replay.extend(transitions)
 
     def update(self) -> dict[str, float]:
         c: DQNConfig = self.config
@@ -123,6 +130,7 @@ class DQN(BaseAgent):
         actions = torch.from_numpy(b.actions)
         rewards = torch.from_numpy(b.rewards)
         not_done = 1.0 - torch.from_numpy(b.terminated)
+        discount = c.gamma if b.discounts is None else torch.from_numpy(b.discounts)
 
         with autocast(self.precision):
             with torch.no_grad():
@@ -132,7 +140,7 @@ class DQN(BaseAgent):
                     next_v = next_q.gather(1, best).squeeze(1)
                 else:
                     next_v = next_q.max(1).values
-                target = rewards + c.gamma * not_done * next_v
+                target = rewards + discount * not_done * next_v
             q = self.q(obs).float().gather(1, actions[:, None]).squeeze(1)
         loss = F.mse_loss(q, target) if c.loss == "mse" else F.smooth_l1_loss(q, target)
 

@@ -79,6 +79,6 @@ class SymmetryAugmentation(BaseAugmentation):
                 obs[idx] = transform_obs(batch.obs[idx], syms[g])
                 next_obs[idx] = transform_obs(batch.next_obs[idx], syms[g])
                 actions[idx] = self.geom.actions(batch.actions[idx], syms[g])
-            return SampleBatch(obs, actions, batch.rewards, next_obs, batch.terminated)
+            return batch._replace(obs=obs, actions=actions, next_obs=next_obs)
 
         return transform

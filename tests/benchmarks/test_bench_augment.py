@@ -113,3 +113,25 @@ def test_bench_single_local_view(benchmark, discrete_episode):
     view = benchmark(one)
     assert view.shape == episode[0].obs.shape and view.dtype == np.uint8
     benchmark.extra_info["views_per_s"] = round(1 / benchmark.stats.stats.median)
+
+
+def test_bench_dqn_update_steady_state(benchmark):
+    """A DQN update after 200 steps of real training (GridWorld, small CNN).
+
+    test_bench_agents.py times updates of fresh networks; this one times them once training
+    has shaped the weights, which is where slow paths such as denormal floats show up
+    (RMSprop with the L2 term drives the dense weights of dead units towards zero).
+    ``extra_info["denormal_weights"]`` counts subnormal float32 weights.
+    """
+    import torch
+
+    from harness.training import train
+
+    env = gymnasium.make("harness/GridWorld-v0")
+    agent = make_agent("dqn", env, seed=0)
+    train(agent, env, plans=10**6, seed=0, max_steps=200)
+    benchmark.pedantic(agent.update, rounds=20, iterations=1, warmup_rounds=2)
+    tiny = torch.finfo(torch.float32).tiny
+    benchmark.extra_info["denormal_weights"] = int(sum(
+        ((p.abs() < tiny) & (p != 0)).sum().item() for p in agent.q.parameters()))
+    benchmark.extra_info["updates_per_s"] = round(1 / benchmark.stats.stats.median, 1)
