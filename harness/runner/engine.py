@@ -46,7 +46,13 @@ def cell_status(out_dir: Path, cell: Cell) -> str | None:
         res = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError):
         return None
-    return res.get("status") if res.get("cell") == cell.key else None
+    if res.get("cell") != cell.key:
+        return None
+    cfg = res.get("config", {})
+    if res.get("status") == "ok" and (cfg.get("train") != cell.train.model_dump()
+                                      or cfg.get("evaluate") != cell.evaluate.model_dump()):
+        return None  # written with other budgets (another --scale): not this run's result
+    return res.get("status")
 
 
 class _Lock:
@@ -180,7 +186,21 @@ class _QueueProgress:
             self.events.put_nowait(data)
 
 
+def _die_with_parent() -> None:
+    """Linux: a worker gets SIGKILL when the `harness run` process dies, so a killed run never
+    leaves workers behind that write into the output directory later."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            import signal
+
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+
+
 def _init_worker(threads: int, environ: dict[str, str]) -> None:
+    _die_with_parent()
     os.environ.update(environ)
     import torch
 
