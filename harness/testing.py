@@ -860,11 +860,15 @@ def check_augmentation(augmentation: Any, *, env_factory: Callable[[str], Any] |
                 np.array([t.reward for t in flat], dtype=np.float32),
                 np.stack([t.next_obs for t in flat]),
                 np.array([t.terminated for t in flat], dtype=np.float32))
-            keep = SampleBatch(*(x.copy() for x in batch))
+            keep = SampleBatch(*(None if x is None else x.copy() for x in batch))
             out = fn(batch, rng)
             fail.check(isinstance(out, SampleBatch), "sample_transform",
                        f"the sample transform returned {type(out).__name__}, not a SampleBatch")
             for f_name, a, b in zip(SampleBatch._fields, out, keep):
+                if a is None or b is None:  # optional fields (e.g. n-step discounts)
+                    fail.check(a is None and b is None, "sample_transform",
+                               f"batch field {f_name} appeared or vanished")
+                    continue
                 fail.check(a.shape == b.shape and a.dtype == b.dtype, "sample_transform",
                            f"batch field {f_name}: {a.dtype} {a.shape} -> {b.dtype} {b.shape}")
             for f_name, a, b in zip(SampleBatch._fields, batch, keep):

@@ -7,7 +7,7 @@
 #     and `greedy` (steers at the planner's goal: what the planner alone gives).
 #
 # Budgets, chosen knowingly: the paper CNN costs ~1.7 GFLOP per update at batch 32, so the
-# gradient updates, not the simulator, bound the run. `updates_per_step: 0.5` halves them
+# gradient updates, not the simulator, bound the run. `updates_per_step: 0.25` quarters them
 # (the paper: 1); `precision: auto` uses bf16 autocast where the CPU has AMX/AVX512-BF16.
 # Paper size is 40 x (1000 + 100) plans per cell: see suites/paper-*.yaml.
 name: quick
@@ -23,5 +23,5 @@ planners:
 train_maps: [toy-horizontal, halifax]
 test_maps: [toy-horizontal, toy-vertical, toy-diagonal, halifax, montreal]
 env: {d_max: 0.02, obstacles: 30}
-train: {batches: 2, plans: 400, test_plans: 50, updates_per_step: 0.5}
-evaluate: {plans: 200}
+train: {batches: 2, plans: 150, test_plans: 30, updates_per_step: 0.25}
+evaluate: {plans: 100}
