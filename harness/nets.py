@@ -3,8 +3,8 @@
 ``net="paper"``: the original VNPLV/CVN CNN — conv 32@4x4/2 -> 64@4x4/2 -> 64@3x3/2 ->
 64@2x2/1 -> dense 1024 -> 256 -> 128 -> 32 -> outputs, ReLU (needs H, W >= 26; 51 x 51 gives
 1,024 flattened features). ``net="small"``: conv 16@3x3/2 -> 32@3x3/2 (padding 1) -> dense 256 ->
-outputs, for tiny grids (GridWorld 10 x 10) where the paper CNN cannot run (0.33 MFLOP
-per 19 x 19 view, 40 x less than the paper CNN on 51 x 51).
+outputs, for tiny grids (GridWorld 10 x 10) where the paper CNN cannot run (0.66 MFLOP
+per 19 x 19 view; the paper CNN: 13.6 MFLOP per 51 x 51 view).
 
 Views that are not centred on the agent (GridWorld shows the whole grid) can be
 re-centred on the agent pixel first (``centre=(agent_value, pad_value)``,
@@ -105,7 +105,7 @@ class ConvTrunk(nn.Module):
                 nn.Flatten())
         else:
             self.convs = nn.Sequential(
-                nn.Conv2d(c, 16, 3, stride=1, padding=1), nn.ReLU(),
+                nn.Conv2d(c, 16, 3, stride=2, padding=1), nn.ReLU(),
                 nn.Conv2d(16, 32, 3, stride=2, padding=1), nn.ReLU(),
                 nn.Flatten())
         with torch.no_grad():

@@ -29,7 +29,7 @@ class ReplayBuffer:
     """
 
     def __init__(self, capacity: int, obs_shape: Sequence[int], action_shape: Sequence[int] = (),
-                 seed: int = 0):
+                 seed: int = 0, discounts: bool = False):
         if int(capacity) < 1:
             raise ConfigError(f"replay capacity must be >= 1, got {capacity}")
         self.capacity = int(capacity)
@@ -42,7 +42,8 @@ class ReplayBuffer:
                                 dtype=np.int64 if self.discrete else np.float32)
         self.rewards = np.zeros(self.capacity, dtype=np.float32)
         self.terminated = np.zeros(self.capacity, dtype=np.float32)
-        self.discounts: np.ndarray | None = None  # per-transition discounts (n-step), on demand
+        #: per-transition bootstrap discounts (n-step returns), when asked for
+        self.discounts = np.zeros(self.capacity, dtype=np.float32) if discounts else None
         self.pos = 0
         self.full = False
         self.added = 0  # transitions ever added
@@ -62,10 +63,10 @@ class ReplayBuffer:
     def add(self, obs: np.ndarray, action: Any, reward: float, next_obs: np.ndarray,
             terminated: bool, discount: float | None = None) -> None:
         i = self.pos
-        if discount is not None and self.discounts is None:
-            self.discounts = np.zeros(self.capacity, dtype=np.float32)
+        if (discount is None) != (self.discounts is None):
+            raise ConfigError("add(): pass a discount exactly when the buffer stores discounts")
         if self.discounts is not None:
-            self.discounts[i] = np.nan if discount is None else discount
+            self.discounts[i] = discount
         self.obs[i] = obs
         self.next_obs[i] = next_obs
         self.actions[i] = action
@@ -79,12 +80,14 @@ class ReplayBuffer:
                discounts: Sequence[float] | None = None) -> None:
         """Add many transitions (vectorised copies into the ring).
 
-        ``discounts``: the bootstrap discount of each (``gamma ** n`` for n-step returns);
-        once given, the buffer keeps a discount per slot and batches carry them.
+        ``discounts``: the bootstrap discount of each (``gamma ** k`` for k-step returns),
+        required exactly when the buffer was built with ``discounts=True``.
         """
         n = len(transitions)
         if n == 0:
             return
+        if (discounts is None) != (self.discounts is None):
+            raise ConfigError("extend(): pass discounts exactly when the buffer stores discounts")
         if discounts is not None and len(discounts) != n:
             raise ConfigError("extend(): one discount per transition expected")
         if n > self.capacity:
@@ -99,9 +102,7 @@ class ReplayBuffer:
                                        dtype=self.actions.dtype).reshape(n, *self.action_shape)
         self.rewards[idx] = [t.reward for t in transitions]
         self.terminated[idx] = [float(t.terminated) for t in transitions]
-        if discounts is not None:
-            if self.discounts is None:
-                self.discounts = np.zeros(self.capacity, dtype=np.float32)
+        if self.discounts is not None:
             self.discounts[idx] = discounts
         self.full = self.full or self.pos + n >= self.capacity
         self.pos = int((self.pos + n) % self.capacity)

@@ -105,9 +105,10 @@ def run_sb3(task: Task, algo: str, steps: int, seed: int, net: str) -> tuple[Any
                                   "updates": int(getattr(model, "_n_updates", 0))}
 
 
-def run_builtin(task: Task, algo: str, steps: int, seed: int) -> tuple[Any, dict[str, Any]]:
+def run_builtin(task: Task, algo: str, steps: int, seed: int,
+                hyperparams: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
     env = make_env(task)
-    agent = make_agent(algo, env, seed=seed)
+    agent = make_agent(algo, env, seed=seed, **(hyperparams or {}))
     wrapped = hsb3.StepScheduled(agent, steps)
     t0 = time.perf_counter()
     res = train(wrapped, env, plans=10**9, seed=seed, max_steps=steps)
@@ -169,7 +170,8 @@ def summarise(rows: list[dict[str, Any]], tasks: Sequence[Task]) -> list[dict[st
 def markdown(rows: list[dict[str, Any]], ratios: list[dict[str, Any]], meta: dict[str, Any]) -> str:
     lines = [f"Command: `{meta['command']}`  ",
              f"Machine: {meta['cpu']}, {meta['cores']} cores, torch threads {meta['threads']}"
-             f"{', flush-denormal on' if meta['flush_denormal'] else ''}; "
+             f"{', flush-denormal on' if meta['flush_denormal'] else ''}"
+             f"{''.join(f', built-in {a} with {d}' for a, d in meta['builtin_hyperparameters'].items())}; "
              f"load average {meta['load_before']} before, {meta['load_after']} after "
              f"(shared machine: other jobs ran at the same time).  ",
              f"Versions: stable-baselines3 {meta['sb3']}, torch {meta['torch']}, gymnasium "
@@ -229,6 +231,9 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                    help="SB3 features extractor: the built-in conv trunk (default) or NatureCNN")
     p.add_argument("--threads", type=int, default=None,
                    help="torch intra-op threads (default: torch's, one per core)")
+    p.add_argument("--hp", action="append", default=[], metavar="AGENT.NAME=VALUE",
+                   help="a hyper-parameter of a built-in agent, e.g. --hp dqn.loss=huber "
+                        "(YAML value; repeatable)")
     p.add_argument("--flush-denormal", action="store_true",
                    help="torch.set_flush_denormal(True) for the whole run (both implementations)")
     p.add_argument("--no-reference", action="store_true", help="skip the greedy/random rows")
@@ -236,8 +241,22 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
+def parse_hp(items: Sequence[str]) -> dict[str, dict[str, Any]]:
+    import yaml
+
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        agent, dot, name = key.partition(".")
+        if not sep or not dot or not agent or not name:
+            raise SystemExit(f"compare_sb3: --hp wants AGENT.NAME=VALUE, got {item!r}")
+        out.setdefault(agent, {})[name] = yaml.safe_load(value)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
+    hps = parse_hp(args.hp)
     if args.threads:
         torch.set_num_threads(args.threads)
     if args.flush_denormal:
@@ -256,7 +275,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "the built-in agent's own network for the env (harness.nets.ConvTrunk, re-centred "
             "on GridWorld as the built-in dqn does, + the built-in dense layers)"
             if args.sb3_net == "harness" else "SB3 NatureCNN + the built-in dense layers"),
-        "flush_denormal": bool(args.flush_denormal),
+        "flush_denormal": bool(args.flush_denormal), "builtin_hyperparameters": hps,
         "load_before": loadavg(), "started": time.strftime("%Y-%m-%d %H:%M:%S"),
         "differences": hsb3.DIFFERENCES, "args": {k: str(v) for k, v in vars(args).items()},
     }
@@ -277,7 +296,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     budget = used.get(partner, steps)
                     agent, info = run_sb3(task, algo, budget, seed, net)
                 else:
-                    agent, info = run_builtin(task, algo, steps, seed)
+                    agent, info = run_builtin(task, algo, steps, seed, hps.get(algo))
                     used[algo] = info["steps"]
                 ev = do_eval(task, agent, plans, args.eval_seed)
                 row = {"task": task.name, "env_id": task.env_id, "impl": impl, "algo": algo,

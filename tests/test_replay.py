@@ -92,3 +92,42 @@ def test_full_size_buffer_memory_is_under_550_mb():
     buf = ReplayBuffer(DEFAULT_CAPACITY, (1, 51, 51))
     assert buf.nbytes <= 550 * 10**6
     assert buf.nbytes >= 2 * DEFAULT_CAPACITY * 51 * 51  # images really stored (uint8, twice)
+
+
+def test_n_step_returns_within_streams():
+    from harness.replay import n_step_transitions
+
+    def step(i, term=False, **info):
+        return Transition(np.full((1, 2, 2), i, np.uint8), i % 4, float(i + 1),
+                          np.full((1, 2, 2), i + 1, np.uint8), term, False, info)
+
+    real = [step(i) for i in range(4)] + [step(4, term=True)]
+    rot = [t._replace(info={"augmented": "sar", "symmetry": (False, 1)}) for t in real]
+    her = [step(9, term=True, augmented="her")]
+    mixed = [x for pair in zip(real, rot) for x in pair] + her
+    out, disc = n_step_transitions(mixed, 3, 0.5)
+    assert len(out) == len(mixed) == len(disc)
+    first = out[0]  # real step 0: r0 + .5 r1 + .25 r2, next state after step 2
+    assert first.reward == pytest.approx(1 + 0.5 * 2 + 0.25 * 3) and disc[0] == pytest.approx(0.125)
+    assert first.next_obs[0, 0, 0] == 3 and not first.terminated
+    assert out[1].reward == first.reward  # its rotated copy: same stream structure
+    near_end = out[2 * 3]  # real step 3: r3 + .5 r4, stops at the terminal step 4
+    assert near_end.reward == pytest.approx(4 + 0.5 * 5) and near_end.terminated
+    assert disc[6] == pytest.approx(0.25)
+    assert out[-1].reward == 10.0 and disc[-1] == 0.5  # HER: one step
+    one, d1 = n_step_transitions(real, 1, 0.9)
+    assert one == real and d1 == [0.9] * 5
+
+
+def test_discounts_stored_and_sampled():
+    plain = ReplayBuffer(10, (1, 5, 5), seed=0)
+    plain.extend([_t(i) for i in range(6)])
+    assert plain.sample(4).discounts is None
+    with pytest.raises(ConfigError, match="discounts"):
+        plain.extend([_t(0)], discounts=[0.5])
+    buf = ReplayBuffer(10, (1, 5, 5), seed=0, discounts=True)
+    buf.extend([_t(i) for i in range(6)], discounts=[0.5, 0.25] * 3)
+    b = buf.sample(64)
+    np.testing.assert_allclose(b.discounts, np.where(b.rewards % 2 == 0, 0.5, 0.25))
+    with pytest.raises(ConfigError, match="discounts"):
+        buf.extend([_t(0)])

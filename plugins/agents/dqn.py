@@ -96,7 +96,8 @@ class DQN(BaseAgent):
             self.optimizer = adam(groups, c.lr)
         else:
             self.optimizer = rmsprop(groups, c.lr, c.rms_alpha, c.rms_eps)
-        self.replay = ReplayBuffer(c.buffer_size, self.obs_shape, (), seed=self.seed + 1)
+        self.replay = ReplayBuffer(c.buffer_size, self.obs_shape, (), seed=self.seed + 1,
+                                   discounts=c.n_step > 1)
         self.updates = 0
 
     @property
