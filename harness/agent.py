@@ -27,6 +27,7 @@ and ``Config`` (a dataclass of hyper-parameters with documented defaults).
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import difflib
 import functools
@@ -77,7 +78,10 @@ class Agent(Protocol):
         """Fraction in [0, 1] of the whole training run done (plans), for schedules."""
 
     def state_dict(self) -> dict[str, Any]:
-        """Everything needed to restore the agent: tensors and plain values only."""
+        """Everything needed to restore the agent: tensors and plain values only.
+
+        A snapshot: later training must not change it (the runner keeps the best batch's
+        ``state_dict()`` in memory and restores it after the last batch)."""
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
         """Restore from :meth:`state_dict`; a mismatch raises :class:`CheckpointError`."""
@@ -307,6 +311,24 @@ def autocast(precision: str) -> contextlib.AbstractContextManager:
     return contextlib.nullcontext()
 
 
+def configure_torch(num_threads: int | None = None, flush_denormal: bool = True) -> None:
+    """Process-wide torch settings for CPU training; call it first thing in a process.
+
+    ``flush_denormal``: flush denormal floats to zero (``torch.set_flush_denormal``). On
+    real local views the paper CNN's update runs about 5x faster with it (denormal
+    intermediates in the convolutions are slow on x86); it changes nothing that matters
+    numerically (values below 1.2e-38). The flag is per thread: set before torch starts its
+    worker threads (first parallel operation, or :func:`torch.set_num_threads`), the workers
+    inherit it. ``num_threads``: torch intra-op threads (``None``: leave as is).
+    """
+    import torch
+
+    if flush_denormal:
+        torch.set_flush_denormal(True)
+    if num_threads is not None:
+        torch.set_num_threads(int(num_threads))
+
+
 @contextlib.contextmanager
 def seeded_torch(seed: int) -> Iterator[None]:
     """Run a block (network construction) with torch's global RNG seeded, then restore it."""
@@ -400,7 +422,8 @@ class BaseAgent:
             "config": dataclasses.asdict(self.config),
             "progress": self.progress,
             "rng": _rng_state(self.rng),
-            "state": self._state(),
+            # nn.Module / optimizer state dicts hold references to the live tensors: copy them
+            "state": copy.deepcopy(self._state()),
         }
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:

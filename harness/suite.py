@@ -25,6 +25,25 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class TrainOverride(_Strict):
+    """Per-agent changes to the suite's ``train`` budget (any subset of its fields)."""
+
+    batches: int | None = Field(None, ge=1)
+    plans: int | None = Field(None, ge=1)
+    test_plans: int | None = Field(None, ge=1)
+    updates_per_step: float | None = Field(None, gt=0)
+
+    def apply(self, base: TrainSpec) -> TrainSpec:
+        return base.model_copy(update=self.model_dump(exclude_none=True))
+
+
+class TrainSpec(_Strict):
+    batches: int = Field(2, ge=1, description="training batches; the best by test RATD is kept")
+    plans: int = Field(200, ge=1, description="training plans per batch (paper: 1000)")
+    test_plans: int = Field(50, ge=1, description="test plans after each batch (paper: 100)")
+    updates_per_step: float = Field(1.0, gt=0, description="gradient updates per env step")
+
+
 class AgentSpec(_Strict):
     """One agent entry: a registry name, an optional label and parameters."""
 
@@ -35,6 +54,8 @@ class AgentSpec(_Strict):
     #: restrict this agent to some of the suite's train maps / augmentations (default: all)
     train_maps: list[str] | None = None
     augmentations: list[str] | None = None
+    #: this agent's training budget, over the suite's ``train`` (e.g. more plans for the grid world)
+    train: TrainOverride | None = None
 
     @property
     def display(self) -> str:
@@ -51,13 +72,6 @@ class PlannerPair(_Strict):
     simplifier: str = "rdp"
     planner_params: dict[str, Any] = Field(default_factory=dict)
     simplifier_params: dict[str, Any] = Field(default_factory=dict)
-
-
-class TrainSpec(_Strict):
-    batches: int = Field(2, ge=1, description="training batches; the best by test RATD is kept")
-    plans: int = Field(200, ge=1, description="training plans per batch (paper: 1000)")
-    test_plans: int = Field(50, ge=1, description="test plans after each batch (paper: 100)")
-    updates_per_step: float = Field(1.0, gt=0, description="gradient updates per env step")
 
 
 class EvaluateSpec(_Strict):
@@ -237,8 +251,9 @@ def expand(suite: Suite) -> list[Cell]:
             continue
         kind = _map_kind(tmap.name)
         tests = tuple(m for m in test_maps if _map_kind(m.name) == kind)
+        train = agent.train.apply(suite.train) if agent.train is not None else suite.train
         cells.append(Cell(suite.name, agent, aug, pair, tmap, setting, seed, tests,
-                          suite.train, suite.evaluate))
+                          train, suite.evaluate))
     return sorted(cells, key=lambda c: c.dirname)
 
 

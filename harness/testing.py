@@ -333,7 +333,8 @@ def check_agent(agent: Any, *, env_factory: Callable[[str], Any] | None = None,
             fail.check(_valid_action(env.action_space, action), "act",
                        f"act(obs, explore=False) returned {action!r}, not an action of "
                        f"{env.action_space}")
-        before = _state_digest(a.state_dict())
+        snapshot = a.state_dict()
+        before = _state_digest(snapshot)
         metrics_seen: list[Mapping[str, Any]] = []
         for ep in episodes:
             a.observe(ep)
@@ -357,6 +358,9 @@ def check_agent(agent: Any, *, env_factory: Callable[[str], Any] | None = None,
                        "(e.g. batch_size=8, learning_starts=8) or require_learning=False")
             fail.check(_states_differ(before, _state_digest(a.state_dict())), "update",
                        "update() returned metrics but state_dict() did not change")
+            fail.check(not _states_differ(before, _state_digest(snapshot)), "state_dict",
+                       "a state_dict() taken before update() changed with it: return copies "
+                       "(copy.deepcopy), not references to the live tensors")
         if not learns:
             fail.check(not metrics_seen, "capabilities",
                        "learns=False but update() returned metrics")

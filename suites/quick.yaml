@@ -13,7 +13,15 @@
 name: quick
 seeds: [0]
 agents:
-  - {name: dqn, label: VNPLV, params: {precision: auto}}
+  # the grid world: DQN with the grid-world settings of docs/agents.md (the vessel defaults
+  # learn a 10 x 10 grid far too slowly), more plans at half an update per step
+  - name: dqn
+    label: DQN
+    train_maps: [toy-horizontal]
+    params: {optimizer: adam, lr: 0.002, l2: 0.0, batch_size: 64, dueling: true, double_dqn: true,
+             target_update_interval: 50, eps_fraction: 0.2, eps_end: 0.05}
+    train: {batches: 2, plans: 600, updates_per_step: 0.5}
+  - {name: dqn, label: VNPLV, train_maps: [halifax], params: {precision: auto}}
   - {name: ddpg, label: CVN, train_maps: [halifax], params: {precision: auto}}
   - {name: greedy, label: planner-only, augmentations: [none]}
   - {name: random, label: random, augmentations: [none]}

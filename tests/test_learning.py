@@ -8,7 +8,10 @@ plans, greedy as the planner-only reference. Figures are printed (``pytest -s``)
 
 from __future__ import annotations
 
+import os
+
 import gymnasium
+import numpy as np
 import pytest
 import torch
 
@@ -20,7 +23,7 @@ from harness.training import evaluate, train
 pytestmark = pytest.mark.slow
 
 
-@pytest.fixture(autouse=True)
+@pytest.fixture(autouse=True, scope="module")
 def _one_thread():
     """One intra-op thread: on a shared 2-core machine two threads collapse under contention."""
     n = torch.get_num_threads()
@@ -29,64 +32,98 @@ def _one_thread():
     torch.set_num_threads(n)
 
 
+def train_keep_best(agent, env, test_env, batches: int, plans: int, augmentation: str = "none",
+                    updates_per_step: float = 1.0, test_plans: int = 100) -> list[float]:
+    """The paper's protocol (and ``harness run``'s): train in batches, test after each on the
+    same held-out test plans, keep the best batch's weights. Returns the test RATD per batch."""
+    curve, best, best_state = [], -1.0, None
+    for b in range(batches):
+        train(agent, env, plans, augmentation, seed=b, updates_per_step=updates_per_step,
+              plan_offset=b * plans, total_plans=batches * plans)
+        ratd = evaluate(agent, test_env, test_plans, seed=777).ratd
+        curve.append(ratd)
+        if ratd > best:
+            best, best_state = ratd, agent.state_dict()
+    agent.load_state_dict(best_state)
+    return curve
+
+
 # -- grid world ---------------------------------------------------------------------------
-#: DQN settings of the grid tests (the vessel defaults learn too slowly for a one-minute test:
-#: L2 0.001 under an adaptive optimizer swamps the grid's 0.1-sized rewards)
-GRID_HP = dict(optimizer="adam", lr=1e-3, l2=0.0, dueling=True, double_dqn=True)
-GRID_PLANS = 700
-GRID_MIN_HORIZONTAL = 90  # the issue's target
+#: DQN settings of the grid tests (docs/agents.md, "Grid-world settings"): the vessel defaults
+#: (RMSprop 0.00025, L2 0.001, target copy every 200 updates, epsilon over half the run) learn
+#: the 10 x 10 grid far too slowly for a one-minute test. More plans with fewer updates per
+#: step beat more updates on fewer plans here (measured: 94 % at 1,200 plans x 0.5 updates per
+#: step against 60 % at 400 plans x 2).
+GRID_HP = dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True, double_dqn=True,
+               target_update_interval=50, eps_fraction=0.2, eps_end=0.05)
+GRID_BATCHES = 4
+GRID_PLANS = 400  # per batch
+GRID_UPS = 0.5  # about 10,500 updates: ~50 s on one core
+#: SAR stores four rotated copies per step, so the same network must learn four orientations:
+#: it gets a bigger minibatch and a third more plans (measured, seed 0: 86 % horizontal at
+#: 1,200 plans, 92 % at 1,600). Plain dqn does not catch up on vertical maps with more
+#: plans (23 % at 1,600).
+SAR_HP = {**GRID_HP, "batch_size": 128}
+SAR_BATCHES = 5
 EVAL_PLANS = 200
+#: RATD floors. Measured (seed 0): dqn 94 % horizontal / 12 % vertical; dqn+sar 92 % / 88 %;
+#: random ~5 %, greedy ~53 %.
+GRID_MIN_HORIZONTAL = 90.0
+GRID_MIN_SAR_GAIN_VERTICAL = 30.0
 
 
 def grid_env(family: str) -> GridWorldEnv:
     return GridWorldEnv(map=family, resample_layout=False)  # the map's seed-0 layout
 
 
-def train_grid(augmentation: str) -> dict[str, float]:
+def train_grid(augmentation: str, batches: int, hp: dict) -> dict[str, float]:
     env = grid_env("toy-horizontal")
-    agent = make_agent("dqn", env, seed=0, **GRID_HP)
-    train(agent, env, GRID_PLANS, augmentation, seed=0)
+    agent = make_agent("dqn", env, seed=0, **hp)
+    curve = train_keep_best(agent, env, grid_env("toy-horizontal"), batches, GRID_PLANS,
+                            augmentation, GRID_UPS)
     out = {fam: evaluate(agent, grid_env(fam), EVAL_PLANS, seed=1000).ratd
            for fam in ("toy-horizontal", "toy-vertical")}
-    print(f"\ngrid dqn+{augmentation}: {out}")
+    print(f"\ngrid dqn+{augmentation}: test RATD per batch {curve}, evaluation {out}")
     return out
 
 
 @pytest.fixture(scope="module")
 def grid_plain() -> dict[str, float]:
-    return train_grid("none")
+    return train_grid("none", GRID_BATCHES, GRID_HP)
 
 
 @pytest.fixture(scope="module")
 def grid_sar() -> dict[str, float]:
-    return train_grid("sar")
+    return train_grid("sar", SAR_BATCHES, SAR_HP)
 
 
 def test_grid_layouts_are_rotations():
     h, v = grid_env("toy-horizontal"), grid_env("toy-vertical")
     h.reset(seed=0)
     v.reset(seed=0)
-    assert (v.layout == torch.from_numpy(h.layout).rot90(1).numpy()).all()
+    assert (v.layout == np.rot90(h.layout)).all()
 
 
-@pytest.mark.xfail(strict=False, reason="learning target not yet verified at this budget (issue #5 left open)")
 def test_grid_dqn_learns_horizontal(grid_plain):
     env = grid_env("toy-horizontal")
     floor = evaluate(make_agent("random", env), env, EVAL_PLANS, seed=1000).ratd
     assert grid_plain["toy-horizontal"] >= GRID_MIN_HORIZONTAL
-    assert grid_plain["toy-horizontal"] > floor + 40
+    assert grid_plain["toy-horizontal"] > floor + 35
 
 
-@pytest.mark.xfail(strict=False, reason="learning target not yet verified at this budget (issue #5 left open)")
 def test_grid_sar_learns_horizontal_and_generalises_to_vertical(grid_plain, grid_sar):
     assert grid_sar["toy-horizontal"] >= GRID_MIN_HORIZONTAL
-    assert grid_sar["toy-vertical"] >= grid_plain["toy-vertical"] + 20
+    assert grid_sar["toy-vertical"] >= grid_plain["toy-vertical"] + GRID_MIN_SAR_GAIN_VERTICAL
 
 
 # -- Halifax ---------------------------------------------------------------------------------
 HALIFAX_EVAL = dict(plans=100, seed=12345)
-HALIFAX_DQN_PLANS = 300
-HALIFAX_DDPG_PLANS = 300
+#: (batches, plans per batch, updates per step), the agents' default hyper-parameters.
+#: dqn: at the paper's one update per step the default DQN reached 16-22 % after 100 plans and
+#: then fell to 0-4 % (measured); at 0.25 it reached 74-84 % after 300-400 plans.
+#: ddpg: at 0.25 updates per step it had not moved off random after 400 plans (560 updates);
+#: at one per step it reached 38 % after 300 plans (1,662 updates).
+HALIFAX_BUDGETS = {"dqn": (4, 100, 0.25), "ddpg": (3, 100, 1.0)}
 HALIFAX_MARGIN = 20  # RATD points above random on the same plans
 
 
@@ -118,17 +155,20 @@ def test_halifax_baselines(halifax, action_type):
     assert rnd < 20 and greedy > rnd + 40
 
 
-@pytest.mark.parametrize("name,action_type,plans", [("dqn", "discrete", HALIFAX_DQN_PLANS),
-                                                     pytest.param("ddpg", "continuous", HALIFAX_DDPG_PLANS,
-                                                                  marks=pytest.mark.xfail(
-                                                                      strict=False,
-                                                                      reason="DDPG collapsed at short budgets in the quick suite (issue #5)"))])
-def test_halifax_agent_beats_random(halifax, name, action_type, plans):
+@pytest.mark.parametrize("name,action_type", [("dqn", "discrete"), ("ddpg", "continuous")])
+def test_halifax_agent_beats_random(halifax, name, action_type):
     env = halifax(action_type)
+    test_env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02, action_type=action_type)
     agent = make_agent(name, env, seed=0)
-    tr = train(agent, env, plans, seed=0)
+    batches, plans, ups = HALIFAX_BUDGETS[name]
+    threads = torch.get_num_threads()
+    torch.set_num_threads(min(2, os.cpu_count() or 1))  # the paper CNN gains from two threads
+    try:
+        curve = train_keep_best(agent, env, test_env, batches, plans, "none", ups, test_plans=50)
+    finally:
+        torch.set_num_threads(threads)
     ratd = evaluate(agent, env, **HALIFAX_EVAL).ratd
     rnd = _ratd("random", env)
-    print(f"\nhalifax {name}: {tr.updates} updates in {tr.wall_s:.0f} s -> RATD {ratd:.0f} % "
+    print(f"\nhalifax {name}: test RATD per batch {curve} -> evaluation RATD {ratd:.0f} % "
           f"(random {rnd:.0f} %)")
     assert ratd >= rnd + HALIFAX_MARGIN

@@ -94,6 +94,24 @@ def test_grid_and_real_maps_in_one_suite_test_on_their_own_kind():
     assert len(cells) == 4 + 2 + 2
 
 
+def test_agent_train_override_changes_only_its_cells_and_scales():
+    from harness.runner.engine import scale_suite
+
+    text = GOOD.replace("- {name: ddpg, label: C1}",
+                        "- {name: ddpg, label: C1, train: {plans: 40, updates_per_step: 0.5}}")
+    suite = parse_suite(text, "override.yaml")
+    cells = expand(suite)
+    c1 = {c.train for c in cells if c.agent.display == "C1"}
+    others = {c.train for c in cells if c.agent.display != "C1"}
+    assert c1 == {suite.train.model_copy(update={"plans": 40, "updates_per_step": 0.5})}
+    assert others == {suite.train}
+    scaled = {c.train for c in expand(scale_suite(suite, 0.5)) if c.agent.display == "C1"}
+    assert [(t.batches, t.plans, t.test_plans, t.updates_per_step) for t in scaled] == [(1, 20, 2, 0.5)]
+    with pytest.raises(ConfigError, match="plan"):
+        parse_suite(GOOD.replace("- {name: ddpg, label: C1}",
+                                 "- {name: ddpg, label: C1, train: {plan: 40}}"), "bad.yaml")
+
+
 def test_train_map_without_test_map_of_its_kind_is_refused():
     bad = GOOD.replace("test_maps: [halifax, montreal]", "test_maps: [toy-vertical]")
     with pytest.raises(ConfigError, match="no test map is"):

@@ -245,7 +245,14 @@ def scale_suite(suite: Suite, scale: float) -> Suite:
     train = suite.train.model_copy(update={"batches": sc(suite.train.batches), "plans": sc(suite.train.plans),
                                            "test_plans": sc(suite.train.test_plans)})
     evaluate = suite.evaluate.model_copy(update={"plans": sc(suite.evaluate.plans)})
-    return suite.model_copy(update={"train": train, "evaluate": evaluate})
+    agents = []
+    for agent in suite.agents:
+        if agent.train is not None:
+            counts = {k: sc(v) for k in ("batches", "plans", "test_plans")
+                      if (v := getattr(agent.train, k)) is not None}
+            agent = agent.model_copy(update={"train": agent.train.model_copy(update=counts)})
+        agents.append(agent)
+    return suite.model_copy(update={"train": train, "evaluate": evaluate, "agents": agents})
 
 
 def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool = False,

@@ -29,6 +29,7 @@ from harness.agent import (
     autocast,
     check_choice,
     check_range,
+    configure_torch,
     hp,
     resolve_precision,
     seeded_torch,
@@ -66,6 +67,7 @@ class DDPGConfig(AgentConfig):
     noise_final: float = hp(1.0, "final noise scale (multiplies sigma) when decaying")
     max_grad_norm: float = hp(0.0, "clip gradient norms to this (0: no clipping)")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
+    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, process-wide): ~5x faster updates on real views")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
 
     def __post_init__(self) -> None:
@@ -112,6 +114,8 @@ class DDPG(BaseAgent):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: DDPGConfig = self.config
         self.precision = resolve_precision(c.precision)
+        if c.flush_denormal:
+            configure_torch(flush_denormal=True)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         with seeded_torch(self.seed):
             self.actor = Actor(self.obs_shape, self.action_dim, c.net, centre)

@@ -23,6 +23,7 @@ from harness.agent import (
     autocast,
     check_choice,
     check_range,
+    configure_torch,
     hp,
     linear_schedule,
     resolve_precision,
@@ -55,6 +56,7 @@ class DQNConfig(AgentConfig):
     loss: str = hp("mse", "'mse' (the paper's squared TD error) or 'huber'")
     max_grad_norm: float = hp(0.0, "clip the gradient norm to this (0: no clipping)")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
+    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, process-wide): ~5x faster updates on real views")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast; fast on AMX/AVX512-BF16 CPUs) or 'auto'")
 
     def __post_init__(self) -> None:
@@ -85,6 +87,8 @@ class DQN(BaseAgent):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: DQNConfig = self.config
         self.precision = resolve_precision(c.precision)
+        if c.flush_denormal:
+            configure_torch(flush_denormal=True)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         with seeded_torch(self.seed):
             self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)

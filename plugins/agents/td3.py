@@ -23,6 +23,7 @@ from harness.agent import (
     autocast,
     check_choice,
     check_range,
+    configure_torch,
     hp,
     resolve_precision,
     seeded_torch,
@@ -59,6 +60,7 @@ class TD3Config(AgentConfig):
     target_noise_clip: float = hp(0.5, "clip of the target-policy smoothing noise")
     max_grad_norm: float = hp(0.0, "clip gradient norms to this (0: no clipping)")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
+    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, process-wide): ~5x faster updates on real views")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
 
     def __post_init__(self) -> None:
@@ -88,6 +90,8 @@ class TD3(BaseAgent):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: TD3Config = self.config
         self.precision = resolve_precision(c.precision)
+        if c.flush_denormal:
+            configure_torch(flush_denormal=True)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         shape, dim = self.obs_shape, self.action_dim
         with seeded_torch(self.seed):
