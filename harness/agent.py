@@ -311,22 +311,53 @@ def autocast(precision: str) -> contextlib.AbstractContextManager:
     return contextlib.nullcontext()
 
 
-def configure_torch(num_threads: int | None = None, flush_denormal: bool = True) -> None:
-    """Process-wide torch settings for CPU training; call it first thing in a process.
-
-    ``flush_denormal``: flush denormal floats to zero (``torch.set_flush_denormal``). On
-    real local views the paper CNN's update runs about 5x faster with it (denormal
-    intermediates in the convolutions are slow on x86); it changes nothing that matters
-    numerically (values below 1.2e-38). The flag is per thread: set before torch starts its
-    worker threads (first parallel operation, or :func:`torch.set_num_threads`), the workers
-    inherit it. ``num_threads``: torch intra-op threads (``None``: leave as is).
-    """
+def configure_torch(num_threads: int | None = None, flush_denormal: bool = False) -> None:
+    """Process-wide torch settings for CPU training (``num_threads``: intra-op threads,
+    ``None`` leaves it; ``flush_denormal``: flush denormal floats to zero for the whole
+    process, which also changes numpy's arithmetic — the built-in agents instead flush only
+    inside their own calls, see :func:`denormals_flushed`)."""
     import torch
 
     if flush_denormal:
         torch.set_flush_denormal(True)
     if num_threads is not None:
         torch.set_num_threads(int(num_threads))
+
+
+@contextlib.contextmanager
+def denormals_flushed(enabled: bool = True) -> Iterator[None]:
+    """Flush denormal floats to zero inside the block (``torch.set_flush_denormal``), then
+    turn it off again (the process default; torch has no getter to restore anything else).
+
+    Why: after a few hundred updates the L2 term fills the dense weights with subnormal
+    floats, and CPU arithmetic on them is slow (an update became ~5x slower, a GridWorld
+    forward pass 0.7 -> 14 ms). Nothing that matters numerically is lost (|x| < 1.2e-38).
+    Scoped rather than process-wide so that numpy and other code outside the agent keep
+    IEEE semantics (hypothesis, for one, refuses to run under flush-to-zero).
+    """
+    if not enabled:
+        yield
+        return
+    import torch
+
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
+
+
+class FlushDenormals:
+    """Mixin for torch agents: runs ``_act``/``_update`` under :func:`denormals_flushed`
+    when the config's ``flush_denormal`` is true (subclasses implement ``_act``/``_update``)."""
+
+    def act(self, obs: Any, explore: bool = False) -> Any:
+        with denormals_flushed(self.config.flush_denormal):
+            return self._act(obs, explore)
+
+    def update(self) -> dict[str, float]:
+        with denormals_flushed(self.config.flush_denormal):
+            return self._update()
 
 
 @contextlib.contextmanager

@@ -202,9 +202,11 @@ def _die_with_parent() -> None:
 def _init_worker(threads: int, environ: dict[str, str]) -> None:
     _die_with_parent()
     os.environ.update(environ)
-    import torch
+    from harness.agent import configure_torch
 
-    torch.set_num_threads(threads)
+    # a dedicated training process: flush denormals process-wide *before* torch starts its
+    # intra-op threads, so they inherit it (docs/agents.md, "Measured")
+    configure_torch(num_threads=threads, flush_denormal=True)
 
 
 def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None

@@ -26,10 +26,10 @@ from harness.agent import (
     AgentConfig,
     BaseAgent,
     EnvSpec,
+    FlushDenormals,
     autocast,
     check_choice,
     check_range,
-    configure_torch,
     hp,
     resolve_precision,
     seeded_torch,
@@ -67,7 +67,7 @@ class DDPGConfig(AgentConfig):
     noise_final: float = hp(1.0, "final noise scale (multiplies sigma) when decaying")
     max_grad_norm: float = hp(0.0, "clip gradient norms to this (0: no clipping)")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
-    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, process-wide): ~5x faster updates on real views")
+    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
 
     def __post_init__(self) -> None:
@@ -102,7 +102,7 @@ class OUNoise:
         return self.x
 
 
-class DDPG(BaseAgent):
+class DDPG(FlushDenormals, BaseAgent):
     """CVN: DDPG with the original CNN for actor and critic, OU exploration noise."""
 
     name: ClassVar[str] = "ddpg"
@@ -114,8 +114,6 @@ class DDPG(BaseAgent):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: DDPGConfig = self.config
         self.precision = resolve_precision(c.precision)
-        if c.flush_denormal:
-            configure_torch(flush_denormal=True)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         with seeded_torch(self.seed):
             self.actor = Actor(self.obs_shape, self.action_dim, c.net, centre)
@@ -150,7 +148,7 @@ class DDPG(BaseAgent):
             a = self.actor(torch.from_numpy(np.asarray(obs))[None]).float()
         return a[0].numpy()
 
-    def act(self, obs: np.ndarray, explore: bool = False) -> np.ndarray:
+    def _act(self, obs: np.ndarray, explore: bool = False) -> np.ndarray:
         a = self.policy(obs)
         if explore:
             a = a + self.noise(self.noise_scale)
@@ -166,7 +164,7 @@ class DDPG(BaseAgent):
             next_q = self.critic_target(next_obs, next_a).float()
             return rewards + self.config.gamma * not_done * next_q
 
-    def update(self) -> dict[str, float]:
+    def _update(self) -> dict[str, float]:
         c: DDPGConfig = self.config
         if len(self.replay) < max(c.learning_starts, 1):
             return {}

@@ -20,10 +20,10 @@ from harness.agent import (
     AgentConfig,
     BaseAgent,
     EnvSpec,
+    FlushDenormals,
     autocast,
     check_choice,
     check_range,
-    configure_torch,
     hp,
     linear_schedule,
     resolve_precision,
@@ -56,7 +56,7 @@ class DQNConfig(AgentConfig):
     loss: str = hp("mse", "'mse' (the paper's squared TD error) or 'huber'")
     max_grad_norm: float = hp(0.0, "clip the gradient norm to this (0: no clipping)")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
-    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, process-wide): ~5x faster updates on real views")
+    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast; fast on AMX/AVX512-BF16 CPUs) or 'auto'")
 
     def __post_init__(self) -> None:
@@ -75,7 +75,7 @@ class DQNConfig(AgentConfig):
             check_range(o, name, getattr(self, name), 0.0, 1.0)
 
 
-class DQN(BaseAgent):
+class DQN(FlushDenormals, BaseAgent):
     """VNPLV: DQN with the original CNN, RMSprop and a hard-copied target network."""
 
     name: ClassVar[str] = "dqn"
@@ -87,8 +87,6 @@ class DQN(BaseAgent):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: DQNConfig = self.config
         self.precision = resolve_precision(c.precision)
-        if c.flush_denormal:
-            configure_torch(flush_denormal=True)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         with seeded_torch(self.seed):
             self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)
@@ -109,7 +107,7 @@ class DQN(BaseAgent):
         c: DQNConfig = self.config
         return linear_schedule(c.eps_start, c.eps_end, c.eps_fraction, self.progress)
 
-    def act(self, obs: np.ndarray, explore: bool = False) -> int:
+    def _act(self, obs: np.ndarray, explore: bool = False) -> int:
         if explore and self.rng.random() < self.epsilon:
             return int(self.rng.integers(self.n_actions))
         with torch.inference_mode(), autocast(self.precision):
@@ -123,7 +121,7 @@ class DQN(BaseAgent):
         else:
             self.replay.extend(transitions)
 
-    def update(self) -> dict[str, float]:
+    def _update(self) -> dict[str, float]:
         c: DQNConfig = self.config
         if len(self.replay) < max(c.learning_starts, 1):
             return {}

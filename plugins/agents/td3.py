@@ -20,10 +20,10 @@ from harness.agent import (
     AgentConfig,
     BaseAgent,
     EnvSpec,
+    FlushDenormals,
     autocast,
     check_choice,
     check_range,
-    configure_torch,
     hp,
     resolve_precision,
     seeded_torch,
@@ -60,7 +60,7 @@ class TD3Config(AgentConfig):
     target_noise_clip: float = hp(0.5, "clip of the target-policy smoothing noise")
     max_grad_norm: float = hp(0.0, "clip gradient norms to this (0: no clipping)")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
-    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, process-wide): ~5x faster updates on real views")
+    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
 
     def __post_init__(self) -> None:
@@ -78,7 +78,7 @@ class TD3Config(AgentConfig):
             check_range(o, name, getattr(self, name), 0.0)
 
 
-class TD3(BaseAgent):
+class TD3(FlushDenormals, BaseAgent):
     """TD3: twin critics, delayed policy updates, target-policy smoothing."""
 
     name: ClassVar[str] = "td3"
@@ -90,8 +90,6 @@ class TD3(BaseAgent):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: TD3Config = self.config
         self.precision = resolve_precision(c.precision)
-        if c.flush_denormal:
-            configure_torch(flush_denormal=True)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         shape, dim = self.obs_shape, self.action_dim
         with seeded_torch(self.seed):
@@ -111,7 +109,7 @@ class TD3(BaseAgent):
         self.torch_gen = torch.Generator().manual_seed(self.seed + 2)
         self.updates = 0
 
-    def act(self, obs: np.ndarray, explore: bool = False) -> np.ndarray:
+    def _act(self, obs: np.ndarray, explore: bool = False) -> np.ndarray:
         with torch.inference_mode(), autocast(self.precision):
             a = self.actor(torch.from_numpy(np.asarray(obs))[None]).float()[0].numpy()
         if explore:
@@ -121,7 +119,7 @@ class TD3(BaseAgent):
     def observe(self, transitions) -> None:
         self.replay.extend(transitions)
 
-    def update(self) -> dict[str, float]:
+    def _update(self) -> dict[str, float]:
         c: TD3Config = self.config
         if len(self.replay) < max(c.learning_starts, 1):
             return {}
