@@ -7,7 +7,7 @@ name: paper-dmax-small
 seeds: [0]
 agents:
   - {name: dqn, label: A1}
-  - {name: ddpg, label: C1, train: {batches: 2, plans: 60, updates_per_step: 1.0}}
+  - {name: ddpg, label: C1, train: {batches: 2, plans: 40, updates_per_step: 1.0}}
   - {name: greedy, label: planner-only}
 augmentations: [none]
 planners:

@@ -22,7 +22,10 @@ agents:
              target_update_interval: 50, eps_fraction: 0.2, eps_end: 0.05}
     train: {batches: 2, plans: 600, updates_per_step: 0.5}
   - {name: dqn, label: VNPLV, train_maps: [halifax], params: {precision: auto}}
-  - {name: ddpg, label: CVN, train_maps: [halifax], params: {precision: auto}}
+  # CVN needs the paper's one update per step (at 0.25 it had not left random after 400
+  # plans, docs/agents.md): fewer plans, more updates
+  - {name: ddpg, label: CVN, train_maps: [halifax], params: {precision: auto},
+     train: {plans: 100, updates_per_step: 1.0}}
   - {name: greedy, label: planner-only, augmentations: [none]}
   - {name: random, label: random, augmentations: [none]}
 augmentations: [none, sar]
