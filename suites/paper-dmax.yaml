@@ -4,6 +4,7 @@
 # Full size: 6 d_max values x 2 agents x 40 x (1000 + 100) plans; longer plans make this the
 # most expensive suite (days on 2 cores). Try it out with
 #     harness run suites/paper-dmax.yaml --scale 0.01
+# or run the smaller copy suites/paper-dmax-small.yaml (minutes; the committed results).
 name: paper-dmax
 seeds: [0, 1, 2]
 agents:

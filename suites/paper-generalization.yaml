@@ -7,6 +7,7 @@
 # updates per second on 2 cores, one cell at this size (~2 M steps) takes ~15-30 hours.
 # Try it out with
 #     harness run suites/paper-generalization.yaml --scale 0.01
+# or run the smaller copy suites/paper-generalization-small.yaml (minutes; the committed results).
 name: paper-generalization
 seeds: [0, 1, 2]
 agents:

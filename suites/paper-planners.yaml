@@ -3,6 +3,7 @@
 # Full size: 4 planner pairs x 2 agents x 40 x (1000 + 100) plans on Montreal.
 # Try it out with
 #     harness run suites/paper-planners.yaml --scale 0.01
+# or run the smaller copy suites/paper-planners-small.yaml (minutes; the committed results).
 name: paper-planners
 seeds: [0, 1, 2]
 agents:
