@@ -1,0 +1,20 @@
+# A smaller copy of paper-planners.yaml (three seeds) that runs in ~5 minutes on 2 cores;
+# results/paper-planners-small/ and docs/results.md come from it. Floyd / Modified-Floyd x
+# RDP / Land-Attended RDP on Montreal, with VNPLV (DQN, 0.25 updates per step, default
+# hyper-parameters) and the planner-only `greedy` agent, whose RATD isolates the planner.
+name: paper-planners-small
+seeds: [0, 1, 2]
+agents:
+  - {name: dqn, label: A1}
+  - {name: greedy, label: planner-only}
+augmentations: [none]
+planners:
+  - {planner: floyd, simplifier: rdp}
+  - {planner: floyd, simplifier: lardp}
+  - {planner: modified-floyd, simplifier: rdp}
+  - {planner: modified-floyd, simplifier: lardp}
+train_maps: [montreal]
+test_maps: [montreal]
+env: {d_max: 0.02, obstacles: 30}
+train: {batches: 3, plans: 100, test_plans: 30, updates_per_step: 0.25}
+evaluate: {plans: 500}
