@@ -58,7 +58,7 @@ GRID_HP = dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True, d
                target_update_interval=50, eps_fraction=0.2, eps_end=0.05)
 GRID_BATCHES = 4
 GRID_PLANS = 400  # per batch
-GRID_UPS = 0.5  # about 10,500 updates: ~50 s on one core
+GRID_UPS = 0.5  # about 10,500 updates: ~80 s on one core (idle machine; SAR fixture ~140 s)
 #: SAR stores four rotated copies per step, so the same network must learn four orientations:
 #: it gets a bigger minibatch and a third more plans (measured, seed 0: 86 % horizontal at
 #: 1,200 plans, 92 % at 1,600). Plain dqn does not catch up on vertical maps with more
