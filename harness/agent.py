@@ -311,15 +311,22 @@ def autocast(precision: str) -> contextlib.AbstractContextManager:
     return contextlib.nullcontext()
 
 
+#: set by :func:`configure_torch` when denormals are flushed for the whole process
+_process_flush = False
+
+
 def configure_torch(num_threads: int | None = None, flush_denormal: bool = False) -> None:
     """Process-wide torch settings for CPU training (``num_threads``: intra-op threads,
     ``None`` leaves it; ``flush_denormal``: flush denormal floats to zero for the whole
-    process, which also changes numpy's arithmetic — the built-in agents instead flush only
-    inside their own calls, see :func:`denormals_flushed`)."""
+    process, which also changes numpy's arithmetic — the built-in agents otherwise flush only
+    inside their own calls, see :func:`denormals_flushed`). Call it before torch's first
+    parallel operation so that its worker threads inherit the setting."""
+    global _process_flush
     import torch
 
     if flush_denormal:
         torch.set_flush_denormal(True)
+        _process_flush = True
     if num_threads is not None:
         torch.set_num_threads(int(num_threads))
 
@@ -333,9 +340,10 @@ def denormals_flushed(enabled: bool = True) -> Iterator[None]:
     floats, and CPU arithmetic on them is slow (an update became ~5x slower, a GridWorld
     forward pass 0.7 -> 14 ms). Nothing that matters numerically is lost (|x| < 1.2e-38).
     Scoped rather than process-wide so that numpy and other code outside the agent keep
-    IEEE semantics (hypothesis, for one, refuses to run under flush-to-zero).
+    IEEE semantics (hypothesis, for one, refuses to run under flush-to-zero). A no-op when
+    :func:`configure_torch` flushes for the whole process (it must not switch that off).
     """
-    if not enabled:
+    if not enabled or _process_flush:
         yield
         return
     import torch

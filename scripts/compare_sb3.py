@@ -46,7 +46,7 @@ import numpy as np
 import torch
 
 import harness  # noqa: F401  (registers the environments)
-from harness.agent import make_agent
+from harness.agent import configure_torch, make_agent
 from harness.training import evaluate, train
 
 try:
@@ -257,10 +257,7 @@ def parse_hp(items: Sequence[str]) -> dict[str, dict[str, Any]]:
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     hps = parse_hp(args.hp)
-    if args.threads:
-        torch.set_num_threads(args.threads)
-    if args.flush_denormal:
-        torch.set_flush_denormal(True)
+    configure_torch(num_threads=args.threads or None, flush_denormal=args.flush_denormal)
     tasks = [TASKS[t] for t in args.tasks]
     if args.sb3_net == "nature" and any(t.grid for t in tasks):
         print("note: NatureCNN cannot run on 10 x 10 grids; the GridWorld SB3 run uses the "

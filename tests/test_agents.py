@@ -391,3 +391,27 @@ def test_centre_on_agent_commutes_with_rotations_and_mirrors():
     one[0, 0, 0, 0] = 192
     o = centre(torch.from_numpy(one)).numpy()[0, 0]
     assert (o[:9] == 128).all() and (o[:, :9] == 128).all() and (o[9:, 9:] != 128).all()
+
+
+def _flushed() -> bool:
+    return (torch.tensor([1e-40]) * 1.0).item() == 0.0  # a subnormal float32, flushed or not
+
+
+def test_denormals_flushed_only_inside_agent_calls_and_never_undo_a_process_setting(monkeypatch):
+    import harness.agent as agent_mod
+
+    monkeypatch.setattr(agent_mod, "_process_flush", False)
+    env = GridWorldEnv(map="toy-horizontal")
+    obs, _ = env.reset(seed=0)
+    agent = make_agent("dqn", env, seed=0)
+    assert not _flushed()
+    with agent_mod.denormals_flushed():
+        assert _flushed()
+    agent.act(obs)
+    assert not _flushed()  # numpy / hypothesis outside the agent keep IEEE semantics
+    try:
+        agent_mod.configure_torch(flush_denormal=True)  # what harness run's workers do
+        agent.act(obs)
+        assert _flushed()
+    finally:
+        torch.set_flush_denormal(False)

@@ -241,20 +241,16 @@ def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None
 
 
 def scale_suite(suite: Suite, scale: float) -> Suite:
-    def sc(n: int) -> int:
-        return max(1, round(n * scale))
+    """The suite with every plan and batch count multiplied by ``scale`` (each at least 1),
+    agents' own ``train`` budgets included."""
+    def sc(model, fields=("batches", "plans", "test_plans")):
+        counts = {k: max(1, round(v * scale)) for k in fields if (v := getattr(model, k)) is not None}
+        return model.model_copy(update=counts)
 
-    train = suite.train.model_copy(update={"batches": sc(suite.train.batches), "plans": sc(suite.train.plans),
-                                           "test_plans": sc(suite.train.test_plans)})
-    evaluate = suite.evaluate.model_copy(update={"plans": sc(suite.evaluate.plans)})
-    agents = []
-    for agent in suite.agents:
-        if agent.train is not None:
-            counts = {k: sc(v) for k in ("batches", "plans", "test_plans")
-                      if (v := getattr(agent.train, k)) is not None}
-            agent = agent.model_copy(update={"train": agent.train.model_copy(update=counts)})
-        agents.append(agent)
-    return suite.model_copy(update={"train": train, "evaluate": evaluate, "agents": agents})
+    agents = [a if a.train is None else a.model_copy(update={"train": sc(a.train)})
+              for a in suite.agents]
+    return suite.model_copy(update={"train": sc(suite.train), "evaluate": sc(suite.evaluate, ("plans",)),
+                                    "agents": agents})
 
 
 def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool = False,
