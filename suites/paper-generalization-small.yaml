@@ -1,5 +1,5 @@
 # A smaller copy of paper-generalization.yaml (three seeds, ~0.8 % of the paper's training plans)
-# that runs in ~15 minutes on 2 cores (5 min per seed); results/paper-generalization-small/ and docs/results.md
+# that runs in ~15 minutes on 2 cores (5 min per seed); results/reference/paper-generalization-small/ and docs/results.md
 # come from it. Six agents trained on Halifax, tested on Halifax and on the unseen Montreal:
 #   A1 VNPLV (DQN) v=0.001   B1 VNPLV v=0.0005   C1 CVN (DDPG) v=0.001
 #   A2, B2, C2: the same with State-Action Rotation (SAR).

@@ -1,5 +1,5 @@
 # A smaller copy of paper-planners.yaml (three seeds) that runs in ~5 minutes on 2 cores;
-# results/paper-planners-small/ and docs/results.md come from it. Floyd / Modified-Floyd x
+# results/reference/paper-planners-small/ and docs/results.md come from it. Floyd / Modified-Floyd x
 # RDP / Land-Attended RDP on Montreal, with VNPLV (DQN, 0.25 updates per step, default
 # hyper-parameters) and the planner-only `greedy` agent, whose RATD isolates the planner.
 name: paper-planners-small

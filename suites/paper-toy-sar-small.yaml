@@ -1,5 +1,5 @@
 # A smaller copy of paper-toy-sar.yaml that runs in ~10 minutes on 2 cores (the results in
-# results/paper-toy-sar-small/ and docs/results.md come from it):
+# results/reference/paper-toy-sar-small/ and docs/results.md come from it):
 # DQN, DQN+HER and DQN+SAR trained on horizontal 10 x 10 grid maps only (a new layout every
 # episode), tested on the horizontal, vertical and diagonal families.
 #
