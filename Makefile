@@ -6,13 +6,16 @@ STAMP := $(VENV)/.installed
 PIP_FLAGS ?= --disable-pip-version-check -q
 SUITE ?= suites/quick.yaml
 JOBS ?=
+SCALE ?=
+OUT ?=
 
 .PHONY: setup quick run test lint bench bench-check bench-baseline compare-sb3 clean help
 
 help:
 	@echo "make quick        set up and run the quick suite (the main job)"
 	@echo "make test         set up and run the tests (what CI runs)"
-	@echo "make run SUITE=…  run any suite file"
+	@echo "make run SUITE=…  run any suite file (JOBS=N SCALE=0.1 OUT=dir)"
+	@echo "make report       the HTML report of the last quick run (results/quick/report.html)"
 	@echo "make lint         ruff"
 	@echo "make bench        run the pytest-benchmark suite, save JSON under results/benchmarks/"
 	@echo "make bench-check  compare against the committed baseline (fails on >30 % slower medians)"
@@ -27,8 +30,10 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
+# --resume: a second `make quick` keeps the finished cells, runs only missing ones and prints
+# the leaderboard again (results/<suite name>/, never tracked; references: results/reference/)
 quick: $(STAMP)
-	$(BIN)/harness run $(SUITE) $(if $(JOBS),--jobs $(JOBS))
+	$(BIN)/harness run $(SUITE) --resume $(if $(JOBS),--jobs $(JOBS)) $(if $(SCALE),--scale $(SCALE)) $(if $(OUT),--out $(OUT))
 
 run: quick
 

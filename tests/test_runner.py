@@ -139,7 +139,7 @@ def test_rerun_without_resume_and_changed_suite_are_refused(tmp_path, capsys):
     assert "already holds results" in capsys.readouterr().err
     path.write_text(TOY.replace("plans: 20", "plans: 21"))
     assert main(["run", str(path), "--out", str(out), "--resume", "--quiet"]) == 2
-    assert "suite file changed" in capsys.readouterr().err
+    assert "suite file or --scale changed" in capsys.readouterr().err
 
 
 def test_bad_suite_is_refused_before_anything_runs(tmp_path, capsys):

@@ -88,8 +88,8 @@ def _check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
             old = None
         has_results = any((out_dir / "cells").glob("*/result.json"))
         if resume and old not in (None, fp):
-            raise ConfigError(f"the suite file changed since the first run into {out_dir} "
-                              "(fingerprint differs); restore it, or run without --resume into a new --out DIR")
+            raise ConfigError(f"the suite file or --scale changed since the first run into {out_dir} "
+                              "(fingerprint differs); restore them, or run into a new --out DIR")
         if not resume and has_results:
             raise ConfigError(f"{out_dir} already holds results; use --resume to finish the "
                               "missing cells, or --out DIR for a fresh run")

@@ -1,0 +1,67 @@
+"""The README's main job on a fresh clone: `make quick` must not meet committed results, and a
+second `make quick` is not an error (it resumes: finished cells are kept, the leaderboard printed).
+"""
+
+from __future__ import annotations
+
+import shlex
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+SUITES = sorted((REPO_ROOT / "suites").glob("*.yaml"))
+
+
+def _git(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True, timeout=30)
+
+
+@pytest.fixture(scope="module")
+def git_checkout() -> None:
+    if shutil.which("git") is None or _git("rev-parse", "--is-inside-work-tree").returncode != 0:
+        pytest.skip("not a git checkout")
+
+
+@pytest.mark.parametrize("suite", SUITES, ids=[p.stem for p in SUITES])
+def test_no_suite_default_output_folder_is_tracked(suite: Path, git_checkout: None) -> None:
+    """`harness run SUITE` writes results/<suite name>/; a tracked file there would make the
+    first run on a fresh clone refuse to start (and a user's run would overwrite references)."""
+    name = yaml.safe_load(suite.read_text())["name"]
+    tracked = _git("ls-files", f"results/{name}").stdout.split()
+    assert not tracked, (f"{len(tracked)} tracked file(s) in results/{name}/, the default output of "
+                         f"{suite.name}; committed results belong in results/reference/{name}/")
+    assert not _git("check-ignore", "-q", f"results/{name}/leaderboard.csv").returncode, (
+        f"results/{name}/ is not git-ignored: a user's run would show up as changes")
+
+
+def _make_quick_command(out: Path) -> list[str]:
+    """The command `make quick` runs (from the Makefile itself, so the test follows it)."""
+    if shutil.which("make") is None:
+        pytest.skip("make not installed")
+    dry = subprocess.run(["make", "-n", "-s", "-o", ".venv/.installed", "quick", "SCALE=0.005",
+                          f"OUT={out}"], cwd=REPO_ROOT, capture_output=True, text=True, timeout=30)
+    assert dry.returncode == 0, dry.stderr
+    lines = [ln for ln in dry.stdout.splitlines() if "harness run" in ln]
+    assert len(lines) == 1, dry.stdout
+    cmd = shlex.split(lines[0])
+    assert cmd[0].endswith("harness")
+    return [sys.executable, "-m", "harness.cli", *cmd[1:]]  # this interpreter's harness
+
+
+def test_make_quick_twice_runs_then_resumes(tmp_path: Path) -> None:
+    out = tmp_path / "quick"
+    cmd = [*_make_quick_command(out), "--quiet", "--no-plots"]
+    first = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr[-2000:]
+    assert (out / "leaderboard.csv").is_file()
+    assert " 0 kept" in first.stdout
+    second = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, timeout=600)
+    assert second.returncode == 0, second.stderr[-2000:]
+    assert "0 cell(s) run" in second.stdout and "0 failed" in second.stdout
+    assert "ratd" in second.stdout  # the leaderboard is printed again
