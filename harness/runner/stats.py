@@ -34,3 +34,34 @@ def bootstrap_mean_ci(values: list[float] | np.ndarray, n_boot: int = 2000, seed
     means = x[rng.integers(0, x.size, size=(n_boot, x.size))].mean(axis=1)
     alpha = (1 - level) / 2
     return (mean, float(np.quantile(means, alpha)), float(np.quantile(means, 1 - alpha)))
+
+
+def iqm(values: list[float] | np.ndarray) -> float:
+    """Interquartile mean: the mean of the middle 50 % of the values (rliable's IQM;
+    ``scipy.stats.trim_mean(values, 0.25)``: ``int(0.25 n)`` values cut from each end of the
+    sorted values). NaNs are dropped; ``nan`` for no values."""
+    x = np.sort(np.asarray(values, dtype=float).ravel())
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return float("nan")
+    cut = int(0.25 * x.size)
+    return float(x[cut:x.size - cut].mean())
+
+
+def bootstrap_iqm_ci(values: list[float] | np.ndarray, n_boot: int = 2000, seed: int = 0,
+                     level: float = 0.95) -> tuple[float, float, float]:
+    """IQM and its percentile-bootstrap CI over runs (seeds resampled with replacement, as
+    rliable does for one task); a fixed RNG ``seed`` makes the interval reproducible."""
+    x = np.asarray(values, dtype=float).ravel()
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return (float("nan"),) * 3
+    point = iqm(x)
+    if x.size == 1:
+        return (point, point, point)
+    rng = np.random.default_rng(seed)
+    samples = np.sort(x[rng.integers(0, x.size, size=(n_boot, x.size))], axis=1)
+    cut = int(0.25 * x.size)
+    boots = samples[:, cut:x.size - cut].mean(axis=1)
+    alpha = (1 - level) / 2
+    return (point, float(np.quantile(boots, alpha)), float(np.quantile(boots, 1 - alpha)))
