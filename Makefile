@@ -9,7 +9,7 @@ JOBS ?=
 SCALE ?=
 OUT ?=
 
-.PHONY: setup quick run test lint bench bench-check bench-baseline compare-sb3 clean help
+.PHONY: setup quick report run test lint bench bench-check bench-baseline compare-sb3 clean help
 
 help:
 	@echo "make quick        set up and run the quick suite (the main job)"
@@ -36,6 +36,9 @@ quick: $(STAMP)
 	$(BIN)/harness run $(SUITE) --resume $(if $(JOBS),--jobs $(JOBS)) $(if $(SCALE),--scale $(SCALE)) $(if $(OUT),--out $(OUT))
 
 run: quick
+
+report: $(STAMP)
+	$(BIN)/harness report $(or $(OUT),results/quick)
 
 test: $(STAMP)
 	$(BIN)/ruff check .

@@ -20,7 +20,7 @@ import time
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -81,6 +81,21 @@ class TrainResult:
         return 1.0 - self.update_s / self.wall_s if self.wall_s > 0 else float("nan")
 
 
+class PlanRecord(NamedTuple):
+    """One evaluation plan: where it started, where it was headed, where and how it ended."""
+
+    origin: tuple[float, float]
+    destination: tuple[float, float]
+    end: tuple[float, float]
+    outcome: str
+    success: bool
+    steps: int
+
+
+#: plans per evaluation whose :class:`PlanRecord` is kept (bounds result.json's size)
+RECORD_PLANS = 500
+
+
 @dataclass
 class EvalResult:
     """RATD = 100 x successful plans / ended plans, on the plans of ``seed``."""
@@ -95,6 +110,9 @@ class EvalResult:
     seed: int
     wall_s: float
     plan_results: list[bool] = field(default_factory=list)  # success per plan, in order
+    #: where the first ``record_plans`` plans started, were headed and ended, and how
+    #: (:func:`evaluate`); positions as the env reports them (lon/lat, or grid row/col)
+    plan_records: list[PlanRecord] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         return {"ratd": self.ratd, "plans": self.plans, "successes": self.successes,
@@ -232,12 +250,22 @@ def _seeded_agent_rng(agent: Agent, seed: int) -> Iterator[None]:
         rng.bit_generator.state = saved
 
 
+def _point(value: Any) -> tuple[float, float] | None:
+    try:
+        a, b = value
+        return (float(a), float(b))
+    except (TypeError, ValueError):
+        return None
+
+
 def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
-             progress: ProgressFn | None = None, explore: bool = False) -> EvalResult:
+             progress: ProgressFn | None = None, explore: bool = False,
+             record_plans: int = RECORD_PLANS) -> EvalResult:
     """RATD of ``agent`` (acting greedily unless ``explore``) on ``plans`` plans of ``seed``.
 
     The same ``seed`` gives the same plans on any agent (plans depend only on the seed), so
-    results of different agents are comparable plan by plan (``plan_results``).
+    results of different agents are comparable plan by plan (``plan_results``). The first
+    ``record_plans`` plans are kept as :class:`PlanRecord` (origin, destination, end, outcome).
     """
     plans = _check_plans(plans)
     t_start = time.perf_counter()
@@ -245,28 +273,41 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
     outcomes: Counter[str] = Counter()
     plan_outcomes: Counter[str] = Counter()
     plan_results: list[bool] = []
+    records: list[PlanRecord] = []
     with _seeded_agent_rng(agent, seed):
         obs, info = env.reset(seed=int(seed))
         agent.begin_episode()
+        origin, plan_steps = _point(info.get("position")), 0
+        destination = _point(info.get("destination", info.get("goal")))
         while len(plan_results) < plans:
             while True:
                 obs, _reward, terminated, truncated, info = env.step(agent.act(obs, explore=explore))
                 steps += 1
+                plan_steps += 1
                 if terminated or truncated:
                     break
             episodes += 1
             outcomes[_outcome(info)] += 1
-            if bool(info.get("plan_ended", True)):
+            plan_ended = bool(info.get("plan_ended", True))
+            if plan_ended:
                 ok = bool(info.get("plan_success", False))
                 plan_results.append(ok)
                 successes += ok
                 plan_outcomes[_outcome(info)] += 1
+                end = _point(info.get("position"))
+                if len(records) < record_plans and None not in (origin, destination, end):
+                    records.append(PlanRecord(origin, destination, end, _outcome(info), ok,
+                                              plan_steps))
                 if progress is not None:
                     progress(Progress("eval", len(plan_results), plans, episodes, steps, 0,
                                       successes, _outcome(info), ok, time.perf_counter() - t_start))
             if len(plan_results) < plans:
                 obs, info = env.reset()
                 agent.begin_episode()
+                if plan_ended:  # a new plan starts here
+                    origin, plan_steps = _point(info.get("position")), 0
+                    destination = _point(info.get("destination", info.get("goal")))
     n = len(plan_results)
     return EvalResult(100.0 * successes / n, n, successes, dict(outcomes), dict(plan_outcomes),
-                      episodes, steps, int(seed), time.perf_counter() - t_start, plan_results)
+                      episodes, steps, int(seed), time.perf_counter() - t_start, plan_results,
+                      records)

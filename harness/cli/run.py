@@ -31,7 +31,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
     pl = sub.add_parser("plot", help="write the figures of a results directory")
     pl.add_argument("dir", help="results directory of a run")
+    pl.add_argument("--out", help="folder for the figures (default DIR/figures)")
     pl.set_defaults(func=plot)
+
+    rp = sub.add_parser("report", help="one self-contained HTML page of a results directory")
+    rp.add_argument("dir", help="results directory of a run")
+    rp.add_argument("--out", help="the HTML file to write (default DIR/report.html)")
+    rp.add_argument("--episodes", type=int, default=1, metavar="N",
+                    help="render an episode of the N best and N worst cells (0: none; default 1)")
+    rp.set_defaults(func=report)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -79,6 +87,15 @@ def leaderboard(args: argparse.Namespace) -> int:
 def plot(args: argparse.Namespace) -> int:
     from harness.runner.plots import write_figures
 
-    for path in write_figures(_results_dir(args.dir)):
+    for path in write_figures(_results_dir(args.dir), fig_dir=args.out):
         print(path)
+    return 0
+
+
+def report(args: argparse.Namespace) -> int:
+    from harness.runner.report import write_report
+
+    if args.episodes < 0:
+        raise ConfigError("--episodes must be 0 or more")
+    print(write_report(args.dir, out=args.out, episodes=args.episodes))
     return 0

@@ -35,8 +35,9 @@ def git_commit() -> str | None:
         return None
 
 
-def make_env(cell: Cell, map_ref: PluginRef, action_type: str):
-    """The Gymnasium env of a cell on one map (VesselNav or GridWorld by the map's env kind)."""
+def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any):
+    """The Gymnasium env of a cell on one map (VesselNav or GridWorld by the map's env kind);
+    ``overrides`` (e.g. ``render_mode``) go to the env as they are."""
     import gymnasium
 
     import harness  # noqa: F401  (registers the env ids)
@@ -49,12 +50,12 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str):
         # anything else goes through, so a misspelt parameter still fails loudly
         params = {k: v for k, v in params.items() if k not in _nav_only_params()}
         return gymnasium.make("harness/GridWorld-v0", map=map_ref.name, map_params=map_ref.params,
-                              **params)
+                              **params, **overrides)
     return gymnasium.make("harness/VesselNav-v0", map=map_ref.name, map_params=map_ref.params,
                           planner=cell.planners.planner, planner_params=cell.planners.planner_params,
                           simplifier=cell.planners.simplifier,
                           simplifier_params=cell.planners.simplifier_params,
-                          action_type=action_type, **params)
+                          action_type=action_type, **params, **overrides)
 
 
 def _nav_only_params() -> set[str]:
@@ -108,6 +109,19 @@ def plugin_versions(cell: Cell) -> dict[str, str]:
     for kind, name in used:
         info = reg.info(kind, name)
         out[f"{kind}:{name}"] = f"{info.distribution} {info.version}".strip()
+    return out
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of the libraries a result depends on (provenance in result.json and reports)."""
+    from importlib import metadata
+
+    out = {}
+    for dist in ("torch", "numpy", "gymnasium", "pettingzoo"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            continue
     return out
 
 
@@ -186,7 +200,8 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
                       progress=relay(f"eval {tmap.name}"))
         evaluation[tmap.name] = {"plans": ev.plans, "successes": ev.successes, "ratd": ev.ratd,
                                  "outcomes": dict(ev.plan_outcomes),
-                                 "episode_outcomes": dict(ev.outcomes), "steps": ev.steps}
+                                 "episode_outcomes": dict(ev.outcomes), "steps": ev.steps,
+                                 "plan_records": plan_records_json(getattr(ev, "plan_records", []))}
         if tenv is not env:
             tenv.close()
     env.close()
@@ -199,7 +214,26 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
         writer.writerows(log_rows)
     atomic_write_text(cell_dir / "train_log.csv", buf.getvalue())
     return {"training_curve": curve, "best_test_ratd": best_ratd, "train_steps": steps,
-            "evaluation": evaluation}
+            "evaluation": evaluation, "hyperparameters": agent_hyperparameters(agent)}
+
+
+def agent_hyperparameters(agent: Any) -> dict[str, Any]:
+    """The values the agent actually ran with (defaults and preset resolved) and the preset."""
+    import dataclasses
+
+    cfg = getattr(agent, "config", None)
+    values = dataclasses.asdict(cfg) if dataclasses.is_dataclass(cfg) else {}
+    return {"preset": getattr(agent, "preset", None), "values": values}
+
+
+def plan_records_json(records: list[Any]) -> dict[str, Any]:
+    """Per-plan records as columns (compact JSON): origin, destination, end, outcome, success."""
+    def pts(name: str) -> list[list[float]]:
+        return [[round(float(v), 6) for v in getattr(r, name)] for r in records]
+
+    return {"origin": pts("origin"), "destination": pts("destination"), "end": pts("end"),
+            "outcome": [r.outcome for r in records], "success": [bool(r.success) for r in records],
+            "steps": [int(r.steps) for r in records]}
 
 
 def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict[str, Any]:
@@ -211,7 +245,8 @@ def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict
     cell_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     base = {"cell": cell.key, "dirname": cell.dirname, "version": __version__,
-            "git_commit": git_commit(), "python": platform.python_version()}
+            "git_commit": git_commit(), "python": platform.python_version(),
+            "packages": package_versions()}
     try:
         base["config"] = _config(cell, cell.env_kind)
         base["plugins"] = plugin_versions(cell)

@@ -85,7 +85,7 @@ def build_summary(board: pd.DataFrame) -> pd.DataFrame:
         return pd.DataFrame(columns=cols)
     keys = [c for c in GROUP_COLUMNS]
     rows = []
-    filled = board.fillna({k: "" for k in keys})
+    filled = board.astype({k: object for k in keys}).fillna({k: "" for k in keys})
     for group, part in filled.groupby(keys, sort=True, dropna=False):
         mean, lo, hi = bootstrap_mean_ci(part["ratd"].to_numpy())
         rows.append({**dict(zip(keys, group)), "seeds": len(part), "ratd_mean": mean,

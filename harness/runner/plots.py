@@ -42,15 +42,17 @@ def _bars(ax, summary: pd.DataFrame, group_col: str, hue_col: str) -> None:
     ax.legend(title=hue_col, fontsize=8)
 
 
-def write_figures(out_dir: str | Path) -> list[Path]:
+def write_figures(out_dir: str | Path, fig_dir: str | Path | None = None) -> list[Path]:
+    """The figures of results folder ``out_dir``, written to ``fig_dir`` (default
+    ``out_dir/figures``)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     out_dir = Path(out_dir)
-    fig_dir = out_dir / "figures"
-    fig_dir.mkdir(exist_ok=True)
+    fig_dir = Path(fig_dir) if fig_dir is not None else out_dir / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
     board = build_leaderboard(out_dir)
     if board.empty:
         return []

@@ -1,0 +1,552 @@
+"""``harness report DIR``: one self-contained HTML page per results folder.
+
+The page opens from disk and fetches nothing: tables are HTML (sortable by a few lines of
+inline JavaScript), pictures are PNGs embedded as ``data:`` URIs. It shows the summary and the
+leaderboard with their intervals, the figures of ``harness plot``, every cell's learning curve
+(the kept batch marked), where each agent's plans fail on the real map, rendered first and last
+frames of an episode of the best and the worst cell, and the provenance of every cell (suite
+file, versions, git commit, seeds, hyper-parameters and preset). Missing or damaged cells are
+named on the page, never skipped silently.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import html
+import io
+import json
+import math
+import re
+import tempfile
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from harness.cache import atomic_write_text
+from harness.errors import ConfigError
+
+#: outcome -> colour of its end points on the failure maps
+OUTCOME_COLOURS = {
+    "hit_land": "#d62728", "hit_obstacle": "#ff7f0e", "hit_vessel": "#e377c2",
+    "vanish_target": "#1f77b4", "timeout": "#9467bd", "arrive_target": "#8c564b",
+}
+SUCCESS_COLOUR = "#2ca02c"
+#: failure-map panels drawn at most (one per agent x augmentation x planner x setting x map)
+MAX_FAILURE_PANELS = 48
+#: learning-curve panels drawn at most
+MAX_CURVE_PANELS = 60
+
+
+@dataclass
+class ResultsFolder:
+    """What a results folder holds, read defensively: damaged cells are listed, not dropped."""
+
+    path: Path
+    suite_text: str | None
+    results: list[dict[str, Any]]
+    problems: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> list[dict[str, Any]]:
+        return [r for r in self.results if r.get("status") == "ok"]
+
+
+def read_folder(path: str | Path) -> ResultsFolder:
+    """Read ``suite.json`` and every ``cells/*/result.json``; refuse a folder that is not one."""
+    path = Path(path)
+    if not path.is_dir():
+        raise ConfigError(f"{path} does not exist or is not a folder; give the output folder of "
+                          "`harness run` (e.g. results/quick)")
+    cells_dir = path / "cells"
+    if not cells_dir.is_dir():
+        raise ConfigError(f"{path} is not a results folder of `harness run` (no cells/ folder); "
+                          "give the folder `harness run` wrote (e.g. results/quick)")
+    problems: list[str] = []
+    suite_text = None
+    meta = path / "suite.json"
+    try:
+        suite_text = json.loads(meta.read_text())["suite"]
+    except FileNotFoundError:
+        problems.append("suite.json is missing: the suite file and cell rendering are not available")
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        problems.append(f"suite.json is damaged ({type(exc).__name__}); the suite file is not shown")
+    results = []
+    for cell_dir in sorted(p for p in cells_dir.iterdir() if p.is_dir()):
+        res_path = cell_dir / "result.json"
+        try:
+            res = json.loads(res_path.read_text())
+            if not isinstance(res, dict):
+                raise ValueError("not a JSON object")
+        except FileNotFoundError:
+            problems.append(f"cell {cell_dir.name}: no result.json (never finished; "
+                            "`harness run SUITE --resume --out DIR` runs it)")
+            continue
+        except (OSError, ValueError) as exc:
+            problems.append(f"cell {cell_dir.name}: result.json is damaged ({exc}); "
+                            "`harness run SUITE --resume --out DIR` reruns it")
+            continue
+        if res.get("status") != "ok":
+            problems.append(f"cell {cell_dir.name}: {res.get('status', 'no status')} — "
+                            f"{str(res.get('error', 'no error recorded'))[:300]}")
+        elif not isinstance(res.get("evaluation"), dict) or not isinstance(res.get("config"), dict):
+            problems.append(f"cell {cell_dir.name}: result.json lacks its evaluation or config")
+            continue
+        res["_dir"] = cell_dir
+        results.append(res)
+    if not results and not problems:
+        problems.append("no cells yet: the run has not finished any cell")
+    return ResultsFolder(path, suite_text, results, problems)
+
+
+# -- small HTML helpers ---------------------------------------------------------------------------
+def _e(value: Any) -> str:
+    return html.escape("" if value is None else str(value))
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float):
+        if math.isnan(value):
+            return ""
+        return f"{value:.1f}" if abs(value) >= 1 or value == 0 else f"{value:.3g}"
+    return _e(value)
+
+
+def _table(df: pd.DataFrame, table_id: str, columns: list[str]) -> str:
+    cols = [c for c in columns if c in df.columns]
+    head = "".join(f'<th onclick="sortTable(\'{table_id}\', {i})">{_e(c)}</th>'
+                   for i, c in enumerate(cols))
+    rows = []
+    for _, row in df[cols].iterrows():
+        cells = []
+        for c in cols:
+            v = row[c]
+            sort_key = "" if (isinstance(v, float) and math.isnan(v)) else v
+            cells.append(f'<td data-v="{_e(sort_key)}">{_fmt(v)}</td>')
+        rows.append("<tr>" + "".join(cells) + "</tr>")
+    return (f'<table class="sortable" id="{table_id}"><thead><tr>{head}</tr></thead>'
+            f'<tbody>{"".join(rows)}</tbody></table>')
+
+
+def _img(png: bytes, alt: str, width: int | None = None) -> str:
+    data = base64.b64encode(png).decode()
+    w = f' width="{width}"' if width else ""
+    return f'<img alt="{_e(alt)}" src="data:image/png;base64,{data}"{w}>'
+
+
+def _fig_png(fig) -> bytes:
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _cell_name(res: dict[str, Any]) -> str:
+    cfg = res["config"]
+    aug = cfg["augmentation"]["name"]
+    return f"{cfg['agent']['display']}{'' if aug == 'none' else '+' + aug} s{cfg['seed']}"
+
+
+# -- sections -------------------------------------------------------------------------------------
+def _figures(folder: ResultsFolder) -> list[tuple[str, bytes]]:
+    """``harness plot``'s figures, drawn into a temporary folder (the results folder is never
+    written by the report)."""
+    from harness.runner.plots import write_figures
+
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = write_figures(folder.path, fig_dir=Path(tmp))
+        return [(p.stem, p.read_bytes()) for p in paths]
+
+
+def learning_curves_png(results: list[dict[str, Any]]) -> bytes | None:
+    """Small multiples: test RATD after each training batch, the kept (best) batch starred."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with_curves = [r for r in results if r.get("training_curve")][:MAX_CURVE_PANELS]
+    if not with_curves:
+        return None
+    n = len(with_curves)
+    ncol = min(6, n)
+    nrow = math.ceil(n / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(2.4 * ncol, 1.9 * nrow), squeeze=False,
+                             sharey=True)
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    for ax, res in zip(axes.flat, with_curves):
+        curve = res["training_curve"]
+        x = [c["train_plans"] for c in curve]
+        y = [c["test_ratd"] for c in curve]
+        ax.plot(x, y, marker=".", color="#1f77b4")
+        best = int(np.argmax(y))  # the runner keeps the first best batch
+        ax.plot([x[best]], [y[best]], marker="*", markersize=12, color="#d62728",
+                label="kept batch")
+        ax.set_title(_cell_name(res), fontsize=8)
+        ax.set_ylim(-2, 102)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    axes.flat[0].set_ylabel("test RATD (%)", fontsize=8)
+    axes.flat[0].legend(fontsize=6, loc="lower right")
+    fig.suptitle("Learning curves: test RATD after each batch (x: training plans; * kept batch)",
+                 fontsize=9)
+    return _fig_png(fig)
+
+
+def _group_key(res: dict[str, Any]) -> tuple[str, ...]:
+    cfg = res["config"]
+    aug = cfg["augmentation"]["name"]
+    env = cfg.get("env", {}) if cfg.get("env_kind") != "grid" else {}
+    setting = ",".join(f"{k}={v}" for k, v in sorted(env.items())
+                       if k in ("d_max", "velocity", "obstacles"))
+    return (cfg["agent"]["display"] + ("" if aug == "none" else "+" + aug),
+            f"{cfg['planners']['planner']}+{cfg['planners']['simplifier']}", setting)
+
+
+def _test_map_params(results: Iterable[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    out: dict[str, dict[str, Any]] = {}
+    for res in results:
+        for ref in res["config"].get("test_maps", []):
+            out.setdefault(ref["name"], ref.get("params") or {})
+    return out
+
+
+def _to_pixels(geomap: Any, points: list[list[float]], grid: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Raster ``(row, col)`` of env positions: lon/lat on real maps, (row, col) on the grid."""
+    a = np.asarray(points, dtype=float).reshape(-1, 2)
+    if grid:
+        return a[:, 0], a[:, 1]
+    r, c = geomap.lonlat_to_pixel(a[:, 0], a[:, 1])
+    return np.asarray(r, float), np.asarray(c, float)
+
+
+def failure_map_panels(results: list[dict[str, Any]]) -> tuple[list[tuple[str, bytes]], list[str]]:
+    """For each agent (x augmentation x planner x setting) and test map: the map with the end
+    points of failed plans coloured by outcome and successful destinations in green, over all
+    seeds. Returns the panels and notes on what could not be drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    from harness.maps import load_map
+
+    notes: list[str] = []
+    groups: dict[tuple[tuple[str, ...], str], list[dict[str, Any]]] = {}
+    without = 0
+    for res in results:
+        for tmap, ev in res["evaluation"].items():
+            rec = ev.get("plan_records")
+            if not rec or not rec.get("end"):
+                without += 1
+                continue
+            groups.setdefault((_group_key(res), tmap), []).append(rec)
+    if without:
+        notes.append(f"{without} cell x map evaluation(s) hold no per-plan records (results written "
+                     "before harness 0.x recorded them, or the multi-vessel env): not drawn")
+    map_params = _test_map_params(results)
+    maps: dict[str, Any] = {}
+    panels = []
+    for i, ((key, tmap), recs) in enumerate(sorted(groups.items())):
+        if i >= MAX_FAILURE_PANELS:
+            notes.append(f"{len(groups) - MAX_FAILURE_PANELS} more failure maps not drawn "
+                         f"(at most {MAX_FAILURE_PANELS})")
+            break
+        if tmap not in maps:
+            try:
+                maps[tmap] = load_map(tmap, **map_params.get(tmap, {}))
+            except Exception as exc:  # a map plugin that is gone or broken: say so
+                maps[tmap] = None
+                notes.append(f"map {tmap!r} could not be loaded ({exc}); its failure maps are not drawn")
+        geomap = maps[tmap]
+        if geomap is None:
+            continue
+        grid = geomap.resolution == 1.0 and geomap.bbox[0] == 0.0 and max(geomap.shape) <= 64
+
+        h, w = geomap.shape
+        fig, ax = plt.subplots(figsize=(5.2, 5.2 * h / w if w else 4))
+        ax.imshow(np.where(geomap.land, 0.55, 1.0), cmap="gray", vmin=0, vmax=1,
+                  interpolation="nearest")
+        counts: dict[str, int] = {}
+        ends = [e for rec in recs for e in rec["end"]]
+        dests = [d for rec in recs for d in rec["destination"]]
+        outs = [o for rec in recs for o in rec["outcome"]]
+        succ = np.asarray([s for rec in recs for s in rec["success"]], dtype=bool)
+        er, ec = _to_pixels(geomap, ends, grid)
+        dr, dc = _to_pixels(geomap, dests, grid)
+        jitter = (np.random.default_rng(0).uniform(-0.25, 0.25, size=(2, len(ends)))
+                  if grid else np.zeros((2, len(ends))))
+        if succ.any():
+            ax.scatter(dc[succ] + jitter[1][succ], dr[succ] + jitter[0][succ], s=9,
+                       c=SUCCESS_COLOUR, alpha=0.6, linewidths=0)
+        outs_arr = np.asarray(outs)
+        for outcome in sorted(set(outs_arr[~succ])):
+            m = (~succ) & (outs_arr == outcome)
+            counts[outcome] = int(m.sum())
+            ax.scatter(ec[m] + jitter[1][m], er[m] + jitter[0][m], s=14, marker="x",
+                       c=OUTCOME_COLOURS.get(outcome, "#000000"), linewidths=1.0)
+        handles = [Line2D([], [], ls="", marker="o", color=SUCCESS_COLOUR,
+                          label=f"destination reached ({int(succ.sum())})")]
+        handles += [Line2D([], [], ls="", marker="x", color=OUTCOME_COLOURS.get(o, "#000000"),
+                           label=f"{o} ({n})") for o, n in sorted(counts.items())]
+        ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.85)
+        ax.set_xlim(-0.5, w - 0.5)
+        ax.set_ylim(h - 0.5, -0.5)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        label, pair, setting = key
+        ax.set_title(f"{label} on {tmap} ({len(recs)} seed{'s' * (len(recs) != 1)}, "
+                     f"{len(ends)} plans)\n{pair} {setting}", fontsize=8)
+        panels.append((f"{label} on {tmap} {pair} {setting}", _fig_png(fig)))
+    return panels, notes
+
+
+def _suite_cells(suite_text: str) -> dict[str, Any]:
+    """The suite's cells by directory name (the budgets of a ``--scale`` run re-applied)."""
+    from harness.runner.engine import scale_suite
+    from harness.suite import expand, parse_suite
+
+    suite = parse_suite(suite_text, "suite.json")
+    m = re.search(r"^# --scale ([0-9.eE+-]+)\s*$", suite_text, flags=re.M)
+    if m:
+        suite = scale_suite(suite, float(m.group(1)))
+    return {c.dirname: c for c in expand(suite)}
+
+
+def _encode_frame(frame: np.ndarray, max_width: int = 900) -> bytes:
+    import cv2
+
+    img = np.asarray(frame, dtype=np.uint8)
+    if img.shape[1] > max_width:
+        scale = max_width / img.shape[1]
+        img = cv2.resize(img, (max_width, max(1, round(img.shape[0] * scale))),
+                         interpolation=cv2.INTER_AREA)
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
+    if not ok:
+        raise RuntimeError("PNG encoding failed")
+    return buf.tobytes()
+
+
+def render_episode(cell: Any, res: dict[str, Any], map_name: str,
+                   max_steps: int = 5_000) -> tuple[bytes, bytes, str]:
+    """First and last frame of the cell's first evaluation plan on ``map_name`` (the agent as
+    kept: ``best.pt`` loaded), and a caption with the plan's outcome."""
+    from harness.agent import load_checkpoint, make_agent
+    from harness.registry import get_registry
+    from harness.runner.cell import eval_seed, is_multi, make_env
+    from harness.suite import cell_action_type
+
+    if is_multi(cell):
+        raise ValueError("episodes of the multi-vessel env are not rendered here")
+    reg = get_registry()
+    info = reg.info("agent", cell.agent.name)
+    action_type = cell_action_type(cell, set(info.capabilities["action_types"]))
+    tmap = next(m for m in cell.test_maps if m.name == map_name)
+    env = make_env(cell, tmap, action_type, render_mode="rgb_array")
+    try:
+        agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)
+        ckpt = Path(res["_dir"]) / "best.pt"
+        if info.capabilities.get("learns", False):
+            if not ckpt.is_file():
+                raise FileNotFoundError(f"{ckpt.name} is not in the cell folder (checkpoints are "
+                                        "not committed with reference results); rerun the cell "
+                                        "to render it")
+            agent.load_state_dict(load_checkpoint(ckpt))
+        obs, step_info = env.reset(seed=eval_seed(cell, tmap, "evaluate"))
+        agent.begin_episode()
+        first = env.render()
+        steps = 0
+        while True:
+            obs, _r, terminated, truncated, step_info = env.step(agent.act(obs, explore=False))
+            steps += 1
+            if step_info.get("plan_ended", terminated or truncated) or steps >= max_steps:
+                break
+            if terminated or truncated:
+                obs, _ = env.reset()
+                agent.begin_episode()
+        last = env.render()
+        outcome = step_info.get("outcome", "?")
+    finally:
+        env.close()
+    return (_encode_frame(first), _encode_frame(last),
+            f"first evaluation plan: {outcome} after {steps} steps")
+
+
+def _episodes(folder: ResultsFolder, limit: int) -> tuple[list[str], list[str]]:
+    """HTML blocks of rendered episodes for the best and the worst cells, and notes."""
+    notes: list[str] = []
+    ok = [r for r in folder.ok if r.get("evaluation")]
+    if limit <= 0 or not ok:
+        return [], notes
+    if folder.suite_text is None:
+        return [], ["episodes are not rendered: suite.json is missing or damaged"]
+    try:
+        cells = _suite_cells(folder.suite_text)
+    except Exception as exc:
+        return [], [f"episodes are not rendered: the suite in suite.json no longer loads ({exc})"]
+
+    def mean_ratd(r: dict[str, Any]) -> float:
+        return float(np.mean([ev["ratd"] for ev in r["evaluation"].values()]))
+
+    ranked = sorted(ok, key=mean_ratd, reverse=True)
+    picks: list[tuple[str, dict[str, Any]]] = [("best", r) for r in ranked[:limit]]
+    picks += [("worst", r) for r in ranked[::-1][:limit] if r not in ranked[:limit]]
+    blocks = []
+    for tag, res in picks:
+        cell = cells.get(res.get("dirname", ""))
+        name = _cell_name(res)
+        if cell is None:
+            notes.append(f"{tag} cell {name}: not in the suite of suite.json any more; not rendered")
+            continue
+        map_name = max(res["evaluation"], key=lambda m: res["evaluation"][m]["ratd"]) if tag == "best" \
+            else min(res["evaluation"], key=lambda m: res["evaluation"][m]["ratd"])
+        try:
+            first, last, caption = render_episode(cell, res, map_name)
+        except Exception as exc:
+            notes.append(f"{tag} cell {name} on {map_name}: not rendered — {exc}")
+            continue
+        blocks.append(
+            f'<figure class="episode"><figcaption><b>{_e(tag)}</b>: {_e(name)} on {_e(map_name)} '
+            f'(mean RATD {mean_ratd(res):.1f} %); {_e(caption)}</figcaption>'
+            f'<div class="frames">{_img(first, f"{name} first frame", 440)}'
+            f'{_img(last, f"{name} last frame", 440)}</div></figure>')
+    return blocks, notes
+
+
+def _provenance(folder: ResultsFolder) -> str:
+    rows = []
+    for res in folder.results:
+        cfg = res.get("config", {})
+        hp = res.get("hyperparameters") or {}
+        values = hp.get("values") or {}
+        params = cfg.get("agent", {}).get("params", {})
+        details = json.dumps({"suite params": params, "resolved": values}, indent=1, default=str)
+        pk = res.get("packages") or {}
+        rows.append(
+            "<tr>" + "".join(f"<td>{_e(v)}</td>" for v in (
+                res.get("dirname", res.get("_dir", Path("?")).name), res.get("status"),
+                cfg.get("seed"), cfg.get("cell_seed"), hp.get("preset") or "(not recorded)",
+                res.get("version"), (res.get("git_commit") or "")[:10], res.get("python"),
+                ", ".join(f"{k} {v}" for k, v in pk.items()),
+                f"{res.get('wall_s', float('nan')):.0f}"))
+            + f"<td><details><summary>{len(values) or len(params)} values</summary>"
+              f"<pre>{_e(details)}</pre></details></td></tr>")
+    head = "".join(f"<th>{h}</th>" for h in ("cell", "status", "seed", "cell seed", "preset",
+                                              "harness", "git commit", "python", "packages",
+                                              "wall s", "hyper-parameters"))
+    return f'<table class="prov"><thead><tr>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>'
+
+
+_CSS = """
+body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:1.5em;color:#222;max-width:1500px}
+h1{font-size:1.5em}h2{margin-top:1.6em;border-bottom:1px solid #ccc;padding-bottom:.2em}
+table{border-collapse:collapse;font-size:12px;margin:.5em 0}
+th,td{border:1px solid #ddd;padding:2px 6px;text-align:right}
+th{background:#f0f3f7;cursor:pointer;position:sticky;top:0}
+td:first-child,th:first-child{text-align:left}
+.prov td{text-align:left;vertical-align:top}
+.warn{background:#fff4e5;border-left:4px solid #ff9800;padding:.5em 1em}
+.note{color:#555;font-size:13px}
+img{margin:4px;border:1px solid #eee}
+.frames{display:flex;flex-wrap:wrap}
+pre{background:#f7f7f7;padding:.6em;overflow:auto;font-size:12px;max-height:28em}
+.scroll{max-height:40em;overflow:auto}
+"""
+
+_JS = """
+function sortTable(id, col){
+  var t=document.getElementById(id), b=t.tBodies[0], rows=Array.from(b.rows);
+  var asc = t.dataset.col==col ? t.dataset.asc!=='1' : false;
+  t.dataset.col=col; t.dataset.asc=asc?'1':'0';
+  rows.sort(function(a,c){
+    var x=a.cells[col].dataset.v, y=c.cells[col].dataset.v, nx=parseFloat(x), ny=parseFloat(y);
+    var r = (!isNaN(nx)&&!isNaN(ny)) ? nx-ny : x.localeCompare(y);
+    return asc ? r : -r;});
+  rows.forEach(function(r){b.appendChild(r);});
+}
+"""
+
+
+def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolder]:
+    """The page's HTML and what was read. ``episodes``: best and worst cells rendered (each)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from harness import __version__
+    from harness.runner.leaderboard import LEADERBOARD_COLUMNS, build_summary, leaderboard_rows
+
+    folder = read_folder(path)
+    rows = leaderboard_rows(folder.ok)
+    board = pd.DataFrame(rows, columns=LEADERBOARD_COLUMNS)
+    if not board.empty:
+        board = board.sort_values(["ratd", "label", "test_map", "seed"],
+                                  ascending=[False, True, True, True], kind="mergesort")
+    summary = build_summary(board)
+    notes = list(folder.problems)
+    parts = [f"<h1>vessel-harness report: {_e(board['suite'].iloc[0] if not board.empty else folder.path.name)}</h1>",
+             f'<p class="note">Folder <code>{_e(folder.path)}</code>; {len(folder.ok)} finished cell(s) of '
+             f"{len(folder.results)} read; page made {_dt.datetime.now().isoformat(timespec='seconds')} "
+             f"by vessel-harness {_e(__version__)}. Click a column header to sort.</p>"]
+    body = []
+    if board.empty:
+        body.append("<p>No finished cells: nothing to tabulate.</p>")
+    else:
+        seeds = summary["seeds"].min()
+        if seeds < 5:
+            body.append(f'<p class="warn">Fewer than 5 seeds per group (min {int(seeds)}): '
+                        "differences between agents are not established by this run.</p>")
+        body.append("<h2>Summary over seeds</h2><p class='note'>Mean RATD (%) over seeds with a "
+                    "95 % bootstrap interval; gap = RATD on the test map minus on the train map.</p>")
+        body.append('<div class="scroll">' + _table(summary, "summary", [
+            "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
+            "seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "generalisation_gap"]) + "</div>")
+        body.append("<h2>Leaderboard</h2><p class='note'>One row per cell and test map; "
+                    "95 % Wilson interval over plans; outcome shares of all plans.</p>")
+        body.append('<div class="scroll">' + _table(board, "leaderboard", [
+            "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
+            "seed", "plans", "ratd", "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
+            "hit_vessel", "vanish", "timeout", "train_steps", "wall_s"]) + "</div>")
+        body.append("<h2>Figures</h2>")
+        body += [_img(png, name) for name, png in _figures(folder)]
+        curves = learning_curves_png(folder.ok)
+        body.append("<h2>Learning curves</h2>")
+        body.append(_img(curves, "learning curves") if curves else
+                    "<p>No cell has a training curve.</p>")
+        panels, fnotes = failure_map_panels(folder.ok)
+        notes += fnotes
+        body.append("<h2>Where agents fail</h2><p class='note'>End points of failed evaluation plans "
+                    "coloured by outcome (×), reached destinations in green, all seeds together.</p>")
+        body += [_img(png, name, 460) for name, png in panels] or ["<p>No per-plan records.</p>"]
+        blocks, enotes = _episodes(folder, episodes)
+        notes += enotes
+        body.append("<h2>Episodes of the best and the worst cells</h2>")
+        body += blocks or ["<p>No episode rendered (see the notes above).</p>"]
+    body.append("<h2>Provenance</h2>")
+    body.append('<div class="scroll">' + _provenance(folder) + "</div>")
+    if folder.suite_text is not None:
+        body.append("<h3>Suite file</h3><pre>" + _e(folder.suite_text) + "</pre>")
+    if notes:
+        parts.append('<div class="warn"><b>Missing or not shown</b><ul>'
+                     + "".join(f"<li>{_e(n)}</li>" for n in notes) + "</ul></div>")
+    page = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>vessel-harness report: {_e(folder.path.name)}</title>"
+            f"<style>{_CSS}</style><script>{_JS}</script></head><body>"
+            + "".join(parts) + "".join(body) + "</body></html>\n")
+    return page, folder
+
+
+def write_report(path: str | Path, out: str | Path | None = None, episodes: int = 1) -> Path:
+    """Write the report of results folder ``path`` (default ``path/report.html``), atomically."""
+    page, folder = build_report(path, episodes=episodes)
+    target = Path(out) if out else folder.path / "report.html"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(target, page)
+    return target
