@@ -262,6 +262,54 @@ def view_centre(spec: EnvSpec, mode: str, owner: str = "agent") -> tuple[int, in
     return spec.agent_value, spec.pad_value
 
 
+# -- presets: per-family hyper-parameter tables ------------------------------------------
+
+#: map families an agent may be built for: ``grid`` (GridWorld-v0, the 10 x 10 toy maps: the
+#: observation is the whole grid, not centred on the agent) and ``nav`` (VesselNav-v0 and the
+#: multi-vessel env on real maps: an agent-centred local view)
+FAMILIES = ("grid", "nav")
+#: the preset a suite gets without ``preset``; ``"auto"`` is another name for it
+DEFAULT_PRESET = "default"
+PRESET_ALIASES = {"auto": DEFAULT_PRESET}
+
+#: a hyper-parameter table: preset name -> family -> values over the ``Config`` defaults
+HyperparameterTable = dict[str, dict[str, dict[str, Any]]]
+
+
+def env_family(obs_shape: Sequence[int], spec: EnvSpec | None) -> str:
+    """``"grid"`` or ``"nav"``: the map family an agent is built for.
+
+    ``grid`` when the observation is not centred on the agent (``spec.agent_value`` is set:
+    the GridWorld shows the whole grid with the agent as a pixel value) or is smaller than
+    26 pixels (too small for the paper CNN); ``nav`` otherwise (VesselNav's local view)."""
+    shape = tuple(int(s) for s in obs_shape)
+    small = len(shape) >= 2 and min(shape[-2:]) < 26
+    return "grid" if (spec is not None and spec.agent_value is not None) or small else "nav"
+
+
+def preset_names(agent_cls: type) -> list[str]:
+    """The presets an agent class offers (``default`` always; ``auto`` is an alias of it)."""
+    table: HyperparameterTable = getattr(agent_cls, "hyperparameter_table", {}) or {}
+    return [DEFAULT_PRESET, *(n for n in table if n != DEFAULT_PRESET)]
+
+
+def preset_values(agent_cls: type, preset: str, family: str) -> tuple[str, dict[str, Any]]:
+    """``(preset name, values over the Config defaults)`` of ``preset`` for ``family``.
+
+    A preset without an entry for the family (or an agent without a table) adds nothing:
+    the ``Config`` defaults apply. An unknown preset is a :class:`ConfigError`."""
+    owner = f"agent {getattr(agent_cls, 'name', agent_cls.__name__)!r}"
+    if not isinstance(preset, str):
+        raise ConfigError(f"{owner}: preset must be a string, got {preset!r}")
+    name = PRESET_ALIASES.get(preset, preset)
+    names = preset_names(agent_cls)
+    if name not in names:
+        raise ConfigError(f"{owner} has no preset {preset!r}; valid: {', '.join(names)} "
+                          f"(and 'auto' = '{DEFAULT_PRESET}')")
+    table: HyperparameterTable = getattr(agent_cls, "hyperparameter_table", {}) or {}
+    return name, dict(table.get(name, {}).get(family, {}))
+
+
 # -- schedules, precision, seeding ------------------------------------------------------
 
 def linear_schedule(start: float, end: float, fraction: float, progress: float) -> float:
@@ -364,6 +412,15 @@ class FlushDenormals:
             return self._act(obs, explore)
 
     def update(self) -> dict[str, float]:
+        # ``update_ratio`` (a hyper-parameter of the built-in agents): the share of the
+        # training loop's update() calls that make a gradient step; the others return {}
+        # and the loop does not count them (harness.training.train)
+        ratio = float(getattr(self.config, "update_ratio", 1.0))
+        if ratio < 1.0:
+            self._update_carry += ratio
+            if self._update_carry < 1.0 - 1e-9:
+                return {}
+            self._update_carry -= 1.0
         with denormals_flushed(self.config.flush_denormal):
             return self._update()
 
@@ -392,13 +449,25 @@ class BaseAgent:
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete"}, "learns": False}
     Config: ClassVar[type] = AgentConfig
 
+    #: rl-baselines3-zoo style table of hyper-parameters per preset and map family, over the
+    #: ``Config`` defaults (see :func:`preset_values`); ``{}``: the Config defaults everywhere
+    hyperparameter_table: ClassVar[HyperparameterTable] = {}
+
     def __init__(self, observation_space: Any, action_space: Any, seed: int = 0,
                  env_spec: EnvSpec | None = None, **hyperparams: Any):
         self.owner = f"agent {self.name!r}"
-        self.config = build_config(self.Config, hyperparams, self.owner)
         self.observation_space = observation_space
         self.action_space = action_space
         self.obs_shape = tuple(int(s) for s in observation_space.shape)
+        hyperparams = dict(hyperparams)
+        #: the map family the agent is built for ("grid" or "nav", :func:`env_family`)
+        self.family = env_family(self.obs_shape, env_spec)
+        #: the preset actually used ("default", "paper", ...); ``config`` holds the resolved
+        #: values: Config defaults < the preset's values for the family < ``hyperparams``
+        self.preset, base = preset_values(type(self), hyperparams.pop("preset", DEFAULT_PRESET),
+                                          self.family)
+        self.config = build_config(self.Config, {**base, **hyperparams}, self.owner)
+        self._update_carry = 1.0 - float(getattr(self.config, "update_ratio", 1.0))
         self.action_type = action_type_of(action_space)
         if self.action_type not in self.capabilities["action_types"]:
             raise ConfigError(f"{self.owner} supports {'/'.join(sorted(self.capabilities['action_types']))} "
@@ -459,7 +528,10 @@ class BaseAgent:
             "n_actions": self.n_actions,
             "action_dim": self.action_dim,
             "config": dataclasses.asdict(self.config),
+            "preset": self.preset,
+            "family": self.family,
             "progress": self.progress,
+            "update_carry": self._update_carry,
             "rng": _rng_state(self.rng),
             # nn.Module / optimizer state dicts hold references to the live tensors: copy them
             "state": copy.deepcopy(self._state()),
@@ -486,6 +558,7 @@ class BaseAgent:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise CheckpointError(f"checkpoint does not fit {self.owner}: {first}") from None
         self.progress = float(state.get("progress", 0.0))
+        self._update_carry = float(state.get("update_carry", self._update_carry))
         if "rng" in state:
             _set_rng_state(self.rng, state["rng"])
 
@@ -571,3 +644,12 @@ def agent_hyperparameters(agent_cls: type) -> list[dict[str, Any]]:
         out.append({"name": f.name, "default": default, "type": str(f.type),
                     "doc": f.metadata.get("doc", "")})
     return out
+
+
+def agent_presets(agent_cls: type) -> dict[str, dict[str, dict[str, Any]]]:
+    """Every preset's resolved hyper-parameters per map family (``harness list
+    --hyperparameters``): ``{preset: {family: {name: value}}}`` with the Config defaults
+    filled in. Presets without a table entry for a family give the Config defaults."""
+    base = {h["name"]: h["default"] for h in agent_hyperparameters(agent_cls)}
+    return {p: {fam: {**base, **preset_values(agent_cls, p, fam)[1]} for fam in FAMILIES}
+            for p in preset_names(agent_cls)}

@@ -166,8 +166,12 @@ class Actor(nn.Module):
         self.trunk = ConvTrunk(obs_shape, kind, centre)
         self.head = mlp(self.trunk.out_dim, _dense(kind), action_dim)
 
+    def preactivation(self, obs: torch.Tensor) -> torch.Tensor:
+        """The last layer's output before tanh (a pre-tanh penalty keeps it from saturating)."""
+        return self.head(self.trunk(obs))
+
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return torch.tanh(self.head(self.trunk(obs)))
+        return torch.tanh(self.preactivation(obs))
 
 
 class Critic(nn.Module):

@@ -184,7 +184,9 @@ def test_epsilon_schedule_over_the_first_half():
 
 
 def test_dqn_target_network_copied_every_200_updates():
-    agent = build("dqn", obs_space=GRID_OBS, action_space=spaces.Discrete(4), lr=1e-2)
+    # the paper's interval (the grid family's default preset copies every 50 updates)
+    agent = build("dqn", obs_space=GRID_OBS, action_space=spaces.Discrete(4), lr=1e-2,
+                  preset="paper")
     agent.observe(fake_transitions(64, spaces.Discrete(4), (1, 10, 10)))
     w = lambda m: next(m.parameters()).detach().clone()  # noqa: E731
     start = w(agent.q_target)

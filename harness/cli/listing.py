@@ -12,6 +12,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("list", help="show every plugin with the distribution it came from")
     p.add_argument("--kind", choices=sorted(KINDS), help="only this kind")
     p.add_argument("--json", action="store_true", help="print a JSON list of objects")
+    p.add_argument("--hyperparameters", metavar="AGENT",
+                   help="an agent's hyper-parameters: the Config defaults (preset 'paper' for "
+                   "the built-in agents) and every preset's values per map family (grid, nav)")
     p.set_defaults(func=run)
 
 
@@ -22,8 +25,40 @@ def _caps_text(caps: dict) -> str:
     return " ".join(parts)
 
 
+def _hyperparameters(reg, name: str, as_json: bool) -> int:
+    from harness.agent import FAMILIES, agent_hyperparameters, agent_presets
+
+    cls = reg.get("agent", name)
+    hps = agent_hyperparameters(cls)
+    presets = agent_presets(cls)
+    if as_json:
+        print(json.dumps({"agent": name, "hyperparameters": hps, "presets": presets},
+                         indent=2, default=str))
+        return 0
+    cols = [(p, f) for p in presets for f in FAMILIES]
+    headers = ["hyper-parameter", "Config default", *(f"{p}/{f}" for p, f in cols), "doc"]
+    table = []
+    for h in hps:
+        row = [h["name"], str(h["default"])]
+        for p, f in cols:
+            v = presets[p][f][h["name"]]
+            row.append(str(v) if v != h["default"] else ".")
+        table.append([*row, h["doc"]])
+    widths = [max(len(hd), *(len(r[i]) for r in table)) for i, hd in enumerate(headers)]
+    widths[-1] = 0
+    print(f"agent {name!r}: preset values per map family ('.' = the Config default); "
+          "a suite's `params` override them, `params: {preset: NAME}` picks a preset "
+          "(default: 'default'; 'auto' is the same)")
+    print("  ".join(hd.ljust(w) for hd, w in zip(headers, widths)).rstrip())
+    for r in table:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     reg = get_registry()
+    if getattr(args, "hyperparameters", None):
+        return _hyperparameters(reg, args.hyperparameters, args.json)
     rows = reg.listing(args.kind)
     if args.json:
         print(json.dumps(rows, indent=2))

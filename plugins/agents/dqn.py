@@ -3,7 +3,11 @@
 Defaults follow the original code: the paper CNN (``harness.nets``), target network copied
 every 200 updates, minibatch 32, gamma 0.95, RMSprop lr 0.00025 rho 0.95, L2 0.001 on the
 dense kernels, replay 100,000, epsilon 1.0 -> 0.1 over the first half of the training plans.
-Double DQN (van Hasselt et al. 2016) is an option.
+Double DQN (van Hasselt et al. 2016) and a dueling head (Wang et al. 2016) are options.
+
+These ``Config`` defaults are the paper's (``preset: paper``). What a suite gets without
+``params`` is the ``default`` preset: :data:`HYPERPARAMETERS`, one row per map family
+(``harness list --hyperparameters dqn``), overridden by ``params``.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from harness.agent import (
     BaseAgent,
     EnvSpec,
     FlushDenormals,
+    HyperparameterTable,
     autocast,
     check_choice,
     check_range,
@@ -32,6 +37,20 @@ from harness.agent import (
 )
 from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
 from harness.replay import DEFAULT_CAPACITY, ReplayBuffer, n_step_transitions
+
+#: preset -> map family -> values over DQNConfig's defaults (the paper's). Reviewed table:
+#: change it only with a measurement over seeds (docs/agents.md, "Defaults per map family").
+HYPERPARAMETERS: HyperparameterTable = {
+    "default": {
+        # GridWorld-v0 (10 x 10 toy maps): the settings that learned the grid (docs/agents.md)
+        "grid": dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True,
+                     double_dqn=True, target_update_interval=50, eps_fraction=0.2,
+                     eps_end=0.05, update_ratio=0.5),
+        # VesselNav-v0 on real maps (51 x 51 local view)
+        "nav": {},
+    },
+    "paper": {},  # the Config defaults: VNPLV as published
+}
 
 
 @dataclass
@@ -47,6 +66,7 @@ class DQNConfig(AgentConfig):
     batch_size: int = hp(32, "minibatch size")
     buffer_size: int = hp(DEFAULT_CAPACITY, "replay capacity in transitions")
     learning_starts: int = hp(32, "transitions stored before the first update")
+    update_ratio: float = hp(1.0, "share of the training loop's update() calls that make a gradient step, in (0, 1] (effective updates per env step = the suite's updates_per_step x this)")
     target_update_interval: int = hp(200, "updates between hard copies to the target network")
     eps_start: float = hp(1.0, "initial epsilon")
     eps_end: float = hp(0.1, "final epsilon")
@@ -71,6 +91,8 @@ class DQNConfig(AgentConfig):
         check_range(o, "n_step", self.n_step, 1)
         check_range(o, "buffer_size", self.buffer_size, 1)
         check_range(o, "target_update_interval", self.target_update_interval, 1)
+        check_range(o, "update_ratio", self.update_ratio, 0.0, 1.0, lo_open=True)
+        check_range(o, "l2", self.l2, 0.0)
         for name in ("eps_start", "eps_end", "eps_fraction"):
             check_range(o, name, getattr(self, name), 0.0, 1.0)
 
@@ -81,6 +103,7 @@ class DQN(FlushDenormals, BaseAgent):
     name: ClassVar[str] = "dqn"
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete"}, "learns": True}
     Config: ClassVar[type] = DQNConfig
+    hyperparameter_table: ClassVar[HyperparameterTable] = HYPERPARAMETERS
 
     def __init__(self, observation_space: Any, action_space: Any, seed: int = 0,
                  env_spec: EnvSpec | None = None, **hyperparams: Any):

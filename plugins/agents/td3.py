@@ -1,9 +1,21 @@
-"""``td3`` — Twin Delayed DDPG (Fujimoto et al. 2018) on the local view (beyond the paper).
+"""``td3`` — Twin Delayed DDPG (Fujimoto et al. 2018) on the local view, and the code of ``ddpg``.
 
-Same networks as ``ddpg`` (paper CNN actor; critics join the action after the conv
-trunk) with TD3's three changes: two critics and the smaller of their target values,
-target-policy smoothing (clipped Gaussian noise on the target action), and actor/target
-updates every ``policy_delay`` critic updates. Exploration: Gaussian noise.
+Networks: the paper CNN actor -> tanh actions in [-1, 1]; critics join the action to the
+flattened conv features before their dense layers (``harness.nets``). One update:
+
+1. **critics** — regress Q(s, a) on r + gamma * (1 - terminated) * min_i Q'_i(s', a'), where
+   a' = pi'(s') plus clipped Gaussian noise (target-policy smoothing, ``target_noise``);
+2. every ``policy_delay`` critic updates, **actor** — maximise Q_1(s, pi(s)) (minus an
+   optional pre-tanh penalty) — and **targets** — Polyak averaging with ``tau``, or a hard
+   copy every ``target_update_interval`` updates.
+
+Exploration: Gaussian (``noise="gaussian"``, TD3) or Ornstein-Uhlenbeck (``"ou"``, DDPG)
+noise on the actor's action, after ``random_steps`` uniform-random actions (SB3's warm-up).
+
+DDPG is this algorithm with one critic, no delay, no smoothing, OU noise and hard target
+copies — :mod:`harness_plugins.agents.ddpg` is that configuration (as in SB3), so a fix
+lands once. Per-family defaults: :data:`HYPERPARAMETERS` (``harness list --hyperparameters
+td3``); ``preset: paper`` gives the ``Config`` defaults, the CVN paper's settings.
 """
 
 from __future__ import annotations
@@ -21,6 +33,7 @@ from harness.agent import (
     BaseAgent,
     EnvSpec,
     FlushDenormals,
+    HyperparameterTable,
     autocast,
     check_choice,
     check_range,
@@ -29,16 +42,21 @@ from harness.agent import (
     seeded_torch,
     view_centre,
 )
-from harness.nets import (
-    NET_CHOICES,
-    Actor,
-    Critic,
-    adam,
-    hard_update,
-    param_groups,
-    soft_update,
-)
+from harness.nets import NET_CHOICES, Actor, Critic, adam, hard_update, param_groups, soft_update
 from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
+
+#: the measured fixes of issue #12 (docs/agents.md, "Actor-critic agents"): no L2 on either
+#: network and 32 uniform-random warm-up steps. Together they took td3 on Halifax from
+#: 22/0/0 % to 52/70/86 % (seeds 0-2); either one alone did not (see the docs for 5 seeds).
+ACTOR_CRITIC_FIXES: dict[str, Any] = {"l2": 0.0, "actor_l2": 0.0, "random_steps": 32}
+
+#: preset -> map family -> values over TD3Config's defaults. Reviewed table: change it only
+#: with a measurement over seeds (docs/agents.md). GridWorld has discrete actions only, so
+#: td3 runs on the ``nav`` family (a VesselNav view smaller than 26 px would be ``grid``).
+HYPERPARAMETERS: HyperparameterTable = {
+    "default": {"nav": dict(ACTOR_CRITIC_FIXES), "grid": dict(ACTOR_CRITIC_FIXES)},
+    "paper": {},  # the Config defaults: the CVN paper's settings carried over to TD3
+}
 
 
 @dataclass
@@ -46,36 +64,71 @@ class TD3Config(AgentConfig):
     net: str = hp("auto", "network: 'paper', 'small' or 'auto' (paper if H, W >= 36)")
     gamma: float = hp(0.95, "discount factor (as dqn/ddpg)")
     actor_lr: float = hp(1e-4, "Adam learning rate of the actor")
-    critic_lr: float = hp(1e-3, "Adam learning rate of both critics")
-    l2: float = hp(0.001, "L2 penalty on the dense-layer kernels")
+    critic_lr: float = hp(1e-3, "Adam learning rate of the critic(s)")
+    l2: float = hp(0.001, "L2 penalty on the critics' dense-layer kernels (the paper's Keras kernel_regularizer)")
+    actor_l2: float = hp(0.001, "L2 penalty on the actor's dense-layer kernels (the paper: 0.001; under Adam it shrinks the actor to a constant action, issue #12)")
     batch_size: int = hp(32, "minibatch size")
     buffer_size: int = hp(DEFAULT_CAPACITY, "replay capacity in transitions")
     learning_starts: int = hp(32, "transitions stored before the first update")
+    random_steps: int = hp(0, "first exploring steps that take uniform-random actions instead of the actor's (SB3's learning_starts warm-up; 0: none, the paper)")
+    update_ratio: float = hp(1.0, "share of the training loop's update() calls that make a gradient step, in (0, 1] (effective updates per env step = the suite's updates_per_step x this)")
+    n_critics: int = hp(2, "critics; the target is the smallest of their values (TD3: 2, DDPG: 1)")
+    policy_delay: int = hp(2, "critic updates per actor (and soft target) update (TD3: 2, DDPG: 1)")
     target_update: str = hp("soft", "'soft' (Polyak tau, TD3) or 'hard' (copy every target_update_interval)")
     target_update_interval: int = hp(200, "updates between hard target copies")
     tau: float = hp(0.005, "Polyak factor (TD3 paper)")
-    policy_delay: int = hp(2, "critic updates per actor and target update")
-    exploration_noise: float = hp(0.1, "std of the Gaussian exploration noise (action units)")
-    target_noise: float = hp(0.2, "std of the target-policy smoothing noise")
+    target_noise: float = hp(0.2, "std of the target-policy smoothing noise (0: no smoothing)")
     target_noise_clip: float = hp(0.5, "clip of the target-policy smoothing noise")
+    noise: str = hp("gaussian", "exploration noise: 'gaussian' (exploration_noise) or 'ou' (Ornstein-Uhlenbeck, ou_*)")
+    exploration_noise: float = hp(0.1, "std of the Gaussian exploration noise (action units)")
+    ou_theta: float = hp(0.15, "Ornstein-Uhlenbeck mean reversion (noise='ou')")
+    ou_sigma: float = hp(0.2, "Ornstein-Uhlenbeck volatility in action units (noise='ou')")
+    ou_dt: float = hp(1.0, "Ornstein-Uhlenbeck time step (noise='ou')")
+    noise_decay_fraction: float = hp(0.0, "fraction of training over which the exploration noise scale decays to noise_final (0: constant)")
+    noise_final: float = hp(1.0, "final exploration noise scale (multiplies the std / sigma) when decaying")
+    preact_penalty: float = hp(0.0, "weight of mean(pre-tanh actor output ** 2) added to the actor loss: keeps tanh out of saturation (0: off)")
     max_grad_norm: float = hp(0.0, "clip gradient norms to this (0: no clipping)")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
     flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
 
     def __post_init__(self) -> None:
-        o = "agent 'td3'"
+        o = f"agent {self._agent!r}"
         check_choice(o, "net", self.net, NET_CHOICES)
         check_choice(o, "target_update", self.target_update, ("hard", "soft"))
+        check_choice(o, "noise", self.noise, ("gaussian", "ou"))
         check_choice(o, "precision", self.precision, PRECISIONS)
         check_range(o, "gamma", self.gamma, 0.0, 1.0)
+        check_range(o, "actor_lr", self.actor_lr, 0.0, lo_open=True)
+        check_range(o, "critic_lr", self.critic_lr, 0.0, lo_open=True)
         check_range(o, "tau", self.tau, 0.0, 1.0, lo_open=True)
-        check_range(o, "policy_delay", self.policy_delay, 1)
-        check_range(o, "batch_size", self.batch_size, 1)
-        check_range(o, "buffer_size", self.buffer_size, 1)
-        check_range(o, "target_update_interval", self.target_update_interval, 1)
-        for name in ("exploration_noise", "target_noise", "target_noise_clip"):
+        check_range(o, "update_ratio", self.update_ratio, 0.0, 1.0, lo_open=True)
+        for name in ("l2", "actor_l2", "random_steps", "exploration_noise", "target_noise",
+                     "target_noise_clip", "ou_sigma", "preact_penalty"):
             check_range(o, name, getattr(self, name), 0.0)
+        for name in ("n_critics", "policy_delay", "batch_size", "buffer_size",
+                     "target_update_interval"):
+            check_range(o, name, getattr(self, name), 1)
+        check_range(o, "n_critics", self.n_critics, 1, 2)
+        check_range(o, "noise_decay_fraction", self.noise_decay_fraction, 0.0, 1.0)
+
+    _agent: ClassVar[str] = "td3"
+
+
+class OUNoise:
+    """Ornstein-Uhlenbeck process: x += theta (mu - x) dt + sigma sqrt(dt) N(0, 1)."""
+
+    def __init__(self, size: int, theta: float, sigma: float, dt: float, rng: np.random.Generator):
+        self.size, self.theta, self.sigma, self.dt, self.rng = size, theta, sigma, dt, rng
+        self.x = np.zeros(size)
+
+    def reset(self) -> None:
+        self.x = np.zeros(self.size)
+
+    def __call__(self, scale: float = 1.0) -> np.ndarray:
+        self.x = self.x + self.theta * (-self.x) * self.dt + \
+            scale * self.sigma * np.sqrt(self.dt) * self.rng.standard_normal(self.size)
+        return self.x
 
 
 class TD3(FlushDenormals, BaseAgent):
@@ -84,6 +137,7 @@ class TD3(FlushDenormals, BaseAgent):
     name: ClassVar[str] = "td3"
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"continuous"}, "learns": True}
     Config: ClassVar[type] = TD3Config
+    hyperparameter_table: ClassVar[HyperparameterTable] = HYPERPARAMETERS
 
     def __init__(self, observation_space: Any, action_space: Any, seed: int = 0,
                  env_spec: EnvSpec | None = None, **hyperparams: Any):
@@ -92,32 +146,77 @@ class TD3(FlushDenormals, BaseAgent):
         self.precision = resolve_precision(c.precision)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         shape, dim = self.obs_shape, self.action_dim
+
+        def critics() -> torch.nn.ModuleList:
+            return torch.nn.ModuleList([Critic(shape, dim, c.net, centre) for _ in range(c.n_critics)])
+
         with seeded_torch(self.seed):
             self.actor = Actor(shape, dim, c.net, centre)
-            self.critics = torch.nn.ModuleList([Critic(shape, dim, c.net, centre), Critic(shape, dim, c.net, centre)])
+            self.critics = critics()
             self.actor_target = Actor(shape, dim, c.net, centre)
-            self.critics_target = torch.nn.ModuleList([Critic(shape, dim, c.net, centre),
-                                                       Critic(shape, dim, c.net, centre)])
+            self.critics_target = critics()
         hard_update(self.actor_target, self.actor)
         hard_update(self.critics_target, self.critics)
         self.actor_target.requires_grad_(False)
         self.critics_target.requires_grad_(False)
-        self.actor_opt = adam(param_groups(self.actor, c.l2), c.actor_lr)
+        self.actor_opt = adam(param_groups(self.actor, c.actor_l2), c.actor_lr)
         self.critic_opt = adam(param_groups(self.critics, c.l2), c.critic_lr)
         self.critic0_head = list(self.critics[0].head.parameters())
         self.replay = ReplayBuffer(c.buffer_size, shape, (dim,), seed=self.seed + 1)
         self.torch_gen = torch.Generator().manual_seed(self.seed + 2)
+        self.ou = OUNoise(dim, c.ou_theta, c.ou_sigma, c.ou_dt, self.rng)
         self.updates = 0
+        self.explore_steps = 0  # exploring act() calls so far (the random warm-up counts them)
+
+    # -- acting ---------------------------------------------------------------------------
+    @property
+    def noise_scale(self) -> float:
+        c: TD3Config = self.config
+        if c.noise_decay_fraction <= 0:
+            return 1.0
+        t = min(self.progress / c.noise_decay_fraction, 1.0)
+        return 1.0 + t * (c.noise_final - 1.0)
+
+    def begin_episode(self) -> None:
+        self.ou.reset()
+
+    def policy(self, obs: np.ndarray) -> np.ndarray:
+        """The actor's action for one observation, without noise."""
+        with torch.inference_mode(), autocast(self.precision):
+            return self.actor(torch.from_numpy(np.asarray(obs))[None]).float()[0].numpy()
 
     def _act(self, obs: np.ndarray, explore: bool = False) -> np.ndarray:
-        with torch.inference_mode(), autocast(self.precision):
-            a = self.actor(torch.from_numpy(np.asarray(obs))[None]).float()[0].numpy()
+        c: TD3Config = self.config
         if explore:
-            a = a + self.config.exploration_noise * self.rng.standard_normal(self.action_dim)
+            self.explore_steps += 1
+            if self.explore_steps <= c.random_steps:
+                return self.random_action()
+        a = self.policy(obs)
+        if explore:
+            if c.noise == "ou":
+                a = a + self.ou(self.noise_scale)
+            else:
+                a = a + self.noise_scale * c.exploration_noise * self.rng.standard_normal(self.action_dim)
         return np.clip(a, self.action_low, self.action_high).astype(np.float32)
 
     def observe(self, transitions) -> None:
         self.replay.extend(transitions)
+
+    # -- learning ---------------------------------------------------------------------------
+    def _target(self, next_obs: torch.Tensor, rewards: torch.Tensor,
+                not_done: torch.Tensor) -> torch.Tensor:
+        """r + gamma (1 - terminated) min_i Q'_i(s', pi'(s') + clipped noise)."""
+        c: TD3Config = self.config
+        with torch.no_grad():
+            next_a = self.actor_target(next_obs).float()
+            if c.target_noise > 0:  # target-policy smoothing
+                noise = (torch.randn(next_a.shape, generator=self.torch_gen) * c.target_noise
+                         ).clamp(-c.target_noise_clip, c.target_noise_clip)
+                next_a = (next_a + noise).clamp(-1.0, 1.0)
+            next_q = self.critics_target[0](next_obs, next_a).float()
+            for critic in self.critics_target[1:]:
+                next_q = torch.min(next_q, critic(next_obs, next_a).float())
+            return rewards + c.gamma * not_done * next_q
 
     def _update(self) -> dict[str, float]:
         c: TD3Config = self.config
@@ -127,32 +226,23 @@ class TD3(FlushDenormals, BaseAgent):
         if self.sample_transform is not None:
             b = self.sample_transform(b, self.replay.rng)
         obs = torch.from_numpy(b.obs)
-        next_obs = torch.from_numpy(b.next_obs)
         actions = torch.from_numpy(b.actions)
-        rewards = torch.from_numpy(b.rewards)
         not_done = 1.0 - torch.from_numpy(b.terminated)
 
         with autocast(self.precision):
-            with torch.no_grad():
-                noise = (torch.randn(actions.shape, generator=self.torch_gen) * c.target_noise
-                         ).clamp(-c.target_noise_clip, c.target_noise_clip)
-                next_a = (self.actor_target(next_obs).float() + noise).clamp(-1.0, 1.0)
-                next_q = torch.min(self.critics_target[0](next_obs, next_a).float(),
-                                   self.critics_target[1](next_obs, next_a).float())
-                target = rewards + c.gamma * not_done * next_q
-            q1 = self.critics[0](obs, actions).float()
-            q2 = self.critics[1](obs, actions).float()
-        critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
+            target = self._target(torch.from_numpy(b.next_obs), torch.from_numpy(b.rewards), not_done)
+            qs = [critic(obs, actions).float() for critic in self.critics]
+        critic_loss = sum(F.mse_loss(q, target) for q in qs)
         self.critic_opt.zero_grad(set_to_none=True)
         critic_loss.backward()
         if c.max_grad_norm > 0:
             torch.nn.utils.clip_grad_norm_(self.critics.parameters(), c.max_grad_norm)
         self.critic_opt.step()
         self.updates += 1
-        metrics = {"critic_loss": float(critic_loss.detach()), "q": float(q1.detach().mean())}
+        metrics = {"critic_loss": float(critic_loss.detach()), "q": float(qs[0].detach().mean())}
 
         if self.updates % c.policy_delay == 0:
-            metrics["actor_loss"] = self._actor_step(obs)
+            metrics.update(self._actor_step(obs))
             if c.target_update == "soft":
                 soft_update(self.actor_target, self.actor, c.tau)
                 soft_update(self.critics_target, self.critics, c.tau)
@@ -161,9 +251,12 @@ class TD3(FlushDenormals, BaseAgent):
             hard_update(self.critics_target, self.critics)
         return metrics
 
-    def _actor_step(self, obs: torch.Tensor) -> float:
-        """Maximise Q1(s, pi(s)); the critic trunk runs without autograd."""
-        c = self.config
+    def _actor_step(self, obs: torch.Tensor) -> dict[str, float]:
+        """Maximise Q_1(s, pi(s)) (- preact_penalty * mean(pre-tanh^2)); only the actor learns.
+
+        The critic's conv trunk runs without autograd on the state (the action joins after
+        it), so only its dense head is differentiated: the same gradient for less work."""
+        c: TD3Config = self.config
         critic = self.critics[0]
         with autocast(self.precision):
             with torch.no_grad():
@@ -171,23 +264,28 @@ class TD3(FlushDenormals, BaseAgent):
             for p in self.critic0_head:
                 p.requires_grad_(False)
             try:
-                loss = -critic.q_from_features(feats, self.actor(obs)).float().mean()
+                pre = self.actor.preactivation(obs).float()
+                q_loss = -critic.q_from_features(feats, torch.tanh(pre)).float().mean()
             finally:
                 for p in self.critic0_head:
                     p.requires_grad_(True)
+        loss = q_loss + c.preact_penalty * pre.pow(2).mean() if c.preact_penalty > 0 else q_loss
         self.actor_opt.zero_grad(set_to_none=True)
         loss.backward()
         if c.max_grad_norm > 0:
             torch.nn.utils.clip_grad_norm_(self.actor.parameters(), c.max_grad_norm)
         self.actor_opt.step()
-        return float(loss.detach())
+        return {"actor_loss": float(q_loss.detach()),
+                "preact_abs": float(pre.detach().abs().mean())}
 
+    # -- checkpoints ------------------------------------------------------------------------
     def _state(self) -> dict[str, Any]:
         return {"actor": self.actor.state_dict(), "critics": self.critics.state_dict(),
                 "actor_target": self.actor_target.state_dict(),
                 "critics_target": self.critics_target.state_dict(),
                 "actor_opt": self.actor_opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
-                "updates": self.updates, "torch_gen": self.torch_gen.get_state()}
+                "updates": self.updates, "explore_steps": self.explore_steps,
+                "torch_gen": self.torch_gen.get_state()}
 
     def _load_state(self, state) -> None:
         self.actor.load_state_dict(state["actor"])
@@ -197,4 +295,5 @@ class TD3(FlushDenormals, BaseAgent):
         self.actor_opt.load_state_dict(state["actor_opt"])
         self.critic_opt.load_state_dict(state["critic_opt"])
         self.updates = int(state["updates"])
+        self.explore_steps = int(state.get("explore_steps", 0))
         self.torch_gen.set_state(state["torch_gen"])
