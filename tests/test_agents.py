@@ -150,12 +150,14 @@ def test_hyperparameter_overrides_and_type_checks():
 
 
 def test_paper_defaults():
-    dqn = build("dqn").config
+    # the paper's settings are the Config defaults, by name `preset: paper` (tests/test_presets.py
+    # covers the `default` preset that suites get without params)
+    dqn = build("dqn", preset="paper").config
     assert (dqn.gamma, dqn.lr, dqn.rms_alpha, dqn.batch_size, dqn.buffer_size) == \
         (0.95, 0.00025, 0.95, 32, 100_000)
     assert (dqn.target_update_interval, dqn.eps_start, dqn.eps_end, dqn.eps_fraction, dqn.l2) == \
         (200, 1.0, 0.1, 0.5, 0.001)
-    ddpg = build("ddpg").config
+    ddpg = build("ddpg", preset="paper").config
     assert (ddpg.target_update, ddpg.target_update_interval, ddpg.batch_size, ddpg.gamma) == \
         ("hard", 200, 32, 0.95)
 
@@ -175,12 +177,17 @@ def test_paper_cnn_shape_and_cost():
 
 
 def test_epsilon_schedule_over_the_first_half():
-    agent = build("dqn")
+    agent = build("dqn", preset="paper")  # the paper: 1.0 -> 0.1 over the first half
     eps = []
     for p in (0.0, 0.25, 0.5, 0.75, 1.0):
         agent.set_progress(p)
         eps.append(agent.epsilon)
     np.testing.assert_allclose(eps, [1.0, 0.55, 0.1, 0.1, 0.1])
+    agent = build("dqn")  # the default preset on real maps: 1.0 -> 0.05 over the first 0.2
+    agent.set_progress(0.1)
+    assert agent.epsilon == pytest.approx(0.525)
+    agent.set_progress(0.2)
+    assert agent.epsilon == pytest.approx(0.05)
 
 
 def test_dqn_target_network_copied_every_200_updates():

@@ -46,8 +46,13 @@ HYPERPARAMETERS: HyperparameterTable = {
         "grid": dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True,
                      double_dqn=True, target_update_interval=50, eps_fraction=0.2,
                      eps_end=0.05, update_ratio=0.5),
-        # VesselNav-v0 on real maps (51 x 51 local view)
-        "nav": {},
+        # VesselNav-v0 on real maps (51 x 51 local view). Chosen from a short search on
+        # Halifax, 2 x 100 plans, 1 update per step (docs/agents.md, "Defaults per map
+        # family"): Adam 1e-4 + no L2 + dueling/double + epsilon over 0.2 of the run gave
+        # 85/7/37 % on 3 seeds; the paper's settings 30 %, paper + no L2 29 %, Adam + Huber
+        # with the paper's epsilon 14/11 %, the paper's at half an update per step 13 %.
+        "nav": dict(optimizer="adam", lr=1e-4, l2=0.0, dueling=True, double_dqn=True,
+                    eps_fraction=0.2, eps_end=0.05),
     },
     "paper": {},  # the Config defaults: VNPLV as published
 }
