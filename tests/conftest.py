@@ -25,3 +25,22 @@ def reference_data() -> Path:
     if not REFERENCE_DATA.is_dir():
         pytest.skip(f"reference data not found at {REFERENCE_DATA} (needs ../shared)")
     return REFERENCE_DATA
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
+    """How many documentation blocks ran and how many were skipped, and why (tests/test_docs.py)."""
+    key = "test_docs.py::test_doc_block_runs"
+    counts: dict[str, int] = {}
+    reasons: dict[str, int] = {}
+    for outcome in ("passed", "failed", "skipped"):
+        for rep in terminalreporter.stats.get(outcome, []):
+            if key in getattr(rep, "nodeid", ""):
+                counts[outcome] = counts.get(outcome, 0) + 1
+                if outcome == "skipped" and isinstance(rep.longrepr, tuple):
+                    reasons[rep.longrepr[2].removeprefix("Skipped: ")] = reasons.get(
+                        rep.longrepr[2].removeprefix("Skipped: "), 0) + 1
+    if counts:
+        terminalreporter.write_line(
+            f"docs blocks: {counts.get('passed', 0)} ran, {counts.get('failed', 0)} failed, "
+            f"{counts.get('skipped', 0)} skipped" + "".join(f"\n  skipped {n} x: {r}"
+                                                           for r, n in sorted(reasons.items())))

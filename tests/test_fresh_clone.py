@@ -65,3 +65,41 @@ def test_make_quick_twice_runs_then_resumes(tmp_path: Path) -> None:
     assert second.returncode == 0, second.stderr[-2000:]
     assert "0 cell(s) run" in second.stdout and "0 failed" in second.stdout
     assert "ratd" in second.stdout  # the leaderboard is printed again
+
+
+REFERENCE = REPO_ROOT / "results" / "reference"
+REFERENCE_RUNS = sorted(p.parent for p in REFERENCE.glob("*/suite.json"))
+
+
+@pytest.mark.parametrize("folder", REFERENCE_RUNS, ids=[p.name for p in REFERENCE_RUNS])
+def test_committed_reference_results_are_marked_read_only(folder: Path) -> None:
+    from harness.runner.engine import REFERENCE_MARKER
+
+    assert (folder / REFERENCE_MARKER).is_file(), f"{folder} lacks its {REFERENCE_MARKER} marker"
+
+
+def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
+    return {str(p): (p.stat().st_mtime_ns, p.stat().st_size) for p in folder.rglob("*") if p.is_file()}
+
+
+def test_no_command_writes_into_a_reference_folder(tmp_path: Path, capsys) -> None:
+    import shutil as sh
+
+    from harness.cli import main
+
+    if not REFERENCE_RUNS:
+        pytest.skip("no committed reference results")
+    ref = tmp_path / "reference" / REFERENCE_RUNS[0].name
+    sh.copytree(REFERENCE_RUNS[0], ref)
+    before = _snapshot(ref)
+    assert main(["leaderboard", str(ref)]) == 0  # reading is fine
+    assert "ratd" in capsys.readouterr().out
+    for argv in (["leaderboard", str(ref), "--write"], ["plot", str(ref)], ["report", str(ref)],
+                 ["run", str(ref / "suite.yaml"), "--resume", "--out", str(ref)]):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and "committed reference results" in err, err
+    assert _snapshot(ref) == before
+    assert main(["plot", str(ref), "--out", str(tmp_path / "figs")]) == 0
+    assert main(["report", str(ref), "--out", str(tmp_path / "r.html"), "--episodes", "0"]) == 0
+    assert _snapshot(ref) == before and (tmp_path / "r.html").is_file()

@@ -27,6 +27,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     lb = sub.add_parser("leaderboard", help="print (and rebuild) the leaderboard of a results directory")
     lb.add_argument("dir", help="results directory of a run")
     lb.add_argument("--summary", action="store_true", help="print the over-seeds summary instead")
+    lb.add_argument("--write", action="store_true",
+                    help="also rebuild DIR/leaderboard.csv and DIR/summary.csv from the cells")
     lb.set_defaults(func=leaderboard)
 
     pl = sub.add_parser("plot", help="write the figures of a results directory")
@@ -69,6 +71,15 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_writable(out: Path, option: str) -> None:
+    """Committed reference results (a ``.reference`` file in the folder) are only read."""
+    from harness.runner.engine import REFERENCE_MARKER
+
+    if (out / REFERENCE_MARKER).exists():
+        raise ConfigError(f"{out} holds committed reference results ({REFERENCE_MARKER}) and is "
+                          f"never written; write elsewhere with {option}")
+
+
 def _results_dir(path: str) -> Path:
     out = Path(path)
     if not (out / "cells").is_dir():
@@ -77,9 +88,20 @@ def _results_dir(path: str) -> Path:
 
 
 def leaderboard(args: argparse.Namespace) -> int:
-    from harness.runner.leaderboard import format_board, write_tables
+    from harness.runner.leaderboard import (
+        build_leaderboard,
+        build_summary,
+        format_board,
+        write_tables,
+    )
 
-    board, summary = write_tables(_results_dir(args.dir))
+    out = _results_dir(args.dir)
+    if args.write:
+        check_writable(out, "--write")
+        board, summary = write_tables(out)
+    else:  # only read: printing a committed reference folder never modifies it
+        board = build_leaderboard(out)
+        summary = build_summary(board)
     print(summary.to_string(index=False) if args.summary else format_board(board, max_rows=10_000))
     return 0
 
@@ -87,7 +109,10 @@ def leaderboard(args: argparse.Namespace) -> int:
 def plot(args: argparse.Namespace) -> int:
     from harness.runner.plots import write_figures
 
-    for path in write_figures(_results_dir(args.dir), fig_dir=args.out):
+    out = _results_dir(args.dir)
+    if args.out is None:
+        check_writable(out, "--out DIR")
+    for path in write_figures(out, fig_dir=args.out):
         print(path)
     return 0
 
@@ -97,5 +122,7 @@ def report(args: argparse.Namespace) -> int:
 
     if args.episodes < 0:
         raise ConfigError("--episodes must be 0 or more")
+    if args.out is None and Path(args.dir).is_dir():
+        check_writable(Path(args.dir), "--out FILE.html")
     print(write_report(args.dir, out=args.out, episodes=args.episodes))
     return 0

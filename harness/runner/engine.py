@@ -20,6 +20,8 @@ from harness.errors import ConfigError, HarnessError
 from harness.suite import Cell, Suite, expand, load_suite
 
 LOCK_NAME = ".harness.lock"
+#: a file of this name marks a folder of committed reference results: no command writes there
+REFERENCE_MARKER = ".reference"
 
 
 @dataclass
@@ -266,6 +268,9 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
         suite = scale_suite(suite, scale)
         text += f"\n# --scale {scale}\n"
     out = Path(out_dir) if out_dir else Path("results") / suite.name
+    if (out / REFERENCE_MARKER).exists():
+        raise ConfigError(f"{out} holds committed reference results ({REFERENCE_MARKER}) and is "
+                          "never written; run into another folder with --out DIR")
     out.mkdir(parents=True, exist_ok=True)
     if executor not in ("local", "ray"):
         raise ConfigError(f"unknown executor {executor!r}; use local or ray")

@@ -1,0 +1,307 @@
+"""The documentation runs: every ```bash / ```sh and ```python block of README.md and docs/*.md.
+
+How (also in docs/plugins.md, "Documentation that runs"):
+- Each page runs in its own temporary folder that looks like a checkout (the project's folders
+  linked read-only in, ``results/`` copied, ``../shared`` linked when present), with ``HOME``
+  there too, so nothing a block writes lands in the repository. Blocks of a page run in order
+  and share that folder; Python blocks of a page share one namespace, as doctest does.
+- A block whose lines hold ``# docs-test: skip — <reason>`` is not run and is reported as
+  skipped with its reason (``pytest -rs`` lists them; the terminal summary counts them).
+- Small-budget substitutions, applied to the text that runs and nowhere else:
+  ``harness run …`` gets ``--scale 0.005`` (1 plan per batch) and ``make quick`` gets
+  ``SCALE=0.005``; ``plans=N`` in Python gets
+  ``plans=2``. A block that reads ``../shared`` is skipped when the shared data are absent.
+- Figures stated in prose are checked against what the code computes (``FIGURES`` below).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import re
+import shutil
+import subprocess
+import sys
+import types
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = Path(os.environ.get("HARNESS_SHARED", REPO.parent / "shared"))
+PAGES = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+RUN_LANGS = {"bash": "bash", "sh": "bash", "shell": "bash", "python": "python", "py": "python"}
+SKIP = re.compile(r"#\s*docs-test:\s*skip\b\s*[—–:-]*\s*(.*)$")
+FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*([\w+-]*)")
+#: folders and files of the checkout linked into each page's folder (read-only use)
+LINKED = ["harness", "plugins", "suites", "examples", "scripts", "docs", "tests", "pyproject.toml",
+          "Makefile", "constraints.txt", "README.md", ".venv"]
+BLOCK_TIMEOUT_S = 300
+
+
+@dataclass
+class Block:
+    page: Path
+    line: int  # 1-based line of the opening fence
+    lang: str  # "bash" or "python"
+    text: str
+    skip: str | None = None
+
+    @property
+    def id(self) -> str:
+        return f"{self.page.relative_to(REPO)}:{self.line}"
+
+
+def collect_blocks(page: Path) -> list[Block]:
+    """Every fenced block of ``page`` in a language that runs (bash/sh, python)."""
+    lines = page.read_text().splitlines()
+    blocks, i = [], 0
+    while i < len(lines):
+        m = FENCE.match(lines[i])
+        if not m:
+            i += 1
+            continue
+        indent, fence, lang = m.group(1), m.group(2), m.group(3).lower()
+        j = i + 1
+        while j < len(lines) and not lines[j].strip().startswith(fence):
+            j += 1
+        body = [ln[len(indent):] if ln.startswith(indent) else ln.lstrip() for ln in lines[i + 1:j]]
+        if lang in RUN_LANGS:
+            text = "\n".join(body) + "\n"
+            reasons = [s.group(1).strip() for ln in body if (s := SKIP.search(ln))]
+            skip = (reasons[0] or "marked docs-test: skip") if reasons else None
+            blocks.append(Block(page, i + 1, RUN_LANGS[lang], text, skip))
+        i = j + 1
+    return blocks
+
+
+BLOCKS = [b for page in PAGES for b in collect_blocks(page)]
+
+
+def substitute(block: Block) -> str:
+    """The documented small-budget substitutions (module docstring)."""
+    text = block.text
+    if block.lang == "bash":
+        def scale(m: re.Match) -> str:
+            line = re.sub(r"\s--scale[ =]\S+", "", m.group(0))
+            return line + " --scale 0.005"
+
+        text = re.sub(r"^[ \t]*(?:\S*/)?harness run [^\n#]*?(?=\s*(?:#.*)?$)", scale, text, flags=re.M)
+        text = re.sub(r"^([ \t]*make quick)\b", r"\1 SCALE=0.005", text, flags=re.M)
+    else:
+        text = re.sub(r"\bplans=\d+", "plans=2", text)
+    return text
+
+
+@dataclass
+class PageState:
+    folder: Path
+    namespace: dict[str, Any] = field(default_factory=dict)
+    done: dict[int, str] = field(default_factory=dict)  # line -> "ok" | "failed" | "skipped"
+
+
+_STATE: dict[Path, PageState] = {}
+
+
+def _page_folder(page: Path, root: Path) -> Path:
+    work = root / page.stem / "work"
+    work.mkdir(parents=True)
+    for name in LINKED:
+        if (REPO / name).exists():
+            (work / name).symlink_to(REPO / name)
+    if (REPO / "results").is_dir():
+        shutil.copytree(REPO / "results", work / "results", symlinks=False,
+                        ignore=shutil.ignore_patterns("*.pt", "latest.json"))
+    if SHARED.is_dir():
+        (work.parent / "shared").symlink_to(SHARED)
+    (work / "home").mkdir()
+    return work
+
+
+def _run_bash(block: Block, work: Path) -> None:
+    env = {**os.environ, "HOME": str(work / "home"), "PATH": f"{Path(sys.executable).parent}:"
+           f"{os.environ.get('PATH', '')}", "MPLBACKEND": "Agg"}
+    script = "set -eo pipefail\n" + substitute(block)
+    out = subprocess.run(["bash", "-c", script], cwd=work, env=env, capture_output=True, text=True,
+                         timeout=BLOCK_TIMEOUT_S)
+    if out.returncode != 0:
+        pytest.fail(f"{block.id} (bash) exited {out.returncode}\n--- block as run ---\n{script}"
+                    f"--- stdout ---\n{out.stdout[-3000:]}\n--- stderr ---\n{out.stderr[-3000:]}",
+                    pytrace=False)
+
+
+def _run_python(block: Block, state: PageState) -> None:
+    code = compile(substitute(block), f"{block.id}", "exec")
+    cwd = os.getcwd()
+    os.chdir(state.folder)
+    try:
+        exec(code, state.namespace)  # noqa: S102 - the project's own documentation
+    finally:
+        os.chdir(cwd)
+
+
+def _needs_shared(block: Block) -> bool:
+    return "../shared" in block.text and not SHARED.is_dir()
+
+
+def _run(block: Block, root: Path) -> None:
+    state = _STATE.get(block.page)
+    if state is None:
+        state = _STATE[block.page] = PageState(_page_folder(block.page, root))
+        # a real module, so that classes defined on the page work (dataclasses look it up)
+        module = types.ModuleType("docs_" + re.sub(r"\W", "_", block.page.stem))
+        sys.modules[module.__name__] = module
+        state.namespace = module.__dict__
+    for earlier in (b for b in BLOCKS if b.page == block.page and b.line < block.line):
+        if earlier.line not in state.done:  # a page's blocks run in order, whatever -k selects
+            _execute(earlier, state, quiet=True)
+        if state.done[earlier.line] == "failed":
+            pytest.fail(f"{block.id}: an earlier block of the page failed ({earlier.id})",
+                        pytrace=False)
+    _execute(block, state, quiet=False)
+
+
+def _execute(block: Block, state: PageState, quiet: bool) -> None:
+    if block.skip or _needs_shared(block):
+        state.done[block.line] = "skipped"
+        if not quiet:
+            pytest.skip(block.skip or f"needs ../shared, which is absent ({SHARED})")
+        return
+    try:
+        if block.lang == "bash":
+            _run_bash(block, state.folder)
+        else:
+            _run_python(block, state)
+    except BaseException:
+        state.done[block.line] = "failed"
+        if quiet:
+            return
+        raise
+    state.done[block.line] = "ok"
+
+
+@pytest.fixture(scope="module")
+def docs_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("docs")
+
+
+def _git_status() -> str | None:
+    if shutil.which("git") is None:
+        return None
+    out = subprocess.run(["git", "status", "--porcelain", "--untracked-files=all"], cwd=REPO,
+                         capture_output=True, text=True, timeout=60)
+    return out.stdout if out.returncode == 0 else None
+
+
+_STATUS_BEFORE = _git_status()
+
+
+def test_blocks_were_found() -> None:
+    assert len(BLOCKS) >= 40, f"only {len(BLOCKS)} runnable blocks found"
+    assert {b.lang for b in BLOCKS} == {"bash", "python"}
+    for b in BLOCKS:
+        if b.skip is not None:
+            assert len(b.skip) >= 10, f"{b.id}: a skip needs a reason (# docs-test: skip — why)"
+
+
+@pytest.mark.parametrize("block", BLOCKS, ids=[b.id for b in BLOCKS])
+def test_doc_block_runs(block: Block, docs_root: Path) -> None:
+    _run(block, docs_root)
+
+
+# -- figures stated in prose, checked against the code -------------------------------------------
+def _water(name: str, **params: Any) -> float:
+    from harness.maps import load_map
+
+    return 100 * load_map(name, **params).water_fraction
+
+
+@functools.cache
+def _figure_plans() -> dict[str, Any]:
+    """The README / planners.md figure's plans: clearance (degrees) and points kept."""
+    from harness.maps import load_map
+    from harness.planning import path_clearance_deg
+    from harness.registry import get_registry
+
+    reg = get_registry()
+    halifax = load_map("halifax")
+    out: dict[str, Any] = {}
+    for name in ("floyd", "modified-floyd"):
+        res = reg.create("planner", name).prepare(halifax).plan((-63.5063, 44.6125), (-63.5389, 44.5887))
+        out[name] = path_clearance_deg(halifax, res.path)
+        for simp in ("rdp", "lardp"):
+            out[f"{name}+{simp}"] = float(len(reg.create("simplifier", simp).simplify(res.path, halifax)))
+    return out
+
+
+def _summary_ratd(folder: str, label: str, augmentation: str, test_map: str, **where: Any) -> float:
+    import pandas as pd
+
+    df = pd.read_csv(REPO / "results" / "reference" / folder / "summary.csv")
+    m = (df["label"] == label) & (df["augmentation"] == augmentation) & (df["test_map"] == test_map)
+    for k, v in where.items():
+        m &= df[k] == v
+    assert m.sum() == 1, f"{folder}: {m.sum()} summary rows for {label}/{augmentation}/{test_map} {where}"
+    return float(df.loc[m, "ratd_mean"].iloc[0])
+
+
+@dataclass
+class Figure:
+    page: str
+    text: str  # must appear on the page (regex); group 1 (and 2) are the stated figure(s)
+    compute: Any  # () -> float or tuple of floats, in the page's unit
+    tolerance: float
+
+
+FIGURES = [
+    Figure("docs/maps.md", r"--out h\.npz\s+# 400 x 300 px, water ([\d.]+) %",
+           lambda: _water("halifax", resolution=0.0005), 0.05),
+    Figure("docs/maps.md", r"--out m\.npz\s+# 800 x 400 px, water ([\d.]+) %",
+           lambda: _water("montreal", resolution=0.0005), 0.05),
+    Figure("docs/planners.md", r"`floyd` hugs the shore \(minimum clearance ([\d.]+)°\) where "
+           r"`modified-floyd` goes round the\nother side of the island with ([\d.]+)°",
+           lambda: (_figure_plans()["floyd"], _figure_plans()["modified-floyd"]), 0.00005),
+    Figure("docs/planners.md", r"`rdp` keeps (\d+) points and one of\nits segments cuts across a "
+           r"point of land, `lardp` keeps (\d+)",
+           lambda: (_figure_plans()["floyd+rdp"], _figure_plans()["floyd+lardp"]), 0),
+    Figure("README.md", r"A1 ([\d.]+) → ([\d.]+) % on Halifax",
+           lambda: (_summary_ratd("paper-generalization-small", "A1", "none", "halifax"),
+                    _summary_ratd("paper-generalization-small", "A2", "sar", "halifax")), 0.05),
+    Figure("README.md", r"([\d.]+) % vs ([\d.]+) % without, [\d.]+ % with HER",
+           lambda: (_mean_vertical("sar"), _mean_vertical("none")), 0.05),
+]
+
+
+def _mean_vertical(aug: str) -> float:
+    import pandas as pd
+
+    df = pd.read_csv(REPO / "results" / "reference" / "paper-toy-sar-small" / "summary.csv")
+    part = df[(df["augmentation"] == aug) & (df["test_map"] == "toy-vertical")]
+    assert len(part) == 1, part
+    return float(part["ratd_mean"].iloc[0])
+
+
+@pytest.mark.parametrize("fig", FIGURES, ids=[f"{f.page}:{f.text[:30]}" for f in FIGURES])
+def test_figure_in_prose_matches_the_code(fig: Figure) -> None:
+    text = (REPO / fig.page).read_text()
+    m = re.search(fig.text, text)
+    assert m, f"{fig.page} no longer states {fig.text!r}: update the page or this check"
+    stated = tuple(float(g) for g in m.groups())
+    computed = fig.compute()
+    computed = computed if isinstance(computed, tuple) else (computed,)
+    assert len(stated) == len(computed)
+    for text, c in zip(m.groups(), computed):
+        decimals = len(text.split(".")[1]) if "." in text else 0
+        rounding = 0.5 * 10 ** -decimals if decimals else 0.0
+        assert abs(float(text) - c) <= fig.tolerance + rounding, (
+            f"{fig.page} says {text}, the code gives {c:.5g} ({fig.text!r})")
+
+
+def test_docs_leave_the_repository_unchanged() -> None:
+    """Runs after the blocks (file order): following the docs never modifies tracked files."""
+    after = _git_status()
+    if _STATUS_BEFORE is None or after is None:
+        pytest.skip("not a git checkout")
+    assert after == _STATUS_BEFORE, f"the docs tests changed the checkout:\n{after}"
