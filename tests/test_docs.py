@@ -299,6 +299,62 @@ def test_figure_in_prose_matches_the_code(fig: Figure) -> None:
             f"{fig.page} says {text}, the code gives {c:.5g} ({fig.text!r})")
 
 
+def results_tables(page: Path) -> list[tuple[str, int, list[str], list[list[str]]]]:
+    """Markdown tables of agents (first header "agent" or empty) under a heading that names a
+    committed results folder ``results/reference/<name>/``: (name, line, headers, rows)."""
+    lines = page.read_text().splitlines()
+    out, folder, i = [], None, 0
+    while i < len(lines):
+        if lines[i].startswith("#"):
+            m = re.search(r"`results/reference/([\w.-]+)/`", lines[i])
+            folder = m.group(1) if m else None
+        if folder and lines[i].startswith("|") and i + 1 < len(lines) and lines[i + 1].startswith("| ---"):
+            headers = [c.strip() for c in lines[i].strip("|").split("|")]
+            rows, j = [], i + 2
+            while j < len(lines) and lines[j].startswith("|"):
+                rows.append([c.strip() for c in lines[j].strip("|").split("|")])
+                j += 1
+            if headers[0] in ("agent", ""):
+                out.append((folder, i + 1, headers, rows))
+            i = j
+            continue
+        i += 1
+    return out
+
+
+RESULT_TABLES = [(page, *tab) for page in PAGES for tab in results_tables(page)]
+
+
+@pytest.mark.parametrize("page,folder,line,headers,rows", RESULT_TABLES,
+                         ids=[f"{p.relative_to(REPO)}:{ln}" for p, _, ln, _, _ in RESULT_TABLES])
+def test_results_tables_match_the_committed_summaries(page, folder, line, headers, rows) -> None:
+    """Each RATD in an agent x test-map table equals the committed summary's mean over seeds."""
+    import pandas as pd
+
+    summary = pd.read_csv(REPO / "results" / "reference" / folder / "summary.csv")
+    maps = set(summary["test_map"])
+    checked = 0
+    for row in rows:
+        name = re.sub(r"\(.*?\)", "", row[0].replace("*", "")).strip()
+        aug = next((a for a in ("sar", "her") if f"+ {a.upper()}" in name), "none")
+        label = name.split()[0]
+        for header, cell in zip(headers[1:], row[1:]):
+            test_map = re.sub(r"\(.*?\)", "", header).strip().lower()
+            number = re.match(r"\**([\d.]+)", cell)
+            if test_map not in maps or not number:
+                continue
+            part = summary[(summary["label"] == label) & (summary["augmentation"] == aug)
+                           & (summary["test_map"] == test_map)]
+            assert len(part) == 1, f"{page.name}:{line}: no single summary row for {row[0]!r} on {test_map}"
+            text = number.group(1)
+            decimals = len(text.split(".")[1]) if "." in text else 0
+            assert abs(float(text) - part["ratd_mean"].iloc[0]) <= 0.5 * 10 ** -decimals + 1e-9, (
+                f"{page.name}:{line}: {row[0]!r} on {test_map} says {text}, "
+                f"results/reference/{folder}/summary.csv has {part['ratd_mean'].iloc[0]:.2f}")
+            checked += 1
+    assert checked >= 4, f"{page.name}:{line}: only {checked} figures matched a summary row"
+
+
 def test_docs_leave_the_repository_unchanged() -> None:
     """Runs after the blocks (file order): following the docs never modifies tracked files."""
     after = _git_status()
