@@ -90,6 +90,17 @@ class PlanRecord(NamedTuple):
     outcome: str
     success: bool
     steps: int
+    planned: float = float("nan")  # length of the planner's path (grid: shortest path), env units
+    sailed: float = float("nan")  # length of the track actually sailed, env units
+
+    @property
+    def spl(self) -> float:
+        """Success weighted by path length (Anderson et al. 2018): planned / max(planned,
+        sailed) on success, 0 on failure."""
+        if not self.success:
+            return 0.0
+        longest = max(self.planned, self.sailed)
+        return self.planned / longest if longest > 0 else 1.0
 
 
 #: plans per evaluation whose :class:`PlanRecord` is kept (bounds result.json's size)
@@ -250,6 +261,39 @@ def _seeded_agent_rng(agent: Agent, seed: int) -> Iterator[None]:
         rng.bit_generator.state = saved
 
 
+def planned_length(env: Any) -> float:
+    """Length of the current plan's planned path: the planner's path on real maps, the
+    shortest 4-connected path on the grid world; ``nan`` when the env does not say."""
+    base = getattr(env, "unwrapped", env)
+    plan = getattr(base, "plan", None)
+    path = getattr(plan, "path", None)
+    if path is not None:
+        p = np.asarray(path, dtype=float).reshape(-1, 2)
+        return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
+    layout = getattr(base, "layout", None)
+    start, goal = getattr(base, "position", None), getattr(base, "goal", None)
+    if layout is None or start is None or goal is None:
+        return float("nan")
+    return float(_grid_distance(np.asarray(layout, dtype=bool), tuple(start), tuple(goal)))
+
+
+def _grid_distance(walls: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> float:
+    from collections import deque
+
+    h, w = walls.shape
+    dist = {start: 0}
+    queue = deque([start])
+    while queue:
+        r, c = queue.popleft()
+        if (r, c) == goal:
+            return dist[(r, c)]
+        for nr, nc in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
+            if 0 <= nr < h and 0 <= nc < w and not walls[nr, nc] and (nr, nc) not in dist:
+                dist[(nr, nc)] = dist[(r, c)] + 1
+                queue.append((nr, nc))
+    return float("nan")
+
+
 def _point(value: Any) -> tuple[float, float] | None:
     try:
         a, b = value
@@ -277,13 +321,17 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
     with _seeded_agent_rng(agent, seed):
         obs, info = env.reset(seed=int(seed))
         agent.begin_episode()
-        origin, plan_steps = _point(info.get("position")), 0
+        origin, plan_steps, sailed = _point(info.get("position")), 0, 0.0
         destination = _point(info.get("destination", info.get("goal")))
+        planned = planned_length(env) if record_plans > 0 else float("nan")
         while len(plan_results) < plans:
             while True:
                 obs, _reward, terminated, truncated, info = env.step(agent.act(obs, explore=explore))
                 steps += 1
                 plan_steps += 1
+                here, before = _point(info.get("position")), _point(info.get("prev_position"))
+                if here is not None and before is not None:
+                    sailed += float(np.hypot(here[0] - before[0], here[1] - before[1]))
                 if terminated or truncated:
                     break
             episodes += 1
@@ -297,7 +345,7 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
                 end = _point(info.get("position"))
                 if len(records) < record_plans and None not in (origin, destination, end):
                     records.append(PlanRecord(origin, destination, end, _outcome(info), ok,
-                                              plan_steps))
+                                              plan_steps, planned, sailed))
                 if progress is not None:
                     progress(Progress("eval", len(plan_results), plans, episodes, steps, 0,
                                       successes, _outcome(info), ok, time.perf_counter() - t_start))
@@ -305,8 +353,10 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
                 obs, info = env.reset()
                 agent.begin_episode()
                 if plan_ended:  # a new plan starts here
-                    origin, plan_steps = _point(info.get("position")), 0
+                    origin, plan_steps, sailed = _point(info.get("position")), 0, 0.0
                     destination = _point(info.get("destination", info.get("goal")))
+                    if len(records) < record_plans:
+                        planned = planned_length(env)
     n = len(plan_results)
     return EvalResult(100.0 * successes / n, n, successes, dict(outcomes), dict(plan_outcomes),
                       episodes, steps, int(seed), time.perf_counter() - t_start, plan_results,

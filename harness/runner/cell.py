@@ -15,6 +15,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from harness.cache import atomic_write_text
 from harness.suite import Cell, PluginRef, cell_action_type
 
@@ -233,7 +235,12 @@ def plan_records_json(records: list[Any]) -> dict[str, Any]:
 
     return {"origin": pts("origin"), "destination": pts("destination"), "end": pts("end"),
             "outcome": [r.outcome for r in records], "success": [bool(r.success) for r in records],
-            "steps": [int(r.steps) for r in records]}
+            "steps": [int(r.steps) for r in records],
+            "planned": [_num(r.planned) for r in records], "sailed": [_num(r.sailed) for r in records]}
+
+
+def _num(value: float) -> float | None:
+    return round(float(value), 6) if np.isfinite(value) else None
 
 
 def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict[str, Any]:

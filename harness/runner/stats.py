@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -65,3 +67,95 @@ def bootstrap_iqm_ci(values: list[float] | np.ndarray, n_boot: int = 2000, seed:
     boots = samples[:, cut:x.size - cut].mean(axis=1)
     alpha = (1 - level) / 2
     return (point, float(np.quantile(boots, alpha)), float(np.quantile(boots, 1 - alpha)))
+
+
+# -- rliable's aggregate estimates on (runs x tasks) score matrices ------------------------------
+# Agarwal et al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021). The
+# functions below agree with rliable 1.2 (tests/test_stats_rliable.py): the same point
+# estimates, and with ``seed`` the same bootstrap intervals as rliable after
+# ``np.random.seed(seed)`` (rliable draws its resampling indices from NumPy's global RandomState).
+def _matrix(scores: Any) -> np.ndarray:
+    m = np.asarray(scores, dtype=float)
+    if m.ndim == 1:
+        m = m[:, None]
+    if m.ndim != 2 or m.shape[0] < 1 or m.shape[1] < 1:
+        raise ValueError(f"scores must be a (runs x tasks) matrix, got shape {m.shape}")
+    return m
+
+
+def aggregate_iqm(scores: Any) -> float:
+    """IQM over all runs and tasks (rliable ``metrics.aggregate_iqm``)."""
+    return iqm(_matrix(scores))
+
+
+def aggregate_mean(scores: Any) -> float:
+    return float(np.mean(_matrix(scores)))
+
+
+def aggregate_median(scores: Any) -> float:
+    """Median of the per-task means (rliable ``metrics.aggregate_median``)."""
+    return float(np.median(np.mean(_matrix(scores), axis=0)))
+
+
+def stratified_bootstrap_ci(scores: Any, func: Callable[[np.ndarray], float] = aggregate_iqm,
+                            reps: int = 2000, seed: int = 0, size: float = 0.95
+                            ) -> tuple[float, float, float]:
+    """``func(scores)`` and its percentile CI under rliable's stratified bootstrap: runs are
+    resampled with replacement within each task (the strata), every task kept."""
+    m = _matrix(scores)
+    point = float(func(m))
+    n, k = m.shape
+    rng = np.random.RandomState(seed)  # noqa: NPY002 - the generator rliable's bootstrap uses
+    cols = np.arange(k)[None, :]
+    stats = np.empty(reps)
+    for r in range(reps):
+        stats[r] = func(m[rng.choice(n, (n, k), replace=True), cols])
+    tail = 100 * (1 - size) / 2
+    low, high = np.percentile(stats, [tail, 100 - tail])
+    return point, float(low), float(high)
+
+
+def probability_of_improvement(scores_x: Any, scores_y: Any) -> float:
+    """P(X > Y), ties counting one half, per task and averaged over tasks (rliable
+    ``metrics.probability_of_improvement``: the Mann-Whitney U statistic / (n_x n_y))."""
+    x, y = _matrix(scores_x), _matrix(scores_y)
+    if x.shape[1] != y.shape[1]:
+        raise ValueError(f"X and Y cover {x.shape[1]} and {y.shape[1]} tasks; they must cover the same")
+    probs = []
+    for t in range(x.shape[1]):
+        a, b = x[:, t][:, None], y[:, t][None, :]
+        probs.append(float(np.mean((a > b) + 0.5 * (a == b))))
+    return float(np.mean(probs))
+
+
+def independent_bootstrap_ci(scores_x: Any, scores_y: Any,
+                             func: Callable[[np.ndarray, np.ndarray], float] = probability_of_improvement,
+                             reps: int = 2000, seed: int = 0, size: float = 0.95
+                             ) -> tuple[float, float, float]:
+    """``func(X, Y)`` and its percentile CI, X and Y resampled independently within each task
+    (rliable's ``StratifiedIndependentBootstrap``, used for probability of improvement)."""
+    x, y = _matrix(scores_x), _matrix(scores_y)
+    point = float(func(x, y))
+    rng = np.random.RandomState(seed)  # noqa: NPY002
+    cx, cy = np.arange(x.shape[1])[None, :], np.arange(y.shape[1])[None, :]
+    stats = np.empty(reps)
+    for r in range(reps):
+        ix = rng.choice(x.shape[0], x.shape, replace=True)
+        iy = rng.choice(y.shape[0], y.shape, replace=True)
+        stats[r] = func(x[ix, cx], y[iy, cy])
+    tail = 100 * (1 - size) / 2
+    low, high = np.percentile(stats, [tail, 100 - tail])
+    return point, float(low), float(high)
+
+
+def iqm_difference(scores_x: Any, scores_y: Any) -> float:
+    """IQM(Y) - IQM(X)."""
+    return aggregate_iqm(scores_y) - aggregate_iqm(scores_x)
+
+
+def performance_profile(scores: Any, taus: Any) -> np.ndarray:
+    """Fraction of runs with a score above each threshold, averaged over tasks (rliable's
+    score distribution, ``create_performance_profile``)."""
+    m = _matrix(scores)
+    taus = np.asarray(taus, dtype=float)
+    return np.array([float(np.mean(np.mean(m > tau, axis=0))) for tau in taus])
