@@ -355,6 +355,18 @@ def test_results_tables_match_the_committed_summaries(page, folder, line, header
     assert checked >= 4, f"{page.name}:{line}: only {checked} figures matched a summary row"
 
 
+def test_results_doc_claims_tables_are_generated_not_written() -> None:
+    """docs/results.md's claims tables are what `harness claims` gives on the committed results."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("update_results_doc", REPO / "scripts" / "update_results_doc.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    text = (REPO / "docs" / "results.md").read_text()
+    assert len(mod.BLOCK.findall(text)) >= 5
+    assert mod.regenerate(text) == text, "run scripts/update_results_doc.py and commit docs/results.md"
+
+
 def test_docs_leave_the_repository_unchanged() -> None:
     """Runs after the blocks (file order): following the docs never modifies tracked files."""
     after = _git_status()

@@ -36,6 +36,28 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     pl.add_argument("--out", help="folder for the figures (default DIR/figures)")
     pl.set_defaults(func=plot)
 
+    cp = sub.add_parser("compare", help="is B better than A? IQM difference and probability of "
+                                         "improvement with stratified bootstrap CIs")
+    cp.add_argument("dir", help="results directory of a run")
+    cp.add_argument("a", help="filter for A: a label (A1) or key=value pairs (label=A1,augmentation=sar)")
+    cp.add_argument("b", help="filter for B, like A")
+    cp.add_argument("--metric", default="ratd", help="ratd (default), spl, collision or timeout")
+    cp.add_argument("--map", action="append", default=None, metavar="M",
+                    help="compare on this test map only (repeatable; default: every map both have)")
+    cp.add_argument("--min-seeds", type=int, default=None, metavar="N",
+                    help="refuse fewer seeds than N per side (default 5)")
+    cp.add_argument("--json", action="store_true", help="machine-readable output")
+    cp.set_defaults(func=compare)
+
+    cl = sub.add_parser("claims", help="evaluate a suite's claims file on a results directory")
+    cl.add_argument("dir", help="results directory of a run")
+    cl.add_argument("--claims", help="claims YAML (default suites/<suite name>.claims.yaml)")
+    cl.add_argument("--min-seeds", type=int, default=None, metavar="N",
+                    help="fewer seeds than N make a claim undecided (default 5)")
+    cl.add_argument("--markdown", action="store_true", help="a Markdown table (docs/results.md)")
+    cl.add_argument("--json", action="store_true", help="machine-readable output")
+    cl.set_defaults(func=claims)
+
     rp = sub.add_parser("report", help="one self-contained HTML page of a results directory")
     rp.add_argument("dir", help="results directory of a run")
     rp.add_argument("--out", help="the HTML file to write (default DIR/report.html)")
@@ -114,6 +136,46 @@ def plot(args: argparse.Namespace) -> int:
         check_writable(out, "--out DIR")
     for path in write_figures(out, fig_dir=args.out):
         print(path)
+    return 0
+
+
+def _min_seeds(value: int | None) -> int:
+    from harness.runner.leaderboard import MIN_SEEDS
+
+    if value is None:
+        return MIN_SEEDS
+    if value < 1:
+        raise ConfigError("--min-seeds must be at least 1")
+    return value
+
+
+def compare(args: argparse.Namespace) -> int:
+    import json
+
+    from harness.runner.compare import compare as run_compare
+    from harness.runner.compare import format_comparison
+
+    result = run_compare(args.dir, args.a, args.b, metric=args.metric, maps=args.map,
+                         min_seeds=_min_seeds(args.min_seeds))
+    print(json.dumps(result.as_dict(), indent=2) if args.json else format_comparison(result))
+    return 0
+
+
+def claims(args: argparse.Namespace) -> int:
+    from harness.runner.compare import (
+        claims_json,
+        default_claims_file,
+        evaluate_claims,
+        format_claims,
+        load_claims,
+    )
+
+    path = args.claims or default_claims_file(_results_dir(args.dir))
+    results = evaluate_claims(args.dir, load_claims(path), min_seeds=_min_seeds(args.min_seeds))
+    if args.json:
+        print(claims_json(results))
+    else:
+        print(format_claims(results, markdown=args.markdown))
     return 0
 
 

@@ -6,17 +6,28 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from harness.cache import atomic_write_text
-from harness.runner.stats import bootstrap_mean_ci, wilson_interval
+from harness.runner.stats import (
+    aggregate_iqm,
+    bootstrap_mean_ci,
+    stratified_bootstrap_ci,
+    wilson_interval,
+)
 
 LEADERBOARD_COLUMNS = [
     "suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map", "test_map",
     "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic", "seed", "plans", "ratd",
     "ratd_low", "ratd_high", "hit_land", "hit_obstacle", "hit_vessel", "vanish", "timeout",
-    "train_steps", "wall_s", "cell",
+    "collision", "spl", "train_steps", "wall_s", "cell",
 ]
+#: metrics summarised over seeds (all in %): RATD, collisions (land, obstacle, vessel),
+#: timeouts, SPL (success weighted by planned / sailed length)
+METRICS = {"ratd": "ratd", "collision": "collision", "timeout": "timeout", "spl": "spl"}
+#: fewer seeds than this is flagged in summaries (one seed is never a result)
+MIN_SEEDS = 5
 GROUP_COLUMNS = ["suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map",
                  "test_map", "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic"]
 
@@ -63,10 +74,25 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 "hit_land": counts.get("hit_land", 0) / n, "hit_obstacle": counts.get("hit_obstacle", 0) / n,
                 "hit_vessel": counts.get("hit_vessel", 0) / n,
                 "vanish": counts.get("vanish_target", 0) / n, "timeout": counts.get("timeout", 0) / n,
+                "collision": sum(counts.get(k, 0) for k in ("hit_land", "hit_obstacle", "hit_vessel")) / n,
+                "spl": _spl(ev.get("plan_records")),
                 "train_steps": res.get("train_steps", 0), "wall_s": round(res.get("wall_s", 0.0), 2),
                 "cell": res["cell"],
             })
     return rows
+
+
+def _spl(records: dict[str, Any] | None) -> float:
+    """Mean SPL over the recorded plans (``nan`` without records or lengths)."""
+    if not records or not records.get("planned"):
+        return float("nan")
+    vals = []
+    for ok, planned, sailed in zip(records["success"], records["planned"], records["sailed"]):
+        if planned is None or sailed is None:
+            return float("nan")
+        longest = max(planned, sailed)
+        vals.append(0.0 if not ok else (planned / longest if longest > 0 else 1.0))
+    return float(np.mean(vals)) if vals else float("nan")
 
 
 def build_leaderboard(out_dir: str | Path) -> pd.DataFrame:
@@ -77,19 +103,37 @@ def build_leaderboard(out_dir: str | Path) -> pd.DataFrame:
     return df
 
 
-def build_summary(board: pd.DataFrame) -> pd.DataFrame:
-    """Mean RATD over seeds with a bootstrap 95 % CI, and the generalisation gap."""
-    cols = GROUP_COLUMNS + ["seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "train_map_ratd",
-                            "generalisation_gap"]
+SUMMARY_METRIC_COLUMNS = [f"{m}_{s}" for m in ("collision", "timeout", "spl")
+                          for s in ("iqm", "iqm_low", "iqm_high")]
+
+
+def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
+    """Per agent x augmentation x planner x test map (x setting), over seeds: the number of
+    seeds (``few_seeds`` below :data:`MIN_SEEDS`), mean RATD with a bootstrap 95 % CI, median,
+    IQM with rliable's stratified-bootstrap 95 % CI, the same IQM/CI for collision and timeout
+    rates and SPL (all in %), and the generalisation gap."""
+    cols = GROUP_COLUMNS + ["seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high",
+                            "ratd_median", "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high",
+                            *SUMMARY_METRIC_COLUMNS, "train_map_ratd", "generalisation_gap"]
     if board.empty:
         return pd.DataFrame(columns=cols)
     keys = [c for c in GROUP_COLUMNS]
     rows = []
     filled = board.astype({k: object for k in keys}).fillna({k: "" for k in keys})
     for group, part in filled.groupby(keys, sort=True, dropna=False):
-        mean, lo, hi = bootstrap_mean_ci(part["ratd"].to_numpy())
-        rows.append({**dict(zip(keys, group)), "seeds": len(part), "ratd_mean": mean,
-                     "ratd_ci_low": lo, "ratd_ci_high": hi})
+        ratd = part["ratd"].to_numpy(dtype=float)
+        mean, lo, hi = bootstrap_mean_ci(ratd)
+        row = {**dict(zip(keys, group)), "seeds": len(part), "few_seeds": len(part) < MIN_SEEDS,
+               "ratd_mean": mean, "ratd_ci_low": lo, "ratd_ci_high": hi,
+               "ratd_median": float(np.median(ratd))}
+        for metric, scale in (("ratd", 1.0), ("collision", 100.0), ("timeout", 100.0), ("spl", 100.0)):
+            vals = part[metric].to_numpy(dtype=float) * scale
+            if np.isfinite(vals).all():
+                point, ilo, ihi = stratified_bootstrap_ci(vals, aggregate_iqm, reps=reps)
+            else:
+                point = ilo = ihi = float("nan")
+            row.update({f"{metric}_iqm": point, f"{metric}_iqm_low": ilo, f"{metric}_iqm_high": ihi})
+        rows.append(row)
     summary = pd.DataFrame(rows)
     own = summary[summary["test_map"] == summary["train_map"]]
     ref_keys = [k for k in keys if k != "test_map"]

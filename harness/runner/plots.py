@@ -95,7 +95,10 @@ def write_figures(out_dir: str | Path, fig_dir: str | Path | None = None) -> lis
         ax.set_title("Planner ablation")
         written.append(_save(fig, fig_dir / "planner_ablation.png"))
 
-    # 4. training curves (test RATD after each batch)
+    # 4. rliable's views per test map: IQM with its stratified-bootstrap CI, performance profiles
+    written += _iqm_and_profiles(board, summary, fig_dir, plt)
+
+    # 5. training curves (test RATD after each batch)
     curves = [r for r in read_results(out_dir) if r.get("status") == "ok" and r.get("training_curve")]
     if curves:
         fig, ax = plt.subplots(figsize=(7, 4))
@@ -113,4 +116,56 @@ def write_figures(out_dir: str | Path, fig_dir: str | Path | None = None) -> lis
             ax.legend(fontsize=7)
         ax.set_title("Training curves")
         written.append(_save(fig, fig_dir / "training_curves.png"))
+    return written
+
+
+def _iqm_and_profiles(board: pd.DataFrame, summary: pd.DataFrame, fig_dir: Path, plt) -> list[Path]:
+    """``iqm_by_map.png``: per test map, each configuration's IQM RATD with its 95 % CI;
+    ``performance_profiles.png``: per test map, the fraction of runs above each RATD."""
+    from harness.runner.stats import performance_profile
+
+    maps = list(dict.fromkeys(summary["test_map"]))
+    board = board.copy()
+    board["agent_key"] = _agent_key(board)
+    extra = [c for c in ("planner", "simplifier", "d_max") if board[c].nunique() > 1]
+    if extra:
+        suffix = board[extra].astype(str).agg(" ".join, axis=1)
+        board["agent_key"] = board["agent_key"] + " " + suffix
+        summary = summary.copy()
+        summary["agent_key"] = summary["agent_key"] + " " + summary[extra].astype(str).agg(" ".join, axis=1)
+    written = []
+    n = len(maps)
+    rows = summary.groupby("test_map", sort=False)
+    height = max(2.5, 0.28 * max(len(part) for _, part in rows) + 1.2)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, height), squeeze=False)
+    for ax, tmap in zip(axes[0], maps):
+        part = summary[summary["test_map"] == tmap].sort_values("ratd_iqm")
+        y = np.arange(len(part))
+        err = np.vstack([part["ratd_iqm"] - part["ratd_iqm_low"], part["ratd_iqm_high"] - part["ratd_iqm"]])
+        colours = np.where(part["few_seeds"].astype(bool), "#bbbbbb", "#1f77b4")
+        ax.barh(y, part["ratd_iqm"], xerr=np.nan_to_num(err), color=colours, capsize=2)
+        ax.set_yticks(y, part["agent_key"], fontsize=7)
+        ax.set_xlim(0, 100)
+        ax.set_xlabel("IQM RATD (%)")
+        ax.set_title(f"{tmap}", fontsize=9)
+        ax.grid(axis="x", alpha=0.3)
+    fig.suptitle("IQM over seeds with 95 % stratified bootstrap CI (grey: fewer than 5 seeds)",
+                 fontsize=9)
+    written.append(_save(fig, fig_dir / "iqm_by_map.png"))
+
+    taus = np.linspace(0, 100, 101)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.4), squeeze=False)
+    for ax, tmap in zip(axes[0], maps):
+        part = board[board["test_map"] == tmap]
+        for key, runs in part.groupby("agent_key", sort=False):
+            ax.plot(taus, performance_profile(runs["ratd"].to_numpy(float), taus), label=key)
+        ax.set_xlabel("RATD threshold τ (%)")
+        ax.set_ylabel("fraction of runs with RATD > τ")
+        ax.set_ylim(0, 1.02)
+        ax.grid(alpha=0.3)
+        ax.set_title(tmap, fontsize=9)
+    if board["agent_key"].nunique() <= 16:
+        axes[0][-1].legend(fontsize=6, loc="upper right")
+    fig.suptitle("Performance profiles (rliable): runs above each RATD threshold", fontsize=9)
+    written.append(_save(fig, fig_dir / "performance_profiles.png"))
     return written
