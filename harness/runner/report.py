@@ -507,7 +507,9 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
                     "95 % bootstrap interval; gap = RATD on the test map minus on the train map.</p>")
         body.append('<div class="scroll">' + _table(summary, "summary", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
-            "seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "generalisation_gap"]) + "</div>")
+            "seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "ratd_median",
+            "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high", "collision_iqm", "timeout_iqm", "spl_iqm",
+            "generalisation_gap"]) + "</div>")
         body.append("<h2>Leaderboard</h2><p class='note'>One row per cell and test map; "
                     "95 % Wilson interval over plans; outcome shares of all plans.</p>")
         body.append('<div class="scroll">' + _table(board, "leaderboard", [
