@@ -107,12 +107,26 @@ def stratified_bootstrap_ci(scores: Any, func: Callable[[np.ndarray], float] = a
     n, k = m.shape
     rng = np.random.RandomState(seed)  # noqa: NPY002 - the generator rliable's bootstrap uses
     cols = np.arange(k)[None, :]
-    stats = np.empty(reps)
-    for r in range(reps):
-        stats[r] = func(m[rng.choice(n, (n, k), replace=True), cols])
+    if func in _VECTORISED:  # one draw of all indices: the same stream as reps draws in turn
+        samples = m[rng.choice(n, (reps, n, k), replace=True), cols].reshape(reps, n * k)
+        stats = _VECTORISED[func](samples)
+    else:
+        stats = np.empty(reps)
+        for r in range(reps):
+            stats[r] = func(m[rng.choice(n, (n, k), replace=True), cols])
     tail = 100 * (1 - size) / 2
     low, high = np.percentile(stats, [tail, 100 - tail])
     return point, float(low), float(high)
+
+
+def _rows_iqm(samples: np.ndarray) -> np.ndarray:
+    s = np.sort(samples, axis=1)
+    cut = int(0.25 * s.shape[1])
+    return s[:, cut:s.shape[1] - cut].mean(axis=1)
+
+
+_VECTORISED: dict[Callable[..., float], Callable[[np.ndarray], np.ndarray]] = {
+    aggregate_iqm: _rows_iqm, aggregate_mean: lambda s: s.mean(axis=1)}
 
 
 def probability_of_improvement(scores_x: Any, scores_y: Any) -> float:
