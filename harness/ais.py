@@ -44,6 +44,7 @@ under 0.1 % over a harbour).
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from collections.abc import Iterable
@@ -315,6 +316,10 @@ def read_ais_csv(path: str | Path) -> AISData:
     return data
 
 
+#: lines read to tell NMEA from CSV; most resampled / synthetic track points one call makes
+SNIFF_LINES = 20
+MAX_RESAMPLED_POINTS = 20_000_000
+
 # -- NMEA ---------------------------------------------------------------------------
 
 _TAG_BLOCK = re.compile(r"\\([^\\]*)\\")
@@ -456,10 +461,13 @@ def read_ais(path: str | Path, format: str = "auto") -> AISData:
     if format == "auto":
         try:
             with open(path, errors="replace") as fh:
-                first = next((ln for ln in fh if ln.strip()), "")
+                head = [ln for ln in itertools.islice(fh, SNIFF_LINES) if ln.strip()]
         except OSError as exc:
             raise ConfigError(f"AIS file {path} is not readable ({exc.strerror or exc})") from None
-        format = "nmea" if _SENTENCE.search(first) else "csv"
+        # NMEA when most of the first non-empty lines hold a sentence: one junk line (a title,
+        # a stray header) must not send a log of sentences to the CSV reader
+        hits = sum(bool(_SENTENCE.search(ln)) for ln in head)
+        format = "nmea" if head and hits * 2 >= len(head) else "csv"
     return read_nmea(path) if format == "nmea" else read_ais_csv(path)
 
 
@@ -634,6 +642,13 @@ def resample_tracks(data: AISData, time_step: float, *, max_gap_s: float = 900.0
     report = replace(data.report, dropped=dict(data.report.dropped), notes=list(data.report.notes))
     if not len(data):
         raise ConfigError(f"AIS data {data.source}: no reports to resample")
+    # the work: at most one grid point per time step per vessel over the record
+    span = float(data.time.max() - data.time.min())
+    points = (span / time_step + 1) * len(np.unique(data.mmsi))
+    if points > MAX_RESAMPLED_POINTS:
+        raise ConfigError(f"resampling {data.source} every {time_step:g} s makes up to "
+                          f"{points:,.0f} track points (limit {MAX_RESAMPLED_POINTS:,}); use a "
+                          f"time step of at least {span * len(np.unique(data.mmsi)) / MAX_RESAMPLED_POINTS:.3g} s")
     if t0 is None:
         t0 = math.floor(float(data.time.min()) / time_step) * time_step
     new_piece = np.ones(len(data), bool)
@@ -714,8 +729,15 @@ def synthetic_traffic(geomap: Any, vessels: int = 50, duration: float = 3600.0, 
     vessels = int(vessels)
     if vessels < 1:
         raise ConfigError(f"synthetic traffic needs at least one vessel, got {vessels}")
-    if not (duration > 0 and report_interval > 0):
-        raise ConfigError("duration and report_interval must be > 0 seconds")
+    if not (duration > 0 and report_interval > 0 and math.isfinite(duration)
+            and math.isfinite(report_interval)):
+        raise ConfigError(f"duration and report_interval must be finite numbers > 0 seconds, got "
+                          f"{duration!r} and {report_interval!r}")
+    reports = vessels * (duration / report_interval + 1)
+    if reports > MAX_RESAMPLED_POINTS:
+        raise ConfigError(f"{vessels} vessels for {duration:g} s, reporting every "
+                          f"{report_interval:g} s, make {reports:,.0f} reports (limit "
+                          f"{MAX_RESAMPLED_POINTS:,}); shorten the duration or report less often")
     lo, hi = (float(v) for v in speed_kn)
     if not 0 < lo <= hi:
         raise ConfigError(f"speed_kn must be (min, max) knots with 0 < min <= max, got {speed_kn!r}")

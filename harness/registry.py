@@ -99,11 +99,44 @@ def get_plugin_manager() -> pluggy.PluginManager:
 
 
 def _describe(obj: Any) -> str:
-    desc = getattr(obj, "description", None)
-    if not desc:
-        doc = inspect.getdoc(obj) or ""
-        desc = doc.strip().splitlines()[0] if doc.strip() else ""
-    return str(desc)
+    try:
+        desc = getattr(obj, "description", None)
+        if not desc:
+            doc = inspect.getdoc(obj) or ""
+            desc = doc.strip().splitlines()[0] if doc.strip() else ""
+        return str(desc)
+    except Exception as exc:  # a plugin's description must never break discovery
+        return f"(description raised {type(exc).__name__})"
+
+
+def _safe_repr(obj: Any) -> str:
+    try:
+        return repr(obj)[:120]
+    except Exception:
+        return f"<{type(obj).__name__} object>"
+
+
+def _read_capabilities(obj: Any) -> tuple[dict[str, Any], str | None]:
+    """A plugin's ``capabilities`` as a plain JSON-able mapping, or why it is not one."""
+    try:
+        raw = getattr(obj, "capabilities", {}) or {}
+        if not isinstance(raw, Mapping):
+            return {}, f"capabilities must be a mapping, got {type(raw).__name__}"
+        caps = dict(raw)
+        for key, value in caps.items():
+            if not isinstance(key, str):
+                return {}, f"capabilities keys must be strings, got {key!r}"
+            if isinstance(value, (set, frozenset, list, tuple)):
+                if not all(isinstance(v, (str, int, float, bool)) for v in value):
+                    return {}, f"capabilities[{key!r}] must hold plain strings or numbers"
+                if len({type(v) for v in value}) > 1:
+                    return {}, f"capabilities[{key!r}] mixes types ({_safe_repr(value)})"
+            elif not isinstance(value, (str, int, float, bool, type(None))):
+                return {}, (f"capabilities[{key!r}] must be a plain value, a list or a set, "
+                            f"got {type(value).__name__}")
+    except Exception as exc:
+        return {}, f"reading capabilities raised {type(exc).__name__}: {exc}"
+    return caps, None
 
 
 def _check_capabilities(kind: str, caps: Mapping[str, Any]) -> str | None:
@@ -168,7 +201,9 @@ class Registry:
             try:
                 module = ep.load()
                 pm.register(module, name=f"{dist_name}:{ep.name}")
-            except Exception as exc:  # a broken plugin must not break the others
+            except (Exception, SystemExit) as exc:  # a broken plugin must not break the others
+                # (SystemExit too: a module that calls sys.exit() at import would otherwise
+                # end every command silently with its exit code)
                 broken.append(BrokenPlugin(dist_name, dist_version, ep_text,
                                            f"import failed: {type(exc).__name__}: {exc}",
                                            detail=traceback.format_exc()))
@@ -191,22 +226,26 @@ class Registry:
                 try:
                     returned = impl.function(**{a: None for a in impl.argnames})
                     items = list(returned or [])
-                except Exception as exc:
+                except (Exception, SystemExit) as exc:
                     broken.append(BrokenPlugin(src.distribution, src.version, src.entry_point,
                                                f"{hook_name}() raised {type(exc).__name__}: {exc}",
                                                kind=kind, detail=traceback.format_exc()))
                     continue
                 for obj in items:
-                    name = getattr(obj, "name", None)
+                    try:  # a class whose `name` or `capabilities` raises is broken, not fatal
+                        name = getattr(obj, "name", None)
+                    except Exception as exc:
+                        name, problem = None, f"its `name` raised {type(exc).__name__}: {exc}"
+                    else:
+                        problem = f"{hook_name}() returned {_safe_repr(obj)} without a `name`"
                     if not isinstance(name, str) or not name:
                         broken.append(BrokenPlugin(src.distribution, src.version, src.entry_point,
-                                                   f"{hook_name}() returned {obj!r} without a `name`",
-                                                   kind=kind))
+                                                   problem, kind=kind))
                         continue
                     if name in blocked or f"{kind}:{name}" in blocked:
                         continue
-                    caps = dict(getattr(obj, "capabilities", {}) or {})
-                    problem = _check_capabilities(kind, caps)
+                    caps, problem = _read_capabilities(obj)
+                    problem = problem or _check_capabilities(kind, caps)
                     if problem:
                         broken.append(BrokenPlugin(src.distribution, src.version, src.entry_point,
                                                    problem, kind=kind, name=name))

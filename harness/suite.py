@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError, field_validator
 
 from harness.errors import ConfigError, HarnessError
 
@@ -25,23 +25,33 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+#: largest budgets one suite entry may ask for (docs: README "Limits and errors"); the paper
+#: needs 40 batches x 1,100 plans per cell and 10,000 evaluation plans
+MAX_BATCHES = 10_000
+MAX_PLANS = 1_000_000
+MAX_UPDATES_PER_STEP = 1_000.0
+
+
 class TrainOverride(_Strict):
     """Per-agent changes to the suite's ``train`` budget (any subset of its fields)."""
 
-    batches: int | None = Field(None, ge=1)
-    plans: int | None = Field(None, ge=1)
-    test_plans: int | None = Field(None, ge=1)
-    updates_per_step: float | None = Field(None, gt=0)
+    batches: StrictInt | None = Field(None, ge=1, le=MAX_BATCHES)
+    plans: StrictInt | None = Field(None, ge=1, le=MAX_PLANS)
+    test_plans: StrictInt | None = Field(None, ge=1, le=MAX_PLANS)
+    updates_per_step: float | None = Field(None, gt=0, le=MAX_UPDATES_PER_STEP, allow_inf_nan=False)
 
     def apply(self, base: TrainSpec) -> TrainSpec:
         return base.model_copy(update=self.model_dump(exclude_none=True))
 
 
 class TrainSpec(_Strict):
-    batches: int = Field(2, ge=1, description="training batches; the best by test RATD is kept")
-    plans: int = Field(200, ge=1, description="training plans per batch (paper: 1000)")
-    test_plans: int = Field(50, ge=1, description="test plans after each batch (paper: 100)")
-    updates_per_step: float = Field(1.0, gt=0, description="gradient updates per env step")
+    batches: StrictInt = Field(2, ge=1, le=MAX_BATCHES,
+                               description="training batches; the best by test RATD is kept")
+    plans: StrictInt = Field(200, ge=1, le=MAX_PLANS, description="training plans per batch (paper: 1000)")
+    test_plans: StrictInt = Field(50, ge=1, le=MAX_PLANS,
+                                  description="test plans after each batch (paper: 100)")
+    updates_per_step: float = Field(1.0, gt=0, le=MAX_UPDATES_PER_STEP, allow_inf_nan=False,
+                                    description="gradient updates per env step")
 
 
 class AgentSpec(_Strict):
@@ -75,13 +85,15 @@ class PlannerPair(_Strict):
 
 
 class EvaluateSpec(_Strict):
-    plans: int = Field(500, ge=1, description="evaluation plans per test map (paper: 10,000)")
+    plans: StrictInt = Field(500, ge=1, le=MAX_PLANS,
+                             description="evaluation plans per test map (paper: 10,000)")
 
 
 class Suite(_Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    # a folder name under results/: no path separators, no leading dot ("." or ".." escape)
+    name: str = Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$", max_length=100)
     description: str = ""
-    seeds: list[int] = Field(default_factory=lambda: [0], min_length=1)
+    seeds: list[StrictInt] = Field(default_factory=lambda: [0], min_length=1)
     agents: list[AgentSpec] = Field(min_length=1)
     augmentations: list[str | PluginRef] = Field(default_factory=lambda: ["none"], min_length=1)
     planners: list[PlannerPair] = Field(default_factory=lambda: [PlannerPair()], min_length=1)
@@ -90,6 +102,19 @@ class Suite(_Strict):
     env: dict[str, Any] = Field(default_factory=dict)
     train: TrainSpec = Field(default_factory=TrainSpec)
     evaluate: EvaluateSpec = Field(default_factory=EvaluateSpec)
+
+    @field_validator("seeds", "augmentations", "train_maps", "test_maps", "planners")
+    @classmethod
+    def _no_repeats(cls, items: list[Any]) -> list[Any]:
+        seen: list[str] = []
+        for item in items:
+            key = json.dumps(item.model_dump() if isinstance(item, BaseModel) else item,
+                             sort_keys=True, default=str)
+            if key in seen:
+                raise ValueError(f"{item if not isinstance(item, BaseModel) else key} is listed "
+                                 "twice; each entry must be unique")
+            seen.append(key)
+        return items
 
     @field_validator("agents")
     @classmethod
@@ -135,24 +160,112 @@ def _hint(err: dict[str, Any]) -> str:
     return err["msg"]
 
 
+#: limits on a suite document (README "Limits and errors")
+MAX_SUITE_BYTES = 1_000_000
+MAX_YAML_NODES = 100_000  # after alias expansion ("billion laughs")
+MAX_YAML_DEPTH = 50
+#: cells one suite may expand to; HARNESS_MAX_CELLS raises it
+MAX_CELLS = 10_000
+
+
+#: plans one suite may ask for in all (the paper's largest suite needs ~1.2 million);
+#: HARNESS_MAX_PLANS raises it
+MAX_TOTAL_PLANS = 100_000_000
+
+
+def _limit(env_var: str, default: int) -> int:
+    import os
+
+    raw = os.environ.get(env_var)
+    if raw is None:
+        return default
+    try:
+        value = int(raw)
+    except ValueError:
+        raise ConfigError(f"{env_var} must be an integer, got {raw!r}") from None
+    if value < 1:
+        raise ConfigError(f"{env_var} must be at least 1, got {value}")
+    return value
+
+
+def max_cells() -> int:
+    return _limit("HARNESS_MAX_CELLS", MAX_CELLS)
+
+
+def max_total_plans() -> int:
+    return _limit("HARNESS_MAX_PLANS", MAX_TOTAL_PLANS)
+
+
 def load_suite(path: str | Path, check_plugins: bool = True) -> tuple[Suite, str]:
     """Parse and validate a suite file. Returns the suite and the file's text (fingerprinted)."""
     path = Path(path)
     try:
-        text = path.read_text()
+        size = path.stat().st_size
+        if size > MAX_SUITE_BYTES:
+            raise ConfigError(f"suite file {path} is {size:,} bytes; a suite is at most "
+                              f"{MAX_SUITE_BYTES:,} bytes of YAML")
+        raw = path.read_bytes()
     except OSError as exc:
         raise ConfigError(f"cannot read suite file {path}: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"suite file {path} is not UTF-8 text (byte {exc.start}); "
+                          "a suite is a YAML text file") from None
+    if "\x00" in text:
+        raise ConfigError(f"suite file {path} holds NUL bytes: it is not a YAML text file")
     return parse_suite(text, str(path), check_plugins=check_plugins), text
 
 
+def _check_document(node: yaml.Node, filename: str) -> None:
+    """Refuse duplicate keys, deep nesting and alias bombs before anything is built from the
+    document (iterative: a 20,000-level document cannot overflow the stack here)."""
+    sizes: dict[int, int] = {}
+    stack: list[tuple[yaml.Node, int, bool]] = [(node, 1, False)]
+    while stack:
+        n, depth, done = stack.pop()
+        if depth > MAX_YAML_DEPTH:
+            raise ConfigError(f"{filename}:{n.start_mark.line + 1}: nested deeper than "
+                              f"{MAX_YAML_DEPTH} levels; a suite is a shallow mapping")
+        children = ([c for kv in n.value for c in kv] if isinstance(n, yaml.MappingNode)
+                    else list(n.value) if isinstance(n, yaml.SequenceNode) else [])
+        if done:
+            sizes[id(n)] = 1 + sum(sizes[id(c)] for c in children)
+            if sizes[id(n)] > MAX_YAML_NODES:
+                raise ConfigError(f"{filename}:{n.start_mark.line + 1}: the document expands to "
+                                  f"more than {MAX_YAML_NODES:,} values (YAML aliases repeat "
+                                  "their anchor); write the values out or use fewer aliases")
+            continue
+        if id(n) in sizes:
+            continue
+        if isinstance(n, yaml.MappingNode):
+            keys: dict[str, int] = {}
+            for k, _ in n.value:
+                if isinstance(k, yaml.ScalarNode):
+                    if k.value in keys:
+                        raise ConfigError(f"{filename}:{k.start_mark.line + 1}: key {k.value!r} "
+                                          f"appears twice (first on line {keys[k.value]}); "
+                                          "keep one")
+                    keys[k.value] = k.start_mark.line + 1
+        stack.append((n, depth, True))
+        stack.extend((c, depth + 1, False) for c in children if id(c) not in sizes)
+
+
 def parse_suite(text: str, filename: str = "<suite>", check_plugins: bool = True) -> Suite:
+    if len(text) > MAX_SUITE_BYTES:
+        raise ConfigError(f"{filename}: a suite is at most {MAX_SUITE_BYTES:,} characters of YAML")
     try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        if node is not None:
+            _check_document(node, filename)
         data = yaml.safe_load(text)
-        node = yaml.compose(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"{filename}:{mark.line + 1}" if mark else filename
         raise ConfigError(f"{where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    except RecursionError:
+        raise ConfigError(f"{filename}: nested too deeply to read (more than {MAX_YAML_DEPTH} "
+                          "levels); a suite is a shallow mapping") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{filename}: a suite must be a YAML mapping with keys name, agents, "
                           "train_maps, test_maps, ...")
@@ -170,6 +283,11 @@ def parse_suite(text: str, filename: str = "<suite>", check_plugins: bool = True
         if problems:
             lines = "; ".join(problems)
             raise ConfigError(f"{filename}: {lines}")
+        located = validate_settings(suite)
+        if located:
+            loc, message = located[0]
+            more = f" (+{len(located) - 1} more)" if len(located) > 1 else ""
+            raise ConfigError(f"{filename}:{_node_line(node, loc)}: {message}{more}")
     return suite
 
 
@@ -301,8 +419,18 @@ def check_suite_plugins(suite: Suite) -> list[str]:
                             "add a test map of the same kind")
     if problems:
         return problems
+    n_cells = count_cells(suite)
+    if n_cells > max_cells():
+        return [f"the suite expands to {n_cells:,} cells (agents x augmentations x planners x "
+                f"train maps x env settings x seeds), more than the limit of {max_cells():,}; "
+                "cross fewer lists, or raise the limit with HARNESS_MAX_CELLS"]
     refused = []
     cells = expand(suite)
+    total = total_plans(cells)
+    if total > max_total_plans():
+        return [f"the suite asks for {total:,} plans in all (training, test and evaluation plans "
+                f"of {len(cells):,} cells), more than the limit of {max_total_plans():,}; lower "
+                "the budgets, or raise the limit with HARNESS_MAX_PLANS"]
     if not cells:
         problems.append("the suite has no cells (per-agent train_maps/augmentations exclude everything)")
     for cell in cells:
@@ -311,6 +439,92 @@ def check_suite_plugins(suite: Suite) -> list[str]:
             refused.append(f"{cell.agent.display}+{cell.augmentation.name} on {cell.train_map.name}: {why}")
     if refused:
         problems.append("combinations that cannot work: " + "; ".join(sorted(set(refused))))
+    return problems
+
+
+def total_plans(cells: list[Cell]) -> int:
+    """Training, test and evaluation plans of all cells: the work a run will do."""
+    return sum(c.train.batches * (c.train.plans + c.train.test_plans)
+               + c.evaluate.plans * len(c.test_maps) for c in cells)
+
+
+def count_cells(suite: Suite) -> int:
+    """An upper bound on the number of cells, computed without building them."""
+    settings = 1
+    for value in suite.env.values():
+        if isinstance(value, list):
+            settings *= max(1, len(value))
+    return (len(suite.agents) * len(suite.augmentations) * len(suite.planners)
+            * len(suite.train_maps) * settings * len(suite.seeds))
+
+
+def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
+    """Every cell's env settings, agent hyper-parameters and map parameters, checked the way a
+    cell would check them, before anything runs: configs are built, networks and envs are not
+    (maps are loaded — they are cached — so a map without water is refused here)."""
+    import dataclasses
+
+    from harness.agent import DEFAULT_PRESET, build_config, preset_values
+    from harness.envs.grid_world import GridWorldEnv
+    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.maps import load_map
+    from harness.registry import get_registry
+
+    reg = get_registry()
+    cells = expand(suite)
+    kinds = {_ref(m).name: _map_kind(_ref(m).name) for m in [*suite.train_maps, *suite.test_maps]}
+    agent_index = {a.display: i for i, a in enumerate(suite.agents)}
+    problems: list[tuple[tuple[Any, ...], str]] = []
+    seen: set[str] = set()
+
+    def once(*key: Any) -> bool:
+        text = json.dumps(key, sort_keys=True, default=str)
+        if text in seen:
+            return False
+        seen.add(text)
+        return True
+
+    for field_name in ("train_maps", "test_maps"):
+        for i, item in enumerate(getattr(suite, field_name)):
+            ref = _ref(item)
+            if not once("map", ref.model_dump()):
+                continue
+            try:
+                load_map(ref.name, **ref.params).require_water()
+            except HarnessError as exc:
+                problems.append(((field_name, i), f"map {ref.name!r}: {exc}"))
+    for cell in cells:
+        kind = kinds[cell.train_map.name]
+        params = {k: v for k, v in cell.env_params().items() if k != "kind"}
+        multi = cell.env_params().get("kind", "single") == "multi"
+        who = f"agent {cell.agent.display!r}"
+        idx = agent_index[cell.agent.display]
+        env_loc = ("agents", idx, "env") if cell.agent.env else ("env",)
+        if kind == "nav" and not multi and once("env", params):
+            try:
+                VesselNavEnv.check_settings(**params)
+            except HarnessError as exc:
+                problems.append((env_loc, f"env: {exc}"))
+        elif kind == "grid" and once("grid-env", params):
+            import inspect
+
+            allowed = set(inspect.signature(GridWorldEnv.__init__).parameters) - {"self"}
+            nav_only = set(inspect.signature(VesselNavEnv.__init__).parameters) - allowed
+            unknown = sorted(k for k in params if k not in allowed | nav_only | {"action_type"})
+            if unknown:
+                problems.append((env_loc, f"env setting {unknown[0]!r} is unknown to both environments"))
+        family = "grid" if kind == "grid" else "nav"
+        if once("agent", cell.agent.name, cell.agent.params, family):
+            cls = reg.get("agent", cell.agent.name)
+            config_cls = getattr(cls, "Config", None)
+            if config_cls is None or not dataclasses.is_dataclass(config_cls):
+                continue  # a third-party agent without a Config dataclass checks itself at run time
+            hyper = dict(cell.agent.params)
+            try:
+                _, base = preset_values(cls, hyper.pop("preset", DEFAULT_PRESET), family)
+                build_config(config_cls, {**base, **hyper}, who)
+            except HarnessError as exc:
+                problems.append((("agents", idx, "params"), str(exc)))
     return problems
 
 

@@ -15,7 +15,7 @@ import yaml
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
-SUITES = sorted((REPO_ROOT / "suites").glob("*.yaml"))
+SUITES = sorted(p for p in (REPO_ROOT / "suites").glob("*.yaml") if not p.name.endswith(".claims.yaml"))
 
 
 def _git(*args: str) -> subprocess.CompletedProcess:

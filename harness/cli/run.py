@@ -118,12 +118,16 @@ def leaderboard(args: argparse.Namespace) -> int:
     )
 
     out = _results_dir(args.dir)
+    problems: list[str] = []
     if args.write:
         check_writable(out, "--write")
         board, summary = write_tables(out)
+        build_leaderboard(out, problems)
     else:  # only read: printing a committed reference folder never modifies it
-        board = build_leaderboard(out)
+        board = build_leaderboard(out, problems)
         summary = build_summary(board)
+    for line in problems:
+        print(f"harness: warning: {line}", file=sys.stderr)
     print(summary.to_string(index=False) if args.summary else format_board(board, max_rows=10_000))
     return 0
 

@@ -15,6 +15,7 @@ works in continuous *padded pixel* coordinates ``(y, x)`` of the map raster padd
 from __future__ import annotations
 
 import collections
+import difflib
 import math
 import operator
 import weakref
@@ -51,6 +52,11 @@ ACTION_DIRECTIONS = np.array([(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1)
                              dtype=np.float64)
 
 _EPISODE_MODES = ("goal", "plan")
+#: upper bounds on settings (README "Limits and errors"): beyond them a plan cannot be drawn or
+#: stepped in bounded memory and time
+MAX_OBSTACLES = 10_000
+MAX_STEPS = 1_000_000
+MAX_VIEW = 1_001
 #: plans sampled together; origins per plan in a batch; destination candidates per origin
 _PLAN_BATCH = 32
 _ORIGIN_TRIES = 4
@@ -202,6 +208,79 @@ class VesselNavEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
+    def _set_parameters(self, *, action_type: Any, episode: Any, view_channels: Any, render_mode: Any,
+                        velocity: Any, d_max: Any, agent_radius: Any, goal_radius: Any,
+                        obstacle_radius: Any, d_min: Any, obstacles: Any, view_size: Any,
+                        goal_box: Any, max_steps: Any, max_episodes: Any, goal_draw_scale: Any,
+                        plan_attempts: Any, reward_arrive: Any, reward_land: Any,
+                        reward_obstacle: Any, reward_vanish: Any, reward_goal_coef: Any,
+                        reward_land_coef: Any, reward_step: Any, seed: Any) -> None:
+        """Check and store the scalar settings (everything but the map, planner, simplifier
+        and AIS source); raises :class:`ConfigError` naming the setting."""
+        self.action_type = _choice("action_type", action_type, ("discrete", "continuous"))
+        self.episode_mode = _choice("episode", episode, _EPISODE_MODES)
+        self.view_channels = _choice("view_channels", view_channels, _VIEW_CHANNELS)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.velocity = _number("velocity", velocity, low=0.0)
+        self.d_max = _number("d_max", d_max, low=0.0)
+        self.agent_radius = _number("agent_radius", agent_radius, low=0.0, strict=False)
+        self.goal_radius = _number("goal_radius", goal_radius, low=0.0)
+        self.obstacle_radius = _number("obstacle_radius", obstacle_radius, low=0.0, strict=False)
+        self.d_min = (self.goal_radius + self.agent_radius if d_min is None
+                      else _number("d_min", d_min, low=0.0, strict=False))
+        if self.d_min >= self.d_max:
+            raise ConfigError(f"d_min ({self.d_min}) must be smaller than d_max ({self.d_max})")
+        self.n_obstacles = _number("obstacles", obstacles, low=0, strict=False, integer=True)
+        self.view_size = _number("view_size", view_size, low=0, integer=True)
+        if self.view_size % 2 == 0:
+            raise ConfigError(f"view_size must be odd (the vessel is the centre pixel), got {view_size}")
+        self.half = self.view_size // 2
+        self.goal_box = _number("goal_box", goal_box, low=0, integer=True)
+        if self.goal_box > self.half:
+            raise ConfigError(f"goal_box ({goal_box} px) must be at most half the view ({self.half} px)")
+        self.max_steps = _number("max_steps", max_steps, low=0, integer=True)
+        self.max_episodes = _number("max_episodes", max_episodes, low=0, integer=True)
+        self.goal_draw_scale = _number("goal_draw_scale", goal_draw_scale, low=0.0)
+        self.plan_attempts = _number("plan_attempts", plan_attempts, low=0, integer=True)
+        self.rewards = {k: float(_number(k, v)) for k, v in dict(
+            reward_arrive=reward_arrive, reward_land=reward_land, reward_obstacle=reward_obstacle,
+            reward_vanish=reward_vanish, reward_goal_coef=reward_goal_coef,
+            reward_land_coef=reward_land_coef, reward_step=reward_step).items()}
+        self._default_seed = None if seed is None else _number("seed", seed, low=0, strict=False,
+                                                               integer=True)
+        if self.n_obstacles > MAX_OBSTACLES:
+            raise ConfigError(f"obstacles must be at most {MAX_OBSTACLES:,} per plan (each is "
+                              f"drawn into the plan's raster and checked every step), got "
+                              f"{self.n_obstacles:,}")
+        if self.max_steps > MAX_STEPS or self.max_episodes > MAX_STEPS:
+            raise ConfigError(f"max_steps and max_episodes must be at most {MAX_STEPS:,}")
+        if self.view_size > MAX_VIEW:
+            raise ConfigError(f"view_size must be at most {MAX_VIEW} px, got {self.view_size}")
+
+    @classmethod
+    def check_settings(cls, **settings: Any) -> None:
+        """Validate env settings (the keyword arguments of ``harness/VesselNav-v0`` other than
+        the map, planner, simplifier and AIS source) without building the env: unknown keys
+        and bad values raise :class:`ConfigError`. The suite loader checks every cell with it."""
+        import inspect
+
+        sig = inspect.signature(cls.__init__)
+        known = [k for k in sig.parameters if k != "self"]
+        for key in settings:
+            if key not in known:
+                close = difflib.get_close_matches(key, known, n=1)
+                raise ConfigError(f"harness/VesselNav-v0 has no setting {key!r}"
+                                  + (f"; did you mean {close[0]!r}?" if close else
+                                     f"; settings: {', '.join(known)}"))
+        bound = sig.bind_partial(None, **settings)
+        bound.apply_defaults()
+        args = {k: v for k, v in bound.arguments.items()
+                if k not in ("self", "map", "map_params", "planner", "planner_params", "simplifier",
+                             "simplifier_params", "ais")}
+        cls.__new__(cls)._set_parameters(**args)
+
     def __init__(
         self,
         map: str | GeoMap | MapSource = "halifax",
@@ -237,40 +316,17 @@ class VesselNavEnv(gym.Env):
         render_mode: str | None = None,
         seed: int | None = None,
     ):
-        # -- parameters ----------------------------------------------------------------
-        self.action_type = _choice("action_type", action_type, ("discrete", "continuous"))
-        self.episode_mode = _choice("episode", episode, _EPISODE_MODES)
-        self.view_channels = _choice("view_channels", view_channels, _VIEW_CHANNELS)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.render_mode = render_mode
-        self.velocity = _number("velocity", velocity, low=0.0)
-        self.d_max = _number("d_max", d_max, low=0.0)
-        self.agent_radius = _number("agent_radius", agent_radius, low=0.0, strict=False)
-        self.goal_radius = _number("goal_radius", goal_radius, low=0.0)
-        self.obstacle_radius = _number("obstacle_radius", obstacle_radius, low=0.0, strict=False)
-        self.d_min = (self.goal_radius + self.agent_radius if d_min is None
-                      else _number("d_min", d_min, low=0.0, strict=False))
-        if self.d_min >= self.d_max:
-            raise ConfigError(f"d_min ({self.d_min}) must be smaller than d_max ({self.d_max})")
-        self.n_obstacles = _number("obstacles", obstacles, low=0, strict=False, integer=True)
-        self.view_size = _number("view_size", view_size, low=0, integer=True)
-        if self.view_size % 2 == 0:
-            raise ConfigError(f"view_size must be odd (the vessel is the centre pixel), got {view_size}")
-        self.half = self.view_size // 2
-        self.goal_box = _number("goal_box", goal_box, low=0, integer=True)
-        if self.goal_box > self.half:
-            raise ConfigError(f"goal_box ({goal_box} px) must be at most half the view ({self.half} px)")
-        self.max_steps = _number("max_steps", max_steps, low=0, integer=True)
-        self.max_episodes = _number("max_episodes", max_episodes, low=0, integer=True)
-        self.goal_draw_scale = _number("goal_draw_scale", goal_draw_scale, low=0.0)
-        self.plan_attempts = _number("plan_attempts", plan_attempts, low=0, integer=True)
-        self.rewards = {k: float(_number(k, v)) for k, v in dict(
-            reward_arrive=reward_arrive, reward_land=reward_land, reward_obstacle=reward_obstacle,
-            reward_vanish=reward_vanish, reward_goal_coef=reward_goal_coef,
-            reward_land_coef=reward_land_coef, reward_step=reward_step).items()}
-        self._default_seed = None if seed is None else _number("seed", seed, low=0, strict=False,
-                                                               integer=True)
+        # -- parameters (checked without building anything: check_settings) --------------
+        self._set_parameters(action_type=action_type, episode=episode,
+            view_channels=view_channels, render_mode=render_mode, velocity=velocity,
+            d_max=d_max, agent_radius=agent_radius, goal_radius=goal_radius,
+            obstacle_radius=obstacle_radius, d_min=d_min, obstacles=obstacles,
+            view_size=view_size, goal_box=goal_box, max_steps=max_steps,
+            max_episodes=max_episodes, goal_draw_scale=goal_draw_scale,
+            plan_attempts=plan_attempts, reward_arrive=reward_arrive, reward_land=reward_land,
+            reward_obstacle=reward_obstacle, reward_vanish=reward_vanish,
+            reward_goal_coef=reward_goal_coef, reward_land_coef=reward_land_coef,
+            reward_step=reward_step, seed=seed)
 
         # -- map, planner, simplifier ----------------------------------------------------
         self.geomap = resolve_map(map, map_params)

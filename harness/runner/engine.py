@@ -37,6 +37,37 @@ class RunSummary:
         return not self.failed
 
 
+def valid_result(res: Any) -> bool:
+    """Whether a parsed result.json has the shape the leaderboards read (anything else is
+    treated as missing: reported, and rerun by ``--resume``)."""
+    if not isinstance(res, dict) or not isinstance(res.get("cell"), str):
+        return False
+    if res.get("status") != "ok":
+        return res.get("status") == "failed"
+    cfg, ev = res.get("config"), res.get("evaluation")
+    if not isinstance(cfg, dict) or not isinstance(ev, dict):
+        return False
+    try:
+        for key in ("suite", "seed"):
+            cfg[key]  # noqa: B018
+        for key in ("agent", "augmentation", "planners", "train_map"):
+            if not isinstance(cfg[key], dict):
+                return False
+        cfg["agent"]["display"], cfg["augmentation"]["name"], cfg["train_map"]["name"]  # noqa: B018
+        cfg["planners"]["planner"], cfg["planners"]["simplifier"]  # noqa: B018
+        for item in ev.values():
+            if not isinstance(item, dict):
+                return False
+            n, s = item["plans"], item["successes"]
+            if isinstance(n, bool) or not isinstance(n, int) or not isinstance(s, int) or not 0 <= s <= n:
+                return False
+            if not isinstance(item.get("outcomes", {}), dict):
+                return False
+    except (KeyError, TypeError):
+        return False
+    return True
+
+
 def fingerprint(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -46,10 +77,10 @@ def cell_status(out_dir: Path, cell: Cell) -> str | None:
     path = out_dir / "cells" / cell.dirname / "result.json"
     try:
         res = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+    except (OSError, ValueError):  # unreadable, not JSON, not UTF-8
         return None
-    if res.get("cell") != cell.key:
-        return None
+    if not valid_result(res) or res.get("cell") != cell.key:
+        return None  # damaged: --resume reruns the cell (and replaces the file)
     cfg = res.get("config", {})
     if res.get("status") == "ok" and (cfg.get("train") != cell.train.model_dump()
                                       or cfg.get("evaluate") != cell.evaluate.model_dump()):
@@ -85,9 +116,10 @@ def _check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
     fp = fingerprint(suite_text)
     if meta_path.exists():
         try:
-            old = json.loads(meta_path.read_text()).get("fingerprint")
-        except (OSError, json.JSONDecodeError):
-            old = None
+            meta = json.loads(meta_path.read_text())
+            old = meta.get("fingerprint") if isinstance(meta, dict) else None
+        except (OSError, ValueError):
+            old = None  # damaged suite.json: rewritten below
         has_results = any((out_dir / "cells").glob("*/result.json"))
         if resume and old not in (None, fp):
             raise ConfigError(f"the suite file or --scale changed since the first run into {out_dir} "
@@ -156,11 +188,12 @@ def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
 
     ctx = mp.get_context("spawn")
     threads = max(1, (os.cpu_count() or 1) // jobs)
-    with ctx.Manager() as manager, ProcessPoolExecutor(
-            max_workers=jobs, mp_context=ctx, initializer=_init_worker,
-            initargs=(threads, dict(os.environ))) as pool:
-        events = manager.Queue()
-        relay = _QueueProgress(events)
+    # a plain queue inherited by the workers (no manager process: nothing of a run may outlive
+    # it, and a manager survives a kill -9 of the parent)
+    events = ctx.Queue()
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
+                             initargs=(threads, dict(os.environ), events, os.getpid())) as pool:
+        relay = _QueueProgress(None)
         pending: dict[Future, Cell] = {pool.submit(run_cell, c, out_dir, relay): c for c in cells}
         while pending:
             done, _ = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
@@ -177,15 +210,19 @@ def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
                     yield cell, {"status": "failed", "error": f"worker died: {exc!r}"}
 
 
+#: in a worker: the progress queue it inherited (set by :func:`_init_worker`)
+_WORKER_EVENTS: Any = None
+
+
 class _QueueProgress:
-    """Picklable progress callback: workers put in-cell progress on a manager queue."""
+    """Picklable progress callback: workers put in-cell progress on the queue they inherited."""
 
     def __init__(self, events) -> None:
         self.events = events
 
     def __call__(self, data: dict[str, Any]) -> None:
         with contextlib.suppress(Exception):  # progress must never break a cell
-            self.events.put_nowait(data)
+            (self.events or _WORKER_EVENTS).put_nowait(data)
 
 
 def _die_with_parent() -> None:
@@ -201,8 +238,13 @@ def _die_with_parent() -> None:
             pass
 
 
-def _init_worker(threads: int, environ: dict[str, str]) -> None:
+def _init_worker(threads: int, environ: dict[str, str], events: Any = None,
+                 parent_pid: int | None = None) -> None:
+    global _WORKER_EVENTS
     _die_with_parent()
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(1)  # the parent died while this worker started, before the death signal was set
+    _WORKER_EVENTS = events
     os.environ.update(environ)
     from harness.agent import configure_torch
 
@@ -242,11 +284,52 @@ def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None
             ray.shutdown()
 
 
+def prepare_out_dir(out: Path) -> None:
+    """Create the output folder, or say in one line why it cannot be one."""
+    for parent in [out, *out.parents]:
+        if parent.exists() and not parent.is_dir():
+            what = "is a file" if parent == out else f"is below the file {parent}"
+            raise ConfigError(f"--out {out} {what}; give a folder path")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"cannot create the output folder {out}: {exc.strerror or exc}") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise ConfigError(f"the output folder {out} is not writable; `harness leaderboard` and "
+                          "`harness report --out FILE` read it, or run into another --out DIR")
+
+
+def remove_stale_tmp(out: Path) -> int:
+    """Delete ``*.tmp`` files left by interrupted atomic writes (call with the lock held:
+    no writer can be mid-write then)."""
+    n = 0
+    for tmp in [*out.glob("*.tmp"), *out.glob("cells/*/*.tmp")]:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+            n += 1
+    return n
+
+
+#: largest --scale (budgets still respect the suite limits after scaling)
+MAX_SCALE = 1_000.0
+
+
 def scale_suite(suite: Suite, scale: float) -> Suite:
     """The suite with every plan and batch count multiplied by ``scale`` (each at least 1),
     agents' own ``train`` budgets included."""
+    import math
+
+    from harness.suite import MAX_BATCHES, MAX_PLANS
+
+    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= MAX_SCALE):
+        raise ConfigError(f"--scale must be a finite number in (0, {MAX_SCALE:g}], got {scale!r}")
+
     def sc(model, fields=("batches", "plans", "test_plans")):
         counts = {k: max(1, round(v * scale)) for k in fields if (v := getattr(model, k)) is not None}
+        for k, v in counts.items():
+            limit = MAX_BATCHES if k == "batches" else MAX_PLANS
+            if v > limit:
+                raise ConfigError(f"--scale {scale:g} makes {k} {v:,}, above the limit of {limit:,}")
         return model.model_copy(update=counts)
 
     agents = [a if a.train is None else a.model_copy(update={"train": sc(a.train)})
@@ -267,18 +350,24 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     if scale is not None and scale != 1:
         suite = scale_suite(suite, scale)
         text += f"\n# --scale {scale}\n"
+    cells = expand(suite)
+    from harness.suite import max_total_plans, total_plans
+
+    if total_plans(cells) > max_total_plans():
+        raise ConfigError(f"--scale {scale} makes {total_plans(cells):,} plans in all, more than "
+                          f"the limit of {max_total_plans():,} (HARNESS_MAX_PLANS raises it)")
+    if executor not in ("local", "ray"):
+        raise ConfigError(f"unknown executor {executor!r}; use local or ray")
     out = Path(out_dir) if out_dir else Path("results") / suite.name
     if (out / REFERENCE_MARKER).exists():
         raise ConfigError(f"{out} holds committed reference results ({REFERENCE_MARKER}) and is "
                           "never written; run into another folder with --out DIR")
-    out.mkdir(parents=True, exist_ok=True)
-    if executor not in ("local", "ray"):
-        raise ConfigError(f"unknown executor {executor!r}; use local or ray")
-    cells = expand(suite)
+    prepare_out_dir(out)
     jobs = jobs or min(len(cells), os.cpu_count() or 1)
     summary = RunSummary(out)
     t0 = time.perf_counter()
     with _Lock(out):
+        remove_stale_tmp(out)
         _check_fingerprint(out, text, resume)
         todo = []
         for cell in cells:

@@ -41,13 +41,26 @@ def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
     return {"env": "multi", "ego": env.get("ego", 4), "traffic": traffic}
 
 
-def read_results(out_dir: str | Path) -> list[dict[str, Any]]:
+def read_results(out_dir: str | Path, problems: list[str] | None = None) -> list[dict[str, Any]]:
+    """Every readable, well-formed ``cells/*/result.json``. A damaged one is left out (and
+    named in ``problems`` when given); ``--resume`` reruns that cell."""
+    from harness.runner.engine import valid_result
+
     results = []
     for path in sorted(Path(out_dir).glob("cells/*/result.json")):
         try:
-            results.append(json.loads(path.read_text()))
-        except (OSError, json.JSONDecodeError):
-            continue  # never trust a damaged file; --resume reruns that cell
+            res = json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            if problems is not None:
+                problems.append(f"{path}: unreadable ({type(exc).__name__}); left out, "
+                                "`harness run --resume` reruns the cell")
+            continue
+        if not valid_result(res):
+            if problems is not None:
+                problems.append(f"{path}: not a result of `harness run` (damaged); left out, "
+                                "`harness run --resume` reruns the cell")
+            continue
+        results.append(res)
     return results
 
 
@@ -95,8 +108,8 @@ def _spl(records: dict[str, Any] | None) -> float:
     return float(np.mean(vals)) if vals else float("nan")
 
 
-def build_leaderboard(out_dir: str | Path) -> pd.DataFrame:
-    df = pd.DataFrame(leaderboard_rows(read_results(out_dir)), columns=LEADERBOARD_COLUMNS)
+def build_leaderboard(out_dir: str | Path, problems: list[str] | None = None) -> pd.DataFrame:
+    df = pd.DataFrame(leaderboard_rows(read_results(out_dir, problems)), columns=LEADERBOARD_COLUMNS)
     if not df.empty:
         df = df.sort_values(["ratd", "label", "test_map", "seed"], ascending=[False, True, True, True],
                             kind="mergesort").reset_index(drop=True)
