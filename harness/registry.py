@@ -25,20 +25,11 @@ import pluggy
 
 from harness import hookspecs
 from harness.errors import ConfigError, PluginConflictError, PluginNotFoundError
+from harness.kinds import ACTION_TYPES, ENV_KINDS, KINDS, PLUGIN_KINDS  # noqa: F401 (re-exported)
 
 ENTRY_POINT_GROUP = "harness"
 
-#: plugin kind -> (hook name, allowed capability values)
-KINDS: dict[str, str] = {
-    "agent": "register_agents",
-    "planner": "register_planners",
-    "simplifier": "register_simplifiers",
-    "map": "register_maps",
-    "augmentation": "register_augmentations",
-}
-
-ACTION_TYPES = frozenset({"discrete", "continuous"})
-ENV_KINDS = frozenset({"nav", "grid"})
+# the kinds, their hooks and capability rules live in one table (harness.kinds)
 
 #: environment variable with comma-separated plugin names / entry points to block
 BLOCK_ENV = "HARNESS_NO_PLUGINS"
@@ -140,14 +131,7 @@ def _read_capabilities(obj: Any) -> tuple[dict[str, Any], str | None]:
 
 
 def _check_capabilities(kind: str, caps: Mapping[str, Any]) -> str | None:
-    if kind in ("agent", "augmentation"):
-        types = caps.get("action_types")
-        if not types or not set(types) <= ACTION_TYPES:
-            return (f"capabilities['action_types'] must be a non-empty subset of "
-                    f"{sorted(ACTION_TYPES)}, got {types!r}")
-    if kind == "map" and caps.get("env_kind") not in ENV_KINDS:
-        return f"capabilities['env_kind'] must be one of {sorted(ENV_KINDS)}, got {caps.get('env_kind')!r}"
-    return None
+    return PLUGIN_KINDS[kind].check_capabilities(caps)
 
 
 def _blocked_from_env() -> set[str]:

@@ -12,7 +12,7 @@ it returns ``None`` when the plugin conforms. Use them in your package's tests::
 
 Every check takes the plugin as a class, an instance (where the kind allows it) or a
 registry name, plus the plugin's parameters as keywords. The checks build small synthetic
-inputs themselves (:func:`synthetic_map`, :func:`check_env`), so they need no data files,
+inputs themselves (:func:`synthetic_map`, :func:`make_check_env`), so they need no data files,
 no network and run in seconds.
 
 What is checked:
@@ -57,13 +57,14 @@ from typing import Any
 import numpy as np
 
 from harness.errors import HarnessError
+from harness.kinds import ACTION_TYPES, ENV_KINDS
 from harness.maps import GeoMap
-from harness.registry import ACTION_TYPES, ENV_KINDS, KINDS
 
 __all__ = [
     "check_agent",
     "check_augmentation",
     "check_env",
+    "make_check_env",
     "check_map",
     "check_planner",
     "check_plugin",
@@ -197,10 +198,12 @@ def _point(geomap: GeoMap, name: str) -> tuple[float, float]:
     return float(lon), float(lat)
 
 
-def check_env(action_type: str = "discrete", geomap: GeoMap | None = None, **env_params: Any) -> Any:
+def make_check_env(action_type: str = "discrete", geomap: GeoMap | None = None,
+                   **env_params: Any) -> Any:
     """A small ``harness/VesselNav-v0`` on :func:`synthetic_map` (A* planner, 4 obstacles,
     a 21 x 21 view so that networks stay small) for the agent and augmentation checks;
-    ``env_params`` override the defaults."""
+    ``env_params`` override the defaults. (It builds an env; Gymnasium's and SB3's
+    ``check_env`` check one.)"""
     from harness.envs.vessel_nav import VesselNavEnv
 
     params: dict[str, Any] = {"planner": "astar", "planner_params": {"nodes_x": 40},
@@ -209,6 +212,16 @@ def check_env(action_type: str = "discrete", geomap: GeoMap | None = None, **env
     params.update(env_params)
     return VesselNavEnv(map=geomap if geomap is not None else synthetic_map(),
                         action_type=action_type, **params)
+
+
+def check_env(*args: Any, **kwargs: Any) -> Any:
+    """Deprecated name of :func:`make_check_env` (it builds an env, it checks nothing)."""
+    import warnings
+
+    warnings.warn("harness.testing.check_env is deprecated: use make_check_env (it builds an "
+                  "env; gymnasium.utils.env_checker.check_env checks one)", DeprecationWarning,
+                  stacklevel=2)
+    return make_check_env(*args, **kwargs)
 
 
 def _valid_action(action_space: Any, action: Any) -> bool:
@@ -285,7 +298,7 @@ def check_agent(agent: Any, *, env_factory: Callable[[str], Any] | None = None,
                 **hyperparams: Any) -> None:
     """Check an agent class (or registry name) against :class:`harness.agent.Agent`.
 
-    ``env_factory(action_type)`` makes the environment (default :func:`check_env`);
+    ``env_factory(action_type)`` makes the environment (default :func:`make_check_env`);
     ``hyperparams`` go to the constructor (e.g. a small ``batch_size`` /
     ``learning_starts`` so that a learning agent updates within ``steps`` steps;
     ``require_learning=False`` skips that property).
@@ -301,7 +314,7 @@ def check_agent(agent: Any, *, env_factory: Callable[[str], Any] | None = None,
     caps = _check_metadata("agent", cls, fail)
     types = set(caps["action_types"])
     learns = bool(caps.get("learns", True))
-    make_env = env_factory or check_env
+    make_env = env_factory or make_check_env
     for action_type in sorted(ACTION_TYPES):
         env = make_env(action_type)
         spec = EnvSpec.from_env(env)
@@ -809,7 +822,7 @@ def check_augmentation(augmentation: Any, *, env_factory: Callable[[str], Any] |
     obj = _resolve("augmentation", augmentation)
     fail = _Failer("augmentation", _plugin_name(obj))
     caps = _check_metadata("augmentation", obj, fail)
-    make_env = env_factory or check_env
+    make_env = env_factory or make_check_env
     for action_type in sorted(set(caps["action_types"])):
         inst = _instantiate("augmentation", obj, params, fail)
         for meth in ("bind", "augment", "sample_transform"):
@@ -952,18 +965,12 @@ def _pos_key(t: Any) -> Any:
 
 # -- any kind -----------------------------------------------------------------------------
 
-_CHECKS: dict[str, Callable[..., Any]] = {
-    "agent": check_agent,
-    "map": check_map,
-    "planner": check_planner,
-    "simplifier": check_simplifier,
-    "augmentation": check_augmentation,
-}
-
-
 def check_plugin(kind: str, plugin: Any, **params: Any) -> Any:
-    """Run the check of ``kind`` (one of ``harness.registry.KINDS``) on ``plugin``."""
-    if kind not in KINDS:
-        raise ValueError(f"unknown plugin kind {kind!r}; kinds: {', '.join(KINDS)}")
-    return _CHECKS[kind](plugin, **params)
+    """Run the conformance check of ``kind`` (a row of :data:`harness.kinds.PLUGIN_KINDS`) on
+    ``plugin``."""
+    from harness.kinds import PLUGIN_KINDS
+
+    if kind not in PLUGIN_KINDS:
+        raise ValueError(f"unknown plugin kind {kind!r}; kinds: {', '.join(PLUGIN_KINDS)}")
+    return globals()[PLUGIN_KINDS[kind].check](plugin, **params)
 

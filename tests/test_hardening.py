@@ -5,6 +5,7 @@ instead of taking the machine down)."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -308,10 +309,8 @@ def test_nothing_of_a_killed_run_outlives_it(tmp_path, when):
     left = _marked(mark)
     names = []
     for pid in left:
-        try:
+        with contextlib.suppress(OSError):
             names.append(Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()[:200])
-        except OSError:
-            pass
         os.kill(pid, signal.SIGKILL)
     assert not left, f"{len(left)} process(es) outlived the killed run: {names}"
 

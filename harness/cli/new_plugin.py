@@ -13,13 +13,9 @@ from pathlib import Path
 from string import Template
 
 from harness.errors import ConfigError
-from harness.registry import KINDS
+from harness.kinds import KINDS, PLUGIN_KINDS
 
 _NAME = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
-_SUFFIX = {"agent": "Agent", "map": "Map", "planner": "Planner", "simplifier": "Simplifier",
-           "augmentation": "Augmentation"}
-_CHECK = {"agent": "check_agent", "map": "check_map", "planner": "check_planner",
-          "simplifier": "check_simplifier", "augmentation": "check_augmentation"}
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -47,11 +43,12 @@ def names(kind: str, name: str, dist: str | None = None) -> dict[str, str]:
         raise ConfigError(f"distribution name {dist!r} is not lowercase letters, digits and dashes")
     package = dist.replace("-", "_")
     words = "".join(w.capitalize() for w in name.split("-"))
-    cls = words if words.endswith(_SUFFIX[kind]) else words + _SUFFIX[kind]
+    suffix = PLUGIN_KINDS[kind].class_suffix
+    cls = words if words.endswith(suffix) else words + suffix
     if cls[0].isdigit():
         cls = "P" + cls
     return {"kind": kind, "name": name, "dist": dist, "package": package, "cls": cls,
-            "module": kind, "hook": KINDS[kind], "check": _CHECK[kind]}
+            "module": kind, "hook": KINDS[kind], "check": PLUGIN_KINDS[kind].check}
 
 
 def render(kind: str, name: str, dist: str | None = None) -> dict[str, str]:

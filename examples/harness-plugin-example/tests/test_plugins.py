@@ -13,10 +13,10 @@ from harness.planning import path_in_water
 from harness.testing import (
     check_agent,
     check_augmentation,
-    check_env,
     check_map,
     check_planner,
     check_simplifier,
+    make_check_env,
     synthetic_map,
 )
 
@@ -65,7 +65,7 @@ def test_agent_conforms():
 def test_wall_follower_goes_round_land():
     """In a view with land between vessel and goal, the greedy move is blocked; the
     wall-follower takes a free move instead, and steers straight when the way is clear."""
-    env = check_env("discrete")
+    env = make_check_env("discrete")
     agent = WallFollower(env.observation_space, env.action_space, env_spec=EnvSpec.from_env(env))
     view = np.zeros((1, 21, 21), dtype=np.uint8)
     view[0, 2, 10] = 255  # goal due north
@@ -143,7 +143,7 @@ def test_augmentation_conforms():
 
 
 def test_mirror_flips_view_and_action():
-    env = check_env("discrete")
+    env = make_check_env("discrete")
     aug = Mirror(axes="east-west")
     aug.bind(env)
     obs, _ = env.reset(seed=0)
