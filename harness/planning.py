@@ -76,7 +76,7 @@ _EPS = 1e-9
 _SCALAR_MAX_CROSSINGS = 48
 
 
-class _Raster:
+class LandRaster:
     """A map's land raster as bytes for fast scalar look-ups (one per :class:`GeoMap`)."""
 
     __slots__ = ("land", "buf", "h", "w", "lon_min", "lat_max", "res", "sat", "sat_mv",
@@ -126,7 +126,7 @@ class _Raster:
 
     def segment_clear(self, r0: float, c0: float, r1: float, c1: float) -> bool:
         """Pure-Python exact check of one segment (continuous pixel coordinates); fast for
-        the short segments of path queries, same answer as :func:`_segments_clear_px`."""
+        the short segments of path queries, same answer as :func:`segments_clear_px`."""
         if self.box_free(r0, c0, r1, c1):
             return True
         if not (self.point_clear(r0, c0) and self.point_clear(r1, c1)):
@@ -175,20 +175,22 @@ class _Raster:
         return True
 
 
-_RASTERS: weakref.WeakKeyDictionary[GeoMap, _Raster] = weakref.WeakKeyDictionary()
+_RASTERS: weakref.WeakKeyDictionary[GeoMap, LandRaster] = weakref.WeakKeyDictionary()
 
 
-def _raster(geomap: GeoMap) -> _Raster:
+def land_raster(geomap: GeoMap) -> LandRaster:
+    """The (cached) :class:`LandRaster` of ``geomap``: exact point and segment-in-water tests in
+    pixel coordinates, for planners and simplifiers (built-in or third-party)."""
     r = _RASTERS.get(geomap)
     if r is None:
-        r = _RASTERS[geomap] = _Raster(geomap)
+        r = _RASTERS[geomap] = LandRaster(geomap)
     return r
 
 
-def _segments_clear_px(raster: _Raster, r0: Any, c0: Any, r1: Any, c1: Any,
+def segments_clear_px(raster: LandRaster, r0: Any, c0: Any, r1: Any, c1: Any,
                        chunk_points: int = 2_000_000) -> np.ndarray:
     """Vectorised exact check of many segments (continuous pixel coordinates); same answer
-    as :meth:`_Raster.segment_clear`. Segments whose pixel box holds no land pass at once."""
+    as :meth:`LandRaster.segment_clear`. Segments whose pixel box holds no land pass at once."""
     r0, c0, r1, c1 = (np.asarray(a, dtype=float).ravel() for a in (r0, c0, r1, c1))
     n = r0.size
     if not (np.isfinite(r0).all() and np.isfinite(c0).all() and np.isfinite(r1).all()
@@ -221,29 +223,32 @@ def _segments_clear_px(raster: _Raster, r0: Any, c0: Any, r1: Any, c1: Any,
         base = ends[start - 1] if start else 0
         stop = max(int(np.searchsorted(ends, base + chunk_points, side="right")), start + 1)
         sl = slice(start, stop)
-        res[sl] = _segments_clear_chunk(raster.land, h, w, r0[sl], c0[sl], r1[sl], c1[sl],
+        res[sl] = segments_clear_chunk(raster.land, h, w, r0[sl], c0[sl], r1[sl], c1[sl],
                                         ncol[sl].astype(np.int64), nrow[sl].astype(np.int64))
         start = stop
     out[todo] = res
     return out
 
 
-def _ramp(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def ragged_ranges(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(owner, 0..count-1) for a ragged list given per-item counts."""
     owner = np.repeat(np.arange(counts.size), counts)
     offs = np.cumsum(counts) - counts
     return owner, np.arange(owner.size) - offs[owner]
 
 
-def _segments_clear_chunk(land, h, w, r0, c0, r1, c1, ncol, nrow) -> np.ndarray:
+def segments_clear_chunk(land, h, w, r0, c0, r1, c1, ncol, nrow) -> np.ndarray:
+    """The kernel of :func:`segments_clear_px` on a bool ``land`` array (``h`` x ``w``) for
+    segments that cross ``ncol`` column and ``nrow`` row lines each (callers with their own
+    rasters, e.g. moving vessels, use it directly)."""
     dr, dc = r1 - r0, c1 - c0
     n = r0.size
     # column-line crossings
-    oc, kc = _ramp(ncol)
+    oc, kc = ragged_ranges(ncol)
     kcol = np.floor(np.minimum(c0, c1))[oc] + 1 + kc
     with np.errstate(divide="ignore", invalid="ignore"):
         rc = r0[oc] + (kcol - c0[oc]) / dc[oc] * dr[oc]
-    orow, kr = _ramp(nrow)
+    orow, kr = ragged_ranges(nrow)
     krow = np.floor(np.minimum(r0, r1))[orow] + 1 + kr
     with np.errstate(divide="ignore", invalid="ignore"):
         cr = c0[orow] + (krow - r0[orow]) / dr[orow] * dc[orow]
@@ -277,7 +282,7 @@ def segments_in_water(geomap: GeoMap, starts: Any, ends: Any) -> np.ndarray:
         raise ValueError(f"starts {a.shape} and ends {b.shape} differ in shape")
     r0, c0 = geomap.lonlat_to_pixel(a[:, 0], a[:, 1])
     r1, c1 = geomap.lonlat_to_pixel(b[:, 0], b[:, 1])
-    return _segments_clear_px(_raster(geomap), r0, c0, r1, c1)
+    return segments_clear_px(land_raster(geomap), r0, c0, r1, c1)
 
 
 def segment_in_water(geomap: GeoMap, start: Any, end: Any) -> bool:
@@ -289,8 +294,8 @@ def segment_in_water(geomap: GeoMap, start: Any, end: Any) -> bool:
     if not all(map(math.isfinite, (r0, c0, r1, c1))):
         raise ValueError("segment coordinates must be finite")
     if abs(r1 - r0) + abs(c1 - c0) <= _SCALAR_MAX_CROSSINGS:
-        return _raster(geomap).segment_clear(r0, c0, r1, c1)
-    return bool(_segments_clear_px(_raster(geomap), r0, c0, r1, c1)[0])
+        return land_raster(geomap).segment_clear(r0, c0, r1, c1)
+    return bool(segments_clear_px(land_raster(geomap), r0, c0, r1, c1)[0])
 
 
 def path_in_water(geomap: GeoMap, path: Any) -> bool:

@@ -18,13 +18,13 @@ from harness.planning import (
     IntermediateGoal,
     PathPlanner,
     PlanResult,
-    _raster,
-    _segments_clear_px,
     intermediate_goal,
     land_distance_px,
+    land_raster,
     path_clearance_deg,
     path_in_water,
     segment_in_water,
+    segments_clear_px,
     segments_in_water,
     view_half_box_deg,
 )
@@ -63,10 +63,10 @@ _coord = st.one_of(st.integers(-1536, 12800).map(lambda k: k / 1024),
 def test_segment_check_matches_reference(k, r0, c0, r1, c1):
     land = _RASTERS[k]
     gm = GeoMap(land, (0, 11, 0, 9), 1.0)
-    raster = _raster(gm)
+    raster = land_raster(gm)
     want = reference_segment_clear(land, r0, c0, r1, c1, tol=1e-8)
     assert raster.segment_clear(r0, c0, r1, c1) == want
-    assert bool(_segments_clear_px(raster, [r0], [c0], [r1], [c1])[0]) == want
+    assert bool(segments_clear_px(raster, [r0], [c0], [r1], [c1])[0]) == want
 
 
 def test_segment_check_vectorised_batch_matches_scalar(blobs):
@@ -74,8 +74,8 @@ def test_segment_check_vectorised_batch_matches_scalar(blobs):
     h, w = blobs.shape
     pts = rng.uniform([0, 0, 0, 0], [h, w, h, w], size=(3000, 4))
     pts[:, 2:] = pts[:, :2] + rng.normal(scale=15, size=(3000, 2))  # mostly short segments
-    raster = _raster(blobs)
-    batch = _segments_clear_px(raster, *pts.T, chunk_points=500)  # forces chunking
+    raster = land_raster(blobs)
+    batch = segments_clear_px(raster, *pts.T, chunk_points=500)  # forces chunking
     single = [raster.segment_clear(*p) for p in pts]
     assert batch.tolist() == single
     assert 0.1 < batch.mean() < 0.9  # the sample has both answers

@@ -864,12 +864,12 @@ def _segments_clear(land: np.ndarray, y0: np.ndarray, x0: np.ndarray, y1: np.nda
                     x1: np.ndarray) -> np.ndarray:
     """Vectorised exact land check of moves (padded px; the shared traversal of
     :mod:`harness.planning`): True where no land pixel touches the segment."""
-    from harness.planning import _segments_clear_chunk
+    from harness.planning import segments_clear_chunk
 
     ncol = np.maximum(np.ceil(np.maximum(x0, x1)) - np.floor(np.minimum(x0, x1)) - 1, 0)
     nrow = np.maximum(np.ceil(np.maximum(y0, y1)) - np.floor(np.minimum(y0, y1)) - 1, 0)
     h, w = land.shape
-    return _segments_clear_chunk(land, h, w, y0, x0, y1, x1, ncol.astype(np.int64),
+    return segments_clear_chunk(land, h, w, y0, x0, y1, x1, ncol.astype(np.int64),
                                  nrow.astype(np.int64))
 
 

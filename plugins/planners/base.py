@@ -10,7 +10,7 @@ import numpy as np
 
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap
-from harness.planning import PathPlanner, PlanResult, _raster, segment_in_water
+from harness.planning import PathPlanner, PlanResult, land_raster, segment_in_water
 from harness_plugins.planners.graph import PlanningGraph, _int_param, check_penalties
 
 
@@ -61,7 +61,7 @@ class GraphPlanner(PathPlanner):
             return f"{what} {point!r} is not a (lon, lat) pair"
         if not (math.isfinite(lon) and math.isfinite(lat)):
             return f"{what} ({lon}, {lat}) is not finite"
-        raster = _raster(self.geomap)
+        raster = land_raster(self.geomap)
         r, c = raster.pixel(lon, lat)
         if not (0 <= r < raster.h and 0 <= c < raster.w):
             lo0, lo1, la0, la1 = self.geomap.bbox

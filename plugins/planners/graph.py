@@ -27,7 +27,7 @@ from scipy.sparse.csgraph import connected_components
 
 from harness.errors import ConfigError
 from harness.maps import GeoMap
-from harness.planning import _raster, _segments_clear_px
+from harness.planning import land_raster, segments_clear_px
 
 #: bump when the graph construction changes (part of every cache key)
 GRAPH_VERSION = 1
@@ -148,7 +148,7 @@ class PlanningGraph:
             a, b = a[keep], b[keep]
             r0, c0 = rows[node_iy[a]] + 0.5, cols[node_ix[a]] + 0.5
             r1, c1 = rows[node_iy[b]] + 0.5, cols[node_ix[b]] + 0.5
-            clear = _segments_clear_px(_raster(geomap), r0, c0, r1, c1)
+            clear = segments_clear_px(land_raster(geomap), r0, c0, r1, c1)
             src_l.append(a[clear])
             dst_l.append(b[clear])
         a = np.concatenate(src_l).astype(np.int32)
@@ -206,7 +206,7 @@ class PlanningGraph:
     def visible_nodes(self, lon: float, lat: float, cells: int = 2) -> Iterator[int]:
         """Nodes in the ``2 cells x 2 cells`` grid window around a point whose straight
         segment from the point stays in water, nearest first (checked lazily)."""
-        raster = _raster(self.geomap)
+        raster = land_raster(self.geomap)
         row, col = raster.pixel(lon, lat)
         fx = col * self.nx / raster.w - 0.5
         fy = row * self.ny / raster.h - 0.5

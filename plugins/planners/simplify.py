@@ -18,7 +18,7 @@ import numpy as np
 
 from harness.errors import ConfigError
 from harness.maps import GeoMap
-from harness.planning import Simplifier, _ramp, _raster, _segments_clear_px
+from harness.planning import Simplifier, land_raster, ragged_ranges, segments_clear_px
 
 
 def _check_path(path: Any) -> np.ndarray:
@@ -53,7 +53,7 @@ def _rdp_small(path: np.ndarray, tolerance: float, geomap: GeoMap | None) -> np.
     keep[0] = keep[-1] = True
     if geomap is not None:
         pr, pc = geomap.lonlat_to_pixel(path[:, 0], path[:, 1])
-        raster = _raster(geomap)
+        raster = land_raster(geomap)
     stack = [(0, n - 1)]
     while stack:
         s, e = stack.pop()
@@ -72,7 +72,7 @@ def _rdp_small(path: np.ndarray, tolerance: float, geomap: GeoMap | None) -> np.
                 dmax, imax = d, i
         split = dmax > tolerance
         if not split and geomap is not None:
-            split = not bool(_segments_clear_px(raster, pr[s:s + 1], pc[s:s + 1],
+            split = not bool(segments_clear_px(raster, pr[s:s + 1], pc[s:s + 1],
                                                 pr[e:e + 1], pc[e:e + 1])[0])
         if split:
             keep[imax] = True
@@ -101,7 +101,7 @@ def rdp_indices(path: np.ndarray, tolerance: float, geomap: GeoMap | None = None
         if not s.size:
             break
         counts = e - s - 1
-        owner, off = _ramp(counts)
+        owner, off = ragged_ranges(counts)
         idx = s[owner] + 1 + off
         a, b = path[s], path[e]
         ab = b - a
@@ -119,7 +119,7 @@ def rdp_indices(path: np.ndarray, tolerance: float, geomap: GeoMap | None = None
         split = dmax > tolerance
         if geomap is not None and not split.all():
             rest = np.flatnonzero(~split)
-            clear = _segments_clear_px(_raster(geomap), pr[s[rest]], pc[s[rest]],
+            clear = segments_clear_px(land_raster(geomap), pr[s[rest]], pc[s[rest]],
                                        pr[e[rest]], pc[e[rest]])
             split[rest[~clear]] = True
         s, e, imax = s[split], e[split], imax[split]
