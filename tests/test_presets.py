@@ -73,9 +73,9 @@ def test_paper_preset_is_the_config_defaults_and_unknown_presets_fail():
 def test_actor_critic_defaults_drop_l2_and_warm_up():
     for name in ("ddpg", "td3"):
         c = build(name).config
-        assert (c.l2, c.actor_l2, c.random_steps) == (0.0, 0.0, 32)
+        assert (c.l2, c.actor_l2, c.random_steps, c.preact_penalty) == (0.0, 0.0, 32, 1e-3)
         p = build(name, preset="paper").config
-        assert (p.l2, p.actor_l2, p.random_steps) == (0.001, 0.001, 0)
+        assert (p.l2, p.actor_l2, p.random_steps, p.preact_penalty) == (0.001, 0.001, 0, 0.0)
 
 
 def test_ddpg_is_td3_configured():

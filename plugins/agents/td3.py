@@ -45,10 +45,14 @@ from harness.agent import (
 from harness.nets import NET_CHOICES, Actor, Critic, adam, hard_update, param_groups, soft_update
 from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
 
-#: the measured fixes of issue #12 (docs/agents.md, "Actor-critic agents"): no L2 on either
-#: network and 32 uniform-random warm-up steps. Together they took td3 on Halifax from
-#: 22/0/0 % to 52/70/86 % (seeds 0-2); either one alone did not (see the docs for 5 seeds).
-ACTOR_CRITIC_FIXES: dict[str, Any] = {"l2": 0.0, "actor_l2": 0.0, "random_steps": 32}
+#: the fixes of issue #12 (docs/agents.md, "Learning with the defaults"): no L2 on either
+#: network and 32 uniform-random warm-up steps (together, in the review, td3 on Halifax went
+#: from 22/0/0 % to 52/70/86 % on seeds 0-2 over 1,500 steps; either alone did not), and a
+#: small pre-tanh penalty: with the first two only, on the 2 x 100-plan suite budget, 8 of
+#: 10 ddpg/td3 runs ended with the actor in a corner of the action square (|pre-tanh| 8-11,
+#: one constant action), the others learned (71-72 %).
+ACTOR_CRITIC_FIXES: dict[str, Any] = {"l2": 0.0, "actor_l2": 0.0, "random_steps": 32,
+                                      "preact_penalty": 1e-3}
 
 #: preset -> map family -> values over TD3Config's defaults. Reviewed table: change it only
 #: with a measurement over seeds (docs/agents.md). GridWorld has discrete actions only, so
