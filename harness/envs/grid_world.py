@@ -22,14 +22,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from harness.envs.render import render_grid_frame
+from harness.envs.views import GRID_AGENT, GRID_FREE, GRID_TARGET, GRID_WALL
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap, MapSource
 
 #: observation values
-FREE: int = 0
-WALL: int = 128
-AGENT: int = 192
-TARGET: int = 255
+FREE, WALL, AGENT, TARGET = GRID_FREE, GRID_WALL, GRID_AGENT, GRID_TARGET
 
 #: actions: up, down, left, right; (east, north) directions and (d_row, d_col) moves
 ACTION_NAMES = ("up", "down", "left", "right")
@@ -319,8 +318,6 @@ class GridWorldEnv(gym.Env):
         """``render_mode="rgb_array"``: the grid as an RGB image (20 px per cell)."""
         if self.render_mode != "rgb_array":
             return None
-        from harness.envs.render import render_grid_frame
-
         return render_grid_frame(self)
 
     @property

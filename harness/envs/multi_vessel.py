@@ -18,11 +18,9 @@ as swept relative segments).
 
 from __future__ import annotations
 
-import argparse
 import math
 import weakref
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -30,6 +28,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from harness.envs import geometry
+from harness.envs.render import render_multi_frame
 from harness.envs.vessel_nav import (
     _GOAL_PAINT,
     PLAN_FAILURES,
@@ -49,7 +48,7 @@ from harness.envs.views import (
 )
 from harness.errors import ConfigError, MapError
 
-__all__ = ["MultiVesselNavEnv", "AgentEnv", "OUTCOMES", "parallel_env"]
+__all__ = ["MultiVesselNavEnv", "AgentEnv", "OUTCOMES"]
 
 GOAL_VALUE = GOAL  # the goal's pixel value (harness.agent.EnvSpec reads module GOAL)
 
@@ -548,6 +547,26 @@ class MultiVesselNavEnv(ParallelEnv):
         """Steps since the reset."""
         return self._t
 
+    @property
+    def record_step(self) -> int:
+        """The step of the traffic record now (the episode's start step + :attr:`time`)."""
+        return self._s0 + self._t
+
+    @property
+    def scripted_traffic(self) -> np.ndarray:
+        """Indices (into :attr:`traffic`) of the traffic vessels replayed this episode."""
+        return self._scripted
+
+    @property
+    def static_obstacles(self) -> np.ndarray:
+        """``(K, 2)`` lon/lat of the episode's static obstacles."""
+        return self._static
+
+    @property
+    def positions(self) -> np.ndarray:
+        """``(N, 2)`` lon/lat of every controlled vessel, by vessel index (a copy)."""
+        return self._pos.copy()
+
     # ==================================================================================
     # internals: traffic
     # ==================================================================================
@@ -989,209 +1008,3 @@ class AgentEnv:
 
     def goal_in_view(self, position: Any, goal: Any) -> bool:
         return self.env._nav.goal_in_view(position, goal)
-
-
-# ======================================================================================
-# rendering
-# ======================================================================================
-C_TRAFFIC = (240, 190, 0)
-C_TRAFFIC_TAIL = (200, 150, 0)
-_EGO_COLOURS = [(215, 25, 28), (44, 123, 182), (0, 150, 80), (150, 60, 170), (230, 110, 0),
-                (120, 70, 40)]
-
-
-def _multi_panel(env: MultiVesselNavEnv, region: tuple[int, int, int, int], height: int,
-                 tail: int) -> np.ndarray:
-    """Map rows ``r0:r1``, columns ``c0:c1`` scaled to ``height`` px with every vessel."""
-    import cv2
-
-    from harness.envs.render import C_DEST, C_GOAL, C_LAND, C_WATER
-
-    gm = env.geomap
-    r0, r1, c0, c1 = region
-    land = gm.land[r0:r1, c0:c1]
-    base = np.where(land[..., None], np.array(C_LAND, np.uint8), np.array(C_WATER, np.uint8))
-    scale = height / land.shape[0]
-    width = max(1, round(land.shape[1] * scale))
-    interp = cv2.INTER_NEAREST if scale >= 1 else cv2.INTER_AREA
-    img = np.ascontiguousarray(cv2.resize(base, (width, height), interpolation=interp))
-    big = scale >= 1.5
-
-    def px(p: np.ndarray) -> np.ndarray:
-        r, c = gm.lonlat_to_pixel(p[..., 0], p[..., 1])
-        return np.stack([(c - c0) * scale, (r - r0) * scale], axis=-1)
-
-    def pt(p: np.ndarray) -> tuple[int, int]:
-        return int(round(float(p[0]))), int(round(float(p[1])))
-
-    def rad(deg: float, minimum: int) -> int:
-        return max(minimum, int(round(deg / gm.resolution * scale)))
-
-    tr = env.traffic
-    s = env._s0 + env._t
-    if tr is not None and len(env._scripted):
-        for i in tr.present(s, env._scripted):
-            o, st = int(tr.offset[i]), int(tr.start[i])
-            seg = tr.lonlat[o + max(st, s - tail) - st:o + s - st + 1]
-            if len(seg) >= 2:
-                cv2.polylines(img, [px(seg).astype(np.int32).reshape(-1, 1, 2)], False,
-                              C_TRAFFIC_TAIL, 1, cv2.LINE_AA)
-            r = rad(env.obstacle_radius, 4)
-            cv2.circle(img, pt(px(seg[-1])), r, C_TRAFFIC, -1, cv2.LINE_AA)
-            cv2.circle(img, pt(px(seg[-1])), r, (90, 70, 0), 1, cv2.LINE_AA)
-    for sx, sy in zip(*gm.lonlat_to_pixel(env._static[:, 0], env._static[:, 1])):
-        cv2.circle(img, (int((sy - c0) * scale), int((sx - r0) * scale)),
-                   rad(env.obstacle_radius, 3), C_TRAFFIC, -1, cv2.LINE_AA)
-    for v in env.vessels.values():
-        col = _EGO_COLOURS[v.index % len(_EGO_COLOURS)]
-        path = px(v.plan.path).astype(np.int32)
-        if len(path) >= 2:
-            cv2.polylines(img, [path.reshape(-1, 1, 2)], False, col, 1, cv2.LINE_AA)
-        cv2.circle(img, pt(px(np.asarray(v.plan.destination))), rad(env.goal_radius, 5), C_DEST,
-                   2, cv2.LINE_AA)
-        if v.trajectory and len(v.trajectory) >= 2:
-            t = px(np.asarray(v.trajectory)).astype(np.int32)
-            cv2.polylines(img, [t.reshape(-1, 1, 2)], False, col, 2, cv2.LINE_AA)
-        if v.alive:
-            cv2.circle(img, pt(px(np.asarray(v.goal))),
-                       rad(env.goal_radius * env.goal_draw_scale, 3), C_GOAL, -1, cv2.LINE_AA)
-        p = pt(px(env._pos[v.index]))
-        cv2.circle(img, p, rad(env.agent_radius, 6 if v.alive else 4), col,
-                   -1 if v.alive else 2, cv2.LINE_AA)
-        if big and v.alive:
-            h = (env.half + 0.5) * gm.resolution
-            lon, lat = env._pos[v.index]
-            cv2.rectangle(img, pt(px(np.array([lon - h, lat + h]))),
-                          pt(px(np.array([lon + h, lat - h]))), col, 1, cv2.LINE_AA)
-        cv2.putText(img, v.name, (p[0] + 7, p[1] - 5), cv2.FONT_HERSHEY_SIMPLEX, 0.4, col, 1,
-                    cv2.LINE_AA)
-    return img
-
-
-def render_multi_frame(env: MultiVesselNavEnv, height: int = 520, tail: int = 15,
-                       views: int = 4) -> np.ndarray:
-    """Three panels: the whole map (traffic yellow with a tail of its last ``tail`` steps,
-    every controlled vessel in its colour with its planned path, goal and destination), the
-    same zoomed on the live agents (with their view boxes), and the local views (the
-    observations) of up to ``views`` agents."""
-    import cv2
-
-    from harness.envs.render import C_BG, view_to_rgb
-
-    gm = env.geomap
-    panels = [_multi_panel(env, (0, gm.height, 0, gm.width), height, tail)]
-    titles = [f"{gm.name or 'map'}  t={env._t} ({env._t * env.time_step:g} s)  "
-              f"{len(env.vessel_positions())} vessels"
-              + ("  [SYNTHETIC traffic]" if env.traffic is not None and env.traffic.synthetic
-                 else "")]
-    shown = [v for v in env.vessels.values() if v.alive][:views] or list(env.vessels.values())[:views]
-    if shown:
-        pts = np.array([env._pos[v.index] for v in shown])
-        r, c = gm.lonlat_to_index(pts[:, 0], pts[:, 1])
-        half = max(int(r.max() - r.min()), int(c.max() - c.min())) // 2 + env.half + 10
-        rc, cc = int(r.min() + r.max()) // 2, int(c.min() + c.max()) // 2
-        r0, c0 = max(rc - half, 0), max(cc - half, 0)
-        region = (r0, min(r0 + 2 * half, gm.height), c0, min(c0 + 2 * half, gm.width))
-        panels.append(_multi_panel(env, region, height, tail))
-        titles.append("agents (view boxes)")
-        side = height // 2 if len(shown) > 1 else height
-        tiles = []
-        for v in shown:
-            obs = env.agent_env(v.name).local_view(tuple(env._pos[v.index]), v.goal)
-            rgb = view_to_rgb(obs)
-            rgb[env.half, env.half] = _EGO_COLOURS[v.index % len(_EGO_COLOURS)]
-            tile = np.ascontiguousarray(cv2.resize(rgb, (side, side),
-                                                   interpolation=cv2.INTER_NEAREST))
-            cv2.rectangle(tile, (0, 0), (side - 1, side - 1),
-                          _EGO_COLOURS[v.index % len(_EGO_COLOURS)], 2)
-            cv2.putText(tile, v.name, (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (20, 20, 20), 1,
-                        cv2.LINE_AA)
-            tiles.append(tile)
-        if len(tiles) == 1:
-            grid = tiles[0]
-        else:
-            while len(tiles) < 4:
-                tiles.append(np.full_like(tiles[0], 250))
-            gap_v = np.full((side, 4, 3), 250, np.uint8)
-            top = np.concatenate([tiles[0], gap_v, tiles[1]], axis=1)
-            bottom = np.concatenate([tiles[2], gap_v, tiles[3]], axis=1)
-            grid = np.concatenate([top, np.full((height - 2 * side, top.shape[1], 3), 250,
-                                                np.uint8), bottom], axis=0)
-        panels.append(grid)
-        titles.append("local views (observations)")
-    gap = np.full((height, 10, 3), C_BG, np.uint8)
-    parts, xs, x = [], [], 0
-    for i, p in enumerate(panels):
-        if i:
-            parts.append(gap)
-            x += gap.shape[1]
-        xs.append(x)
-        parts.append(p)
-        x += p.shape[1]
-    frame = np.concatenate(parts, axis=1)
-    bar = np.full((26, frame.shape[1], 3), C_BG, np.uint8)
-    for x0, title in zip(xs, titles):
-        cv2.putText(bar, title, (x0 + 4, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (30, 30, 30), 1,
-                    cv2.LINE_AA)
-    return np.ascontiguousarray(np.concatenate([bar, frame], axis=0))
-
-
-def _greedy_actions(env: MultiVesselNavEnv) -> dict[str, int]:
-    """Head for the goal (the compass move closest to the goal's direction)."""
-    dirs = env.action_directions
-    assert dirs is not None
-    out = {}
-    for name in env.agents:
-        v = env.vessels[name]
-        g = np.asarray(v.goal) - env._pos[v.index]
-        out[name] = int(np.argmax(dirs @ g / np.linalg.norm(dirs, axis=1)))
-    return out
-
-
-def write_multi_frame(out: str, *, seed: int = 4, steps: int = 60, min_seen: int = 2,
-                      min_steps: int = 6, **env_kwargs: Any) -> str:
-    """Greedy egos among synthetic traffic on Halifax: save the first frame after
-    ``min_steps`` steps (within ``steps``, else the last) in which at least ``min_seen`` live
-    agents have another vessel in their local view, as PNG (the README figure)."""
-    import cv2
-
-    kwargs = {"map": "halifax", "ego": 4, "traffic": "synthetic", "traffic_vessels": 40,
-              "render_mode": "rgb_array", **env_kwargs}
-    env = MultiVesselNavEnv(**kwargs)
-    obs, _ = env.reset(seed=seed)
-    for _ in range(steps):
-        seen = sum(bool((o == OBSTACLE).any()) for o in obs.values())
-        if seen >= min(min_seen, len(env.agents)) and env._t >= min_steps:
-            break
-        if not env.agents:
-            break
-        obs, *_ = env.step(_greedy_actions(env))
-        obs = {a: obs[a] for a in env.agents}
-    frame = env.render()
-    assert frame is not None
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(out, cv2.cvtColor(frame, cv2.COLOR_RGB2BGR)):
-        raise OSError(f"could not write {out}")
-    return out
-
-
-def parallel_env(**kwargs: Any) -> MultiVesselNavEnv:
-    """PettingZoo-style constructor: ``multi_vessel_v0.parallel_env(map="halifax", ego=4)``."""
-    return MultiVesselNavEnv(**kwargs)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Write a MultiVesselNav-v0 frame as PNG.")
-    parser.add_argument("--out", default="results/figures/multivessel-frame.png")
-    parser.add_argument("--map", default="halifax")
-    parser.add_argument("--seed", type=int, default=4)
-    parser.add_argument("--steps", type=int, default=60)
-    parser.add_argument("--vessels", type=int, default=40)
-    args = parser.parse_args(argv)
-    print(write_multi_frame(args.out, seed=args.seed, steps=args.steps, map=args.map,
-                            traffic_vessels=args.vessels))
-    return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    raise SystemExit(main())

@@ -27,6 +27,7 @@ import numpy as np
 from gymnasium import spaces
 
 from harness.envs import geometry
+from harness.envs.render import render_vessel_frame
 from harness.envs.views import (
     GOAL,
     LAND,
@@ -950,8 +951,6 @@ class VesselNavEnv(gym.Env):
         beside the local view, as an ``(H, W, 3)`` uint8 image."""
         if self.render_mode != "rgb_array":
             return None
-        from harness.envs.render import render_vessel_frame
-
         return render_vessel_frame(self)
 
     @property

@@ -25,6 +25,11 @@ WATER: int = 0
 LAND: int = 128  # land and everything outside the map
 OBSTACLE: int = 77
 GOAL: int = 255
+#: grid-world cell values (GridWorld-v0 observations; rendering draws them)
+GRID_FREE: int = 0
+GRID_WALL: int = 128
+GRID_AGENT: int = 192
+GRID_TARGET: int = 255
 
 #: default view side (pixels) and half side
 VIEW_SIZE = 51
