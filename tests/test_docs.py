@@ -373,3 +373,26 @@ def test_docs_leave_the_repository_unchanged() -> None:
     if _STATUS_BEFORE is None or after is None:
         pytest.skip("not a git checkout")
     assert after == _STATUS_BEFORE, f"the docs tests changed the checkout:\n{after}"
+
+
+@pytest.mark.parametrize("env_path,section", [
+    ("harness.envs.vessel_nav:VesselNavEnv", "## harness/VesselNav-v0"),
+    ("harness.envs.grid_world:GridWorldEnv", "## harness/GridWorld-v0"),
+])
+def test_every_env_parameter_is_documented(env_path: str, section: str) -> None:
+    """The env class's docstring (Gymnasium's convention: its reference) and the parameter
+    table of docs/environments.md name every argument of the constructor."""
+    import importlib
+    import inspect
+
+    module, _, name = env_path.partition(":")
+    cls = getattr(importlib.import_module(module), name)
+    params = [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
+    doc = (REPO / "docs" / "environments.md").read_text()
+    part = doc[doc.index(section):]
+    nxt = part.find("\n## ", 1)
+    part = part if nxt < 0 else part[:nxt]
+    missing = [p for p in params if f"| `{p}` |" not in part]
+    assert not missing, f"docs/environments.md {section} lacks {missing}"
+    if cls.__name__ == "VesselNavEnv":
+        assert not [p for p in params if f"``{p}``" not in (cls.__doc__ or "")]

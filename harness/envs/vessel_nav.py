@@ -201,10 +201,106 @@ def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
 class VesselNavEnv(gym.Env):
     """The paper's vessel-navigation simulator (``harness/VesselNav-v0``).
 
-    See docs/environments.md for the parameters, observation, actions, outcomes and the
-    ``info`` keys. Augmentations use :attr:`action_type`, :attr:`action_directions`,
-    :meth:`rotate_action`, :meth:`local_view`, :meth:`evaluate_transition` and
-    :meth:`goal_in_view`; tests and scripted scenarios use :meth:`set_plan`.
+    A *plan* is an origin and a destination in water at most ``d_max`` apart that the path
+    planner connects, with ``obstacles`` static vessels; the simplified path is split into
+    *episodes*, each heading for an intermediate goal (the paper's rule). docs/environments.md
+    has the details, figures and measured speeds.
+
+    Observation
+        ``Box(0, 255, (1, view_size, view_size), uint8)``: the local view centred on the
+        vessel, water 0, land 128, obstacle vessels 77, the goal 255 (``view_channels=
+        "layers"``: three 0/255 channels land, obstacles, goal).
+    Action
+        ``Discrete(8)`` compass moves of ``velocity`` degrees per axis, or (``action_type=
+        "continuous"``) ``Box(-1, 1, (2,), float32)`` scaled by ``velocity``; a NaN action is
+        refused.
+    Reward
+        ``reward_arrive`` on reaching the goal or destination; ``reward_land``,
+        ``reward_obstacle``, ``reward_vanish`` on those outcomes; otherwise shaping
+        ``reward_goal_coef`` x (goal distance before - after) - ``reward_land_coef`` x (land
+        distance before - after) + ``reward_step``.
+    Episode end
+        ``episode="goal"``: terminated on reaching the intermediate goal (the next reset goes on
+        with the plan) or on hit_land / hit_obstacle / vanish_target / arrive_destination;
+        truncated after ``max_steps`` steps (timeout). ``episode="plan"``: one episode per plan.
+        ``info["plan_ended"]`` / ``info["plan_success"]`` say how the plan ended.
+
+    Arguments
+    ``map`` (default ``"halifax"``)
+        a nav map plugin name, a MapSource or a GeoMap (see docs/maps.md)
+    ``map_params`` (default ``None``)
+        parameters of the map plugin, e.g. {"resolution": 0.0005}
+    ``planner`` (default ``"floyd"``)
+        a path-planner plugin name (floyd, modified-floyd, astar) or a PathPlanner
+    ``planner_params`` (default ``None``)
+        parameters of the planner plugin
+    ``simplifier`` (default ``"rdp"``)
+        a simplifier plugin name (rdp, lardp, none) or a Simplifier
+    ``simplifier_params`` (default ``None``)
+        parameters of the simplifier, e.g. {"tolerance": 0.001}
+    ``action_type`` (default ``"discrete"``)
+        "discrete" (8 compass moves) or "continuous"
+    ``velocity`` (default ``0.001``)
+        degrees moved per axis per step (agents B1/B2: 0.0005)
+    ``d_max`` (default ``0.02``)
+        maximum origin-destination distance, degrees
+    ``d_min`` (default ``goal_radius + agent_radius``)
+        minimum origin-destination distance (a plan never starts inside its destination)
+    ``obstacles`` (default ``30``)
+        obstacle vessels per plan
+    ``ais`` (default ``None``)
+        AIS source for obstacle positions: a CSV path, a harness.ais.AISData or an (N, 2)
+        lon/lat array; None: the synthetic sampler
+    ``agent_radius`` (default ``0.00009``)
+        vessel radius, degrees
+    ``goal_radius`` (default ``0.001``)
+        goal / destination circle radius, degrees
+    ``obstacle_radius`` (default ``0.00019``)
+        obstacle vessel radius, degrees
+    ``view_size`` (default ``51``)
+        side of the local view in pixels (odd)
+    ``goal_box`` (default ``24``)
+        half side, in pixels, of the intermediate-goal box
+    ``max_steps`` (default ``100``)
+        steps per episode before timeout
+    ``max_episodes`` (default ``100``)
+        episodes per plan
+    ``episode`` (default ``"goal"``)
+        episode mode, "goal" or "plan"
+    ``view_channels`` (default ``"single"``)
+        "single": one channel with the values below; "layers": three 0/255 channels (land,
+        obstacles, goal)
+    ``goal_draw_scale`` (default ``0.5``)
+        the goal is drawn with radius goal_radius x goal_draw_scale (the original drew it at
+        half its radius: 5 x 5 px)
+    ``reward_arrive`` (default ``5.0``)
+        reaching the intermediate goal or the destination
+    ``reward_land`` (default ``-5.0``)
+        hit_land
+    ``reward_obstacle`` (default ``-5.0``)
+        hit_obstacle
+    ``reward_vanish`` (default ``-5.0``)
+        vanish_target
+    ``reward_goal_coef`` (default ``1000.0``)
+        shaping: x (distance to the goal before - after), degrees
+    ``reward_land_coef`` (default ``20.0``)
+        shaping: x (distance to land before - after) is subtracted
+    ``reward_step`` (default ``-0.01``)
+        added to every non-terminal step
+    ``plan_attempts`` (default ``1000``)
+        origin/destination pairs tried per plan before giving up (MapError)
+    ``render_mode`` (default ``None``)
+        None or "rgb_array"
+    ``seed`` (default ``None``)
+        seed used by the first reset() when it gets none
+
+    Version history
+        v0: the paper's environment as in the authors' original code (see
+        ../shared/docs/paper-and-original-environment.md for the numbers the paper omits).
+
+    Augmentations use :attr:`action_type`, :attr:`action_directions`, :meth:`rotate_action`,
+    :meth:`local_view`, :meth:`evaluate_transition` and :meth:`goal_in_view`; tests and
+    scripted scenarios use :meth:`set_plan`.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
