@@ -46,18 +46,28 @@ def view_to_rgb(view: np.ndarray) -> np.ndarray:
     return out
 
 
+def map_background(geomap: Any, region: tuple[int, int, int, int], height: int
+                   ) -> tuple[np.ndarray, float]:
+    """Land and water of map rows ``r0:r1``, columns ``c0:c1`` scaled to ``height`` px (RGB),
+    and the scale (panel px per map px)."""
+    import cv2
+
+    r0, r1, c0, c1 = region
+    land = geomap.land[r0:r1, c0:c1]
+    base = np.where(land[..., None], np.array(C_LAND, np.uint8), np.array(C_WATER, np.uint8))
+    scale = height / land.shape[0]
+    width = max(1, round(land.shape[1] * scale))
+    interp = cv2.INTER_NEAREST if scale >= 1 else cv2.INTER_AREA
+    return np.ascontiguousarray(cv2.resize(base, (width, height), interpolation=interp)), scale
+
+
 def _map_panel(env: Any, region: tuple[int, int, int, int], height: int) -> np.ndarray:
     """The map rows ``r0:r1``, columns ``c0:c1`` scaled to ``height`` px, with the plan drawn."""
     import cv2
 
     gm = env.geomap
     r0, r1, c0, c1 = region
-    land = gm.land[r0:r1, c0:c1]
-    base = np.where(land[..., None], np.array(C_LAND, np.uint8), np.array(C_WATER, np.uint8))
-    scale = height / land.shape[0]
-    width = max(1, round(land.shape[1] * scale))
-    interp = cv2.INTER_NEAREST if scale >= 1 else cv2.INTER_AREA
-    img = np.ascontiguousarray(cv2.resize(base, (width, height), interpolation=interp))
+    img, scale = map_background(gm, region, height)
 
     def px(lon: Any, lat: Any) -> np.ndarray:
         r, c = gm.lonlat_to_pixel(lon, lat)
@@ -176,12 +186,7 @@ def _multi_panel(env: Any, region: tuple[int, int, int, int], height: int,
 
     gm = env.geomap
     r0, r1, c0, c1 = region
-    land = gm.land[r0:r1, c0:c1]
-    base = np.where(land[..., None], np.array(C_LAND, np.uint8), np.array(C_WATER, np.uint8))
-    scale = height / land.shape[0]
-    width = max(1, round(land.shape[1] * scale))
-    interp = cv2.INTER_NEAREST if scale >= 1 else cv2.INTER_AREA
-    img = np.ascontiguousarray(cv2.resize(base, (width, height), interpolation=interp))
+    img, scale = map_background(gm, region, height)
     big = scale >= 1.5
 
     def px(p: np.ndarray) -> np.ndarray:
