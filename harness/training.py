@@ -132,7 +132,8 @@ class EvalResult:
                 "wall_s": self.wall_s}
 
 
-def _check_plans(plans: int) -> int:
+def check_plans(plans: int) -> int:
+    """``plans`` as an int, or a :class:`ConfigError` when it is not a positive integer."""
     if isinstance(plans, bool) or not isinstance(plans, (int, np.integer)) or plans < 1:
         raise ConfigError(f"the number of plans must be a positive integer, got {plans!r}")
     return int(plans)
@@ -151,7 +152,9 @@ def _prepare_augmentation(augmentation: str | Augmentation | None, env: Any,
     return aug
 
 
-def _learns(agent: Agent) -> bool:
+def learns_from_experience(agent: Agent) -> bool:
+    """Whether the loops store and update (agents whose capabilities say ``learns: False``
+    are only run)."""
     return bool(getattr(agent, "capabilities", {}).get("learns", True))
 
 
@@ -169,7 +172,7 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
     the episode that reaches it. Agents whose capabilities say ``learns: False`` are run
     without storing or updating.
     """
-    plans = _check_plans(plans)
+    plans = check_plans(plans)
     total = int(total_plans) if total_plans is not None else plan_offset + plans
     if total < plan_offset + plans:
         raise ConfigError(f"total_plans ({total}) is smaller than plan_offset + plans "
@@ -177,16 +180,15 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
     if updates_per_step < 0:
         raise ConfigError(f"updates_per_step must be >= 0, got {updates_per_step}")
     aug = _prepare_augmentation(augmentation, env, augmentation_params)
-    learns = _learns(agent)
+    learns = learns_from_experience(agent)
     agent.sample_transform = aug.sample_transform()
     agent.set_progress(plan_offset / total)
 
     t_start = time.perf_counter()
-    update_s = act_s = env_s = aug_s = 0.0
-    steps = episodes = updates = stored = successes = done_plans = 0
+    act_s = env_s = 0.0
+    steps = episodes = successes = done_plans = 0
     outcomes: Counter[str] = Counter()
-    metrics: dict[str, float] = {}
-    carry = 0.0
+    learner = EpisodeLearner(agent, aug, updates_per_step)
     perf = time.perf_counter
 
     obs, info = env.reset(seed=seed) if seed is not None else env.reset()
@@ -211,21 +213,7 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
         episodes += 1
         outcomes[_outcome(info)] += 1
         if learns:
-            t0 = perf()
-            batch = aug.augment(episode, env)
-            agent.observe(batch)
-            stored += len(batch)
-            t1 = perf()
-            aug_s += t1 - t0
-            carry += updates_per_step * len(episode)
-            n = int(carry)
-            carry -= n
-            for _ in range(n):
-                m = agent.update()
-                if m:
-                    updates += 1
-                    metrics = m
-            update_s += perf() - t1
+            learner.episode_ended(episode, env)
         ended = bool(info.get("plan_ended", True))
         if ended:
             done_plans += 1
@@ -233,8 +221,9 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
             successes += ok
             agent.set_progress((plan_offset + done_plans) / total)
             if progress is not None:
-                progress(Progress("train", done_plans, plans, episodes, steps, updates, successes,
-                                  _outcome(info), ok, perf() - t_start, dict(metrics)))
+                progress(Progress("train", done_plans, plans, episodes, steps, learner.updates,
+                                  successes, _outcome(info), ok, perf() - t_start,
+                                  dict(learner.metrics)))
         if max_steps is not None and steps >= max_steps:
             break
         if done_plans < plans:
@@ -242,12 +231,50 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
             obs, info = env.reset()
             env_s += perf() - t0
             agent.begin_episode()
-    return TrainResult(done_plans, episodes, steps, updates, stored, successes, dict(outcomes),
-                       perf() - t_start, update_s, act_s, env_s, aug_s, metrics)
+    return learner.result(done_plans, episodes, steps, successes, outcomes, perf() - t_start,
+                          act_s, env_s)
+
+
+class EpisodeLearner:
+    """What follows an ended episode in every training loop (the paper's Algorithm 1): the
+    augmentation turns it into the transitions to store, the agent stores them, then makes
+    ``updates_per_step x episode length`` gradient updates (fractions carry over). Counts
+    stored transitions and updates and times both phases."""
+
+    def __init__(self, agent: Agent, augmentation: Augmentation, updates_per_step: float):
+        self.agent, self.augmentation, self.updates_per_step = agent, augmentation, updates_per_step
+        self.stored = self.updates = 0
+        self.augment_s = self.update_s = 0.0
+        self.metrics: dict[str, float] = {}
+        self._carry = 0.0
+
+    def episode_ended(self, episode: list[Transition], env: Any) -> None:
+        perf = time.perf_counter
+        t0 = perf()
+        batch = self.augmentation.augment(episode, env)
+        self.agent.observe(batch)
+        self.stored += len(batch)
+        t1 = perf()
+        self.augment_s += t1 - t0
+        self._carry += self.updates_per_step * len(episode)
+        n = int(self._carry)
+        self._carry -= n
+        for _ in range(n):
+            m = self.agent.update()
+            if m:
+                self.updates += 1
+                self.metrics = m
+        self.update_s += perf() - t1
+
+    def result(self, plans: int, episodes: int, steps: int, successes: int,
+               outcomes: Mapping[str, int], wall_s: float, act_s: float, env_s: float) -> TrainResult:
+        return TrainResult(plans, episodes, steps, self.updates, self.stored, successes,
+                           dict(outcomes), wall_s, self.update_s, act_s, env_s, self.augment_s,
+                           self.metrics)
 
 
 @contextlib.contextmanager
-def _seeded_agent_rng(agent: Agent, seed: int) -> Iterator[None]:
+def seeded_agent_rng(agent: Agent, seed: int) -> Iterator[None]:
     """Evaluation of stochastic agents is reproducible: their ``rng`` is reseeded, then restored."""
     rng = getattr(agent, "rng", None)
     if not isinstance(rng, np.random.Generator):
@@ -311,14 +338,14 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
     results of different agents are comparable plan by plan (``plan_results``). The first
     ``record_plans`` plans are kept as :class:`PlanRecord` (origin, destination, end, outcome).
     """
-    plans = _check_plans(plans)
+    plans = check_plans(plans)
     t_start = time.perf_counter()
     steps = episodes = successes = 0
     outcomes: Counter[str] = Counter()
     plan_outcomes: Counter[str] = Counter()
     plan_results: list[bool] = []
     records: list[PlanRecord] = []
-    with _seeded_agent_rng(agent, seed):
+    with seeded_agent_rng(agent, seed):
         obs, info = env.reset(seed=int(seed))
         agent.begin_episode()
         origin, plan_steps, sailed = _point(info.get("position")), 0, 0.0

@@ -28,13 +28,14 @@ from harness.agent import Agent
 from harness.augment import Augmentation, Transition, check_action_type, make_augmentation
 from harness.errors import ConfigError
 from harness.training import (
+    EpisodeLearner,
     EvalResult,
     Progress,
     ProgressFn,
     TrainResult,
-    _check_plans,
-    _learns,
-    _seeded_agent_rng,
+    check_plans,
+    learns_from_experience,
+    seeded_agent_rng,
 )
 
 __all__ = ["train_multi", "evaluate_multi", "make_agent_multi"]
@@ -79,7 +80,7 @@ def train_multi(agent: Agent, env: Any, plans: int, augmentation: str | Augmenta
     the ``plans``-th ego plan ended (a few more may end in the same step: ``result.plans``
     counts them all). ``steps`` counts agent-steps (one per vessel per env step).
     """
-    plans = _check_plans(plans)
+    plans = check_plans(plans)
     u = _check_env(env)
     total = int(total_plans) if total_plans is not None else plan_offset + plans
     if total < plan_offset + plans:
@@ -90,17 +91,16 @@ def train_multi(agent: Agent, env: Any, plans: int, augmentation: str | Augmenta
     aug = make_augmentation(augmentation, **dict(augmentation_params or {}))
     check_action_type(aug, u.action_type)
     aug.bind(u.agent_env())
-    learns = _learns(agent)
+    learns = learns_from_experience(agent)
     agent.sample_transform = aug.sample_transform()
     agent.set_progress(plan_offset / total)
 
     perf = time.perf_counter
     t_start = perf()
-    update_s = act_s = env_s = aug_s = 0.0
-    steps = episodes = updates = stored = successes = done_plans = 0
+    act_s = env_s = 0.0
+    steps = episodes = successes = done_plans = 0
     outcomes: Counter[str] = Counter()
-    metrics: dict[str, float] = {}
-    carry = 0.0
+    learner = EpisodeLearner(agent, aug, updates_per_step)
     t0 = perf()
     obs, _ = env.reset(seed=seed) if seed is not None else env.reset()
     env_s += perf() - t0
@@ -126,22 +126,7 @@ def train_multi(agent: Agent, env: Any, plans: int, augmentation: str | Augmenta
                 episodes += 1
                 outcomes[str(info["outcome"])] += 1
                 if learns:
-                    episode = buffers.pop(a, [])
-                    t3 = perf()
-                    batch = aug.augment(episode, u.agent_env(a))
-                    agent.observe(batch)
-                    stored += len(batch)
-                    t4 = perf()
-                    aug_s += t4 - t3
-                    carry += updates_per_step * len(episode)
-                    n = int(carry)
-                    carry -= n
-                    for _ in range(n):
-                        m = agent.update()
-                        if m:
-                            updates += 1
-                            metrics = m
-                    update_s += perf() - t4
+                    learner.episode_ended(buffers.pop(a, []), u.agent_env(a))
             if info["plan_ended"] and info.get("role", "ego") == "ego":
                 done_plans += 1
                 ok = bool(info["plan_success"])
@@ -149,8 +134,8 @@ def train_multi(agent: Agent, env: Any, plans: int, augmentation: str | Augmenta
                 agent.set_progress(min(plan_offset + done_plans, total) / total)
                 if progress is not None:
                     progress(Progress("train", min(done_plans, plans), plans, episodes, steps,
-                                      updates, successes, str(info["outcome"]), ok,
-                                      perf() - t_start, dict(metrics)))
+                                      learner.updates, successes, str(info["outcome"]), ok,
+                                      perf() - t_start, dict(learner.metrics)))
         obs = next_obs
         if max_steps is not None and steps >= max_steps:
             break
@@ -160,8 +145,8 @@ def train_multi(agent: Agent, env: Any, plans: int, augmentation: str | Augmenta
             env_s += perf() - t0
             agent.begin_episode()
             buffers = {a: [] for a in env.agents}
-    return TrainResult(done_plans, episodes, steps, updates, stored, successes, dict(outcomes),
-                       perf() - t_start, update_s, act_s, env_s, aug_s, metrics)
+    return learner.result(done_plans, episodes, steps, successes, outcomes, perf() - t_start,
+                          act_s, env_s)
 
 
 def evaluate_multi(agent: Agent, env: Any, plans: int, seed: int, *,
@@ -174,7 +159,7 @@ def evaluate_multi(agent: Agent, env: Any, plans: int, seed: int, *,
     evaluated on the same plans. ``plan_results`` lists them in that order; ``steps``
     counts agent-steps of the counted egos.
     """
-    plans = _check_plans(plans)
+    plans = check_plans(plans)
     u = _check_env(env)
     egos = [a for a in u.possible_agents if a.startswith("ego_")]
     if not egos:
@@ -185,7 +170,7 @@ def evaluate_multi(agent: Agent, env: Any, plans: int, seed: int, *,
     plan_outcomes: Counter[str] = Counter()
     results: list[bool] = []
     n_episodes = -(-plans // len(egos))
-    with _seeded_agent_rng(agent, seed):
+    with seeded_agent_rng(agent, seed):
         for e in range(n_episodes):
             obs, _ = env.reset(seed=int(seed)) if e == 0 else env.reset()
             agent.begin_episode()
