@@ -10,7 +10,8 @@ How (also in docs/plugins.md, "Documentation that runs"):
 - Small-budget substitutions, applied to the text that runs and nowhere else:
   ``harness run …`` gets ``--scale 0.005`` (1 plan per batch) and ``make quick`` gets
   ``SCALE=0.005``; ``plans=N`` in Python gets
-  ``plans=2``. A block that reads ``../shared`` is skipped when the shared data are absent.
+  ``plans=2``. A block that reads ``../shared`` is skipped when the shared data are absent, and
+  a Python block that needs an optional extra (TorchRL, SB3, ...) when it is not installed.
 - Figures stated in prose are checked against what the code computes (``FIGURES`` below).
 """
 
@@ -39,6 +40,8 @@ FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*([\w+-]*)")
 LINKED = ["harness", "plugins", "suites", "examples", "scripts", "docs", "tests", "pyproject.toml",
           "Makefile", "constraints.txt", "README.md", ".venv"]
 BLOCK_TIMEOUT_S = 300
+#: packages of the optional extras: a Python block that needs one that is missing is skipped
+OPTIONAL_MODULES = {"torchrl", "tensordict", "stable_baselines3", "supersuit", "ray", "pyais"}
 
 
 @dataclass
@@ -174,6 +177,16 @@ def _execute(block: Block, state: PageState, quiet: bool) -> None:
             _run_bash(block, state.folder)
         else:
             _run_python(block, state)
+    except ModuleNotFoundError as exc:
+        if exc.name and exc.name.split(".")[0] in OPTIONAL_MODULES:  # an extra not installed
+            state.done[block.line] = "skipped"
+            if not quiet:
+                pytest.skip(f"needs the optional package {exc.name.split('.')[0]} (an extra)")
+            return
+        state.done[block.line] = "failed"
+        if quiet:
+            return
+        raise
     except BaseException:
         state.done[block.line] = "failed"
         if quiet:

@@ -48,13 +48,45 @@ from harness.envs.views import (
 )
 from harness.errors import ConfigError, MapError
 
-__all__ = ["MultiVesselNavEnv", "AgentEnv", "OUTCOMES"]
+__all__ = ["MultiVesselNavEnv", "AgentEnv", "OUTCOMES", "INFO_FORMATS", "numeric_info"]
 
 GOAL_VALUE = GOAL  # the goal's pixel value (harness.agent.EnvSpec reads module GOAL)
 
 #: outcomes, as in VesselNav plus ``hit_vessel`` (a contact with another moving vessel)
 OUTCOMES = ("normal", "arrive_target", "arrive_destination", "hit_land", "hit_obstacle",
             "hit_vessel", "vanish_target", "timeout")
+
+#: ``infos="full"`` (default): the keys the harness's own loops read, outcome names as strings;
+#: ``infos="numeric"``: the same set of keys at reset and at every step, all numbers or float
+#: arrays (what TorchRL's ``PettingZooWrapper`` builds tensor specs from): ``outcome`` is the
+#: index into :data:`OUTCOMES`, ``role`` the index into :data:`ROLES` (0 ego, 1 an AIS vessel
+#: agent), ``hit``
+#: 1 when another vessel was hit
+INFO_FORMATS = ("full", "numeric")
+ROLES = ("ego", "ais")
+
+
+def numeric_info(info: dict[str, Any]) -> dict[str, Any]:
+    """An info dict of ``infos="full"`` (at reset or after a step) as ``infos="numeric"``."""
+    def point(value: Any) -> np.ndarray:
+        return np.asarray(value if value is not None else (np.nan, np.nan), dtype=np.float64)
+
+    return {
+        "outcome": np.int64(OUTCOMES.index(info.get("outcome", "normal"))),
+        "plan_id": np.int64(info.get("plan_id", -1)),
+        "plan_ended": bool(info.get("plan_ended", False)),
+        "plan_success": bool(info.get("plan_success", False)),
+        "episode_in_plan": np.int64(info.get("episode_in_plan", 0)),
+        "step_in_episode": np.int64(info.get("step_in_episode", 0)),
+        "episode_terminated": bool(info.get("episode_terminated", False)),
+        "episode_truncated": bool(info.get("episode_truncated", False)),
+        "episode_ended": bool(info.get("episode_ended", False)),
+        "t": np.int64(info.get("t", 0)),
+        "role": np.int64(ROLES.index(info.get("role", "ego"))),
+        "hit": bool(info.get("hit", "")),
+        "position": point(info.get("position")),
+        "goal": point(info.get("goal")),
+    }
 _NORMAL, _TARGET, _DEST, _LAND, _OBST, _VESSEL, _VANISH, _TIMEOUT = range(8)
 MULTI_PLAN_FAILURES = PLAN_FAILURES | {"hit_vessel"}
 TRAFFIC_KINDS = ("synthetic", "ais", "none")
@@ -141,6 +173,7 @@ class MultiVesselNavEnv(ParallelEnv):
         reward_vessel: float | None = None,
         max_cycles: int | None = None,
         episode: str = "goal",
+        infos: str = "full",
         render_mode: str | None = None,
         seed: int | None = None,
         **vessel_params: Any,
@@ -151,6 +184,7 @@ class MultiVesselNavEnv(ParallelEnv):
                               "see docs/multi-vessel.md for the parameters")
         self.n_ego = _number("ego", ego, low=0, strict=False, integer=True)
         self.episode_mode = _choice("episode", episode, ("goal", "plan"))
+        self.info_format = _choice("infos", infos, INFO_FORMATS)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
@@ -387,6 +421,8 @@ class MultiVesselNavEnv(ParallelEnv):
                              "goal": v.goal, "destination": v.plan.destination,
                              "episode_in_plan": v.episode_in_plan, "role": v.role,
                              "mmsi": v.mmsi}
+        if self.info_format == "numeric":
+            infos = {a: numeric_info(i) for a, i in infos.items()}
         return {self.possible_agents[i]: obs[k] for k, i in enumerate(self._live)}, infos
 
     def step(self, actions: dict[str, Any]):
@@ -495,6 +531,8 @@ class MultiVesselNavEnv(ParallelEnv):
         if ended:
             self._live = np.asarray([i for i in live.tolist() if i not in ended], np.intp)
             self.agents = [names[i] for i in self._live]
+        if self.info_format == "numeric":
+            infos = {a: numeric_info(i) for a, i in infos.items()}
         return obs, rew, terms, truncs, infos
 
     def render(self) -> np.ndarray | None:
