@@ -187,7 +187,7 @@ def _net(net: str, agent_name: str, env: Any) -> tuple[str, tuple[int, int] | No
 
 
 def sb3_dqn(env: Any, seed: int = 0, net: str = "builtin", **overrides: Any) -> DQN:
-    """An SB3 DQN with the built-in ``dqn`` defaults: RMSprop (lr, rho, eps), buffer, batch,
+    """An SB3 DQN with the built-in ``dqn``'s ``paper`` preset (its Config values): RMSprop (lr, rho, eps), buffer, batch,
     gamma, learning_starts, target copy every ``target_update_interval`` steps (one update
     per step: the same count), epsilon 1.0 -> 0.1 over the first half of the run (of
     ``total_timesteps``), no gradient clipping, and the network the built-in ``dqn`` builds

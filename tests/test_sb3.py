@@ -102,7 +102,7 @@ def _same_q(model, agent, env, n: int = 16) -> None:
 
 def test_sb3_dqn_has_the_builtin_network_and_hyperparameters(discrete_env):
     model = hsb3.sb3_dqn(discrete_env, seed=0)
-    agent = make_agent("dqn", discrete_env)
+    agent = make_agent("dqn", discrete_env, preset="paper")  # harness.sb3 mirrors the Config (paper) values
     _same_q(model, agent, discrete_env)
     assert isinstance(model.q_net.features_extractor, hsb3.HarnessCNN)
     assert model.q_net.features_extractor.kind == "paper"
@@ -121,7 +121,7 @@ def test_sb3_dqn_has_the_builtin_network_and_hyperparameters(discrete_env):
 def test_sb3_dqn_gridworld_gets_the_builtin_recentred_network():
     env = gymnasium.make("harness/GridWorld-v0")
     model = hsb3.sb3_dqn(env, seed=0, buffer_size=1000)
-    agent = make_agent("dqn", env, buffer_size=1000)
+    agent = make_agent("dqn", env, preset="paper", buffer_size=1000)
     _same_q(model, agent, env)
     assert (model.q_net.features_extractor.trunk.centre is not None) == (agent.q.trunk.centre is not None)
 
