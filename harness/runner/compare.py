@@ -103,6 +103,9 @@ def select(board: pd.DataFrame, filt: dict[str, str], metric: str, maps: list[st
         raise ConfigError(f"{what} matches {len(configs)} configurations that differ in "
                           f"{', '.join(varying)}; add e.g. {varying[0]}="
                           f"{configs[varying[0]].astype(str).iloc[0]} to the filter")
+    if part[column].isna().all():
+        raise ConfigError(f"{what}: {metric} is not recorded in these results (per-plan records "
+                          "came with harness 0.1's result.json; rerun the cells to get it)")
     table = part.pivot_table(index="seed", columns="test_map", values=column, aggfunc="first")
     table = table.dropna()  # a seed missing a map is left out (strata need every map)
     if table.empty:
