@@ -14,9 +14,6 @@ agents:
   - {name: td3, label: td3-paper, params: {preset: paper}}
   - {name: td3, label: td3-no-warm-up, params: {random_steps: 0}}
   - {name: td3, label: td3-with-l2, params: {l2: 0.001, actor_l2: 0.001}}
-  - {name: ddpg, label: ddpg-paper, params: {preset: paper}}
-  - {name: ddpg, label: ddpg-no-warm-up, params: {random_steps: 0}}
-  - {name: ddpg, label: ddpg-with-l2, params: {l2: 0.001, actor_l2: 0.001}}
 augmentations: [none]
 train_maps: [halifax]
 test_maps: [halifax]
