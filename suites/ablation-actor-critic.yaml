@@ -1,4 +1,4 @@
-# Issue #12: what each actor-critic fix does, over 5 seeds, on the budget of
+# Issue #12: what each actor-critic fix does, over 3 seeds (5 did not fit the session), on the budget of
 # suites/defaults-halifax.yaml (Halifax, d_max 0.02, 30 obstacles, 2 x 100 plans).
 # The `default` preset is all three fixes (l2 = actor_l2 = 0, random_steps 32,
 # preact_penalty 0.001): those cells are in results/reference/defaults-halifax; the first two
@@ -9,7 +9,7 @@
 #   with-l2      the default with the paper's L2 (l2 = actor_l2 = 0.001)
 # Results: results/reference/ablation-actor-critic/ (scripts/iqm_table.py), docs/agents.md.
 name: ablation-actor-critic
-seeds: [0, 1, 2, 3, 4]
+seeds: [0, 1, 2]
 agents:
   - {name: td3, label: td3-paper, params: {preset: paper}}
   - {name: td3, label: td3-no-warm-up, params: {random_steps: 0}}
