@@ -49,25 +49,21 @@ def train_keep_best(agent, env, test_env, batches: int, plans: int, augmentation
 
 
 # -- grid world ---------------------------------------------------------------------------
-#: DQN settings of the grid tests (docs/agents.md, "Grid-world settings"): the vessel defaults
-#: (RMSprop 0.00025, L2 0.001, target copy every 200 updates, epsilon over half the run) learn
-#: the 10 x 10 grid far too slowly for a one-minute test. More plans with fewer updates per
-#: step beat more updates on fewer plans here (measured: 94 % at 1,200 plans x 0.5 updates per
-#: step against 60 % at 400 plans x 2).
-GRID_HP = dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True, double_dqn=True,
-               target_update_interval=50, eps_fraction=0.2, eps_end=0.05)
+#: dqn with its *defaults*: the `default` preset's grid row (harness_plugins.agents.dqn:
+#: adam 2e-3, no L2, batch 64, dueling + double, target copy every 50 updates, epsilon over
+#: 0.2 of the run to 0.05, update_ratio 0.5), so one update per step here is half an update per
+#: environment step. More plans with fewer updates per step beat more updates on fewer plans
+#: on the grid (measured: 94 % at 1,200 plans x 0.5 updates per step against 60 % at 400 x 2).
 GRID_BATCHES = 4
 GRID_PLANS = 400  # per batch
-GRID_UPS = 0.5  # about 10,500 updates: ~80 s on one core (idle machine; SAR fixture ~140 s)
+GRID_UPS = 1.0  # x update_ratio 0.5: about 10,500 updates, ~80 s on one core (idle machine)
 #: SAR stores four rotated copies per step, so the same network must learn four orientations:
-#: it gets a bigger minibatch and a third more plans (measured, seed 0: 86 % horizontal at
-#: 1,200 plans, 92 % at 1,600). Plain dqn does not catch up on vertical maps with more
-#: plans (23 % at 1,600).
-SAR_HP = {**GRID_HP, "batch_size": 128}
+#: it gets a third more plans. Plain dqn does not catch up on vertical maps with more plans
+#: (23 % at 1,600).
 SAR_BATCHES = 5
 EVAL_PLANS = 200
-#: RATD floors. Measured (seed 0): dqn 94 % horizontal / 12 % vertical; dqn+sar 92 % / 88 %;
-#: random ~5 %, greedy ~53 %.
+#: RATD floors. Measured (seed 0, defaults, 2026-12-15): dqn 96 % horizontal / 23 % vertical;
+#: dqn+sar 91.5 % / 78.5 % (docs/agents.md, "Learning tests"); random ~5 %, greedy ~53 %.
 GRID_MIN_HORIZONTAL = 90.0
 GRID_MIN_SAR_GAIN_VERTICAL = 30.0
 
@@ -76,9 +72,10 @@ def grid_env(family: str) -> GridWorldEnv:
     return GridWorldEnv(map=family, resample_layout=False)  # the map's seed-0 layout
 
 
-def train_grid(augmentation: str, batches: int, hp: dict) -> dict[str, float]:
+def train_grid(augmentation: str, batches: int) -> dict[str, float]:
     env = grid_env("toy-horizontal")
-    agent = make_agent("dqn", env, seed=0, **hp)
+    agent = make_agent("dqn", env, seed=0)  # the defaults: preset 'default', family 'grid'
+    assert (agent.preset, agent.family) == ("default", "grid")
     curve = train_keep_best(agent, env, grid_env("toy-horizontal"), batches, GRID_PLANS,
                             augmentation, GRID_UPS)
     out = {fam: evaluate(agent, grid_env(fam), EVAL_PLANS, seed=1000).ratd
@@ -89,12 +86,12 @@ def train_grid(augmentation: str, batches: int, hp: dict) -> dict[str, float]:
 
 @pytest.fixture(scope="module")
 def grid_plain() -> dict[str, float]:
-    return train_grid("none", GRID_BATCHES, GRID_HP)
+    return train_grid("none", GRID_BATCHES)
 
 
 @pytest.fixture(scope="module")
 def grid_sar() -> dict[str, float]:
-    return train_grid("sar", SAR_BATCHES, SAR_HP)
+    return train_grid("sar", SAR_BATCHES)
 
 
 def test_grid_layouts_are_rotations():
@@ -118,12 +115,12 @@ def test_grid_sar_learns_horizontal_and_generalises_to_vertical(grid_plain, grid
 
 # -- Halifax ---------------------------------------------------------------------------------
 HALIFAX_EVAL = dict(plans=100, seed=12345)
-#: (batches, plans per batch, updates per step), the agents' default hyper-parameters.
-#: dqn: at the paper's one update per step the default DQN reached 16-22 % after 100 plans and
-#: then fell to 0-4 % (measured); at 0.25 it reached 74-84 % after 300-400 plans.
-#: ddpg: at 0.25 updates per step it had not moved off random after 400 plans (560 updates);
-#: at one per step it reached 38 % after 300 plans (1,662 updates).
-HALIFAX_BUDGETS = {"dqn": (4, 100, 0.25), "ddpg": (3, 100, 1.0)}
+#: (batches, plans per batch, updates per step) with the agents' *defaults* (the `default`
+#: preset's nav row): the budget of suites/defaults-halifax.yaml. Over its 5 seeds (other
+#: plans than these) dqn gave 27-68 %, ddpg 1-76 % (one run of five collapsed), td3 7-77 %
+#: (docs/agents.md); random 1-4 %. Here (seed 0, 2026-12-15): dqn 64 %, ddpg 67 %, td3 58 %,
+#: random 5 %; 112 / 52 / 185 s on a loaded 2-core machine (td3 is over the ~2-minute budget).
+HALIFAX_BUDGETS = {"dqn": (2, 100, 1.0), "ddpg": (2, 100, 1.0), "td3": (2, 100, 1.0)}
 HALIFAX_MARGIN = 20  # RATD points above random on the same plans
 
 
@@ -155,11 +152,13 @@ def test_halifax_baselines(halifax, action_type):
     assert rnd < 20 and greedy > rnd + 40
 
 
-@pytest.mark.parametrize("name,action_type", [("dqn", "discrete"), ("ddpg", "continuous")])
+@pytest.mark.parametrize("name,action_type", [("dqn", "discrete"), ("ddpg", "continuous"),
+                                              ("td3", "continuous")])
 def test_halifax_agent_beats_random(halifax, name, action_type):
     env = halifax(action_type)
     test_env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02, action_type=action_type)
-    agent = make_agent(name, env, seed=0)
+    agent = make_agent(name, env, seed=0)  # the defaults: preset 'default', family 'nav'
+    assert (agent.preset, agent.family) == ("default", "nav")
     batches, plans, ups = HALIFAX_BUDGETS[name]
     threads = torch.get_num_threads()
     torch.set_num_threads(min(2, os.cpu_count() or 1))  # the paper CNN gains from two threads
