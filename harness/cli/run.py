@@ -24,7 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=run)
 
-    lb = sub.add_parser("leaderboard", help="print (and rebuild) the leaderboard of a results directory")
+    lb = sub.add_parser("leaderboard", help="print the leaderboard of a results directory (--write rebuilds its CSVs)")
     lb.add_argument("dir", help="results directory of a run")
     lb.add_argument("--summary", action="store_true", help="print the over-seeds summary instead")
     lb.add_argument("--write", action="store_true",
