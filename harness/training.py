@@ -16,6 +16,7 @@ epsilon decays over the first half of the whole run, not of each batch.
 from __future__ import annotations
 
 import contextlib
+import math
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping
@@ -356,9 +357,10 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
                 obs, _reward, terminated, truncated, info = env.step(agent.act(obs, explore=explore))
                 steps += 1
                 plan_steps += 1
-                here, before = _point(info.get("position")), _point(info.get("prev_position"))
-                if here is not None and before is not None:
-                    sailed += float(np.hypot(here[0] - before[0], here[1] - before[1]))
+                if len(records) < record_plans:  # the track length only while recording
+                    here, before = _point(info.get("position")), _point(info.get("prev_position"))
+                    if here is not None and before is not None:
+                        sailed += math.hypot(here[0] - before[0], here[1] - before[1])
                 if terminated or truncated:
                     break
             episodes += 1

@@ -19,6 +19,18 @@ def _isolated_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
         os.environ["HARNESS_CACHE_DIR"] = str(tmp_path_factory.mktemp("harness-cache"))
 
 
+@pytest.fixture
+def one_torch_thread():
+    """One torch thread for the test: tiny batches gain nothing from two, and timings stay
+    robust on a shared 2-core machine (two threads collapse under contention)."""
+    import torch
+
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
 @pytest.fixture(scope="session")
 def reference_data() -> Path:
     """``../shared/reference-data``; the test is skipped when it is absent."""

@@ -31,12 +31,8 @@ DIRS8 = np.array([(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (
 
 
 @pytest.fixture(autouse=True)
-def _one_thread():
-    """Robust timings on a shared 2-core machine (two threads collapse under contention)."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+def _one_thread(one_torch_thread):
+    """Every test here runs on one torch thread (conftest.one_torch_thread)."""
 
 
 def spec_for(action_space) -> EnvSpec:

@@ -9,7 +9,6 @@ import json
 import gymnasium
 import numpy as np
 import pytest
-import torch
 from gymnasium import spaces
 
 import harness  # noqa: F401
@@ -24,11 +23,8 @@ CONTINUOUS = spaces.Box(-1.0, 1.0, (2,), np.float32)
 
 
 @pytest.fixture(autouse=True)
-def _one_thread():
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+def _one_thread(one_torch_thread):
+    """Every test here runs on one torch thread (conftest.one_torch_thread)."""
 
 
 def build(name, obs=NAV_OBS, action_space=CONTINUOUS, spec=None, **hp):

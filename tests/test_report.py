@@ -140,7 +140,8 @@ def test_report_is_one_valid_self_contained_page(results_dir: Path, tmp_path: Pa
     assert page.count("<pre>") >= 1 and "name: report-test" in page  # the suite file
     assert "Fewer than 5 seeds" in page
     for res in (json.loads(p.read_text()) for p in results_dir.glob("cells/*/result.json")):
-        assert res["dirname"] in page and res["git_commit"] in (None, "") or res["git_commit"][:10] in page
+        assert res["dirname"] in page
+        assert not res["git_commit"] or res["git_commit"][:10] in page
 
 
 def test_report_cli_default_path_and_bad_folders(results_dir: Path, tmp_path: Path, capsys) -> None:

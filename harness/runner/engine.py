@@ -37,6 +37,10 @@ class RunSummary:
         return not self.failed
 
 
+def _has(mapping: Any, *keys: str) -> bool:
+    return isinstance(mapping, dict) and all(k in mapping for k in keys)
+
+
 def valid_result(res: Any) -> bool:
     """Whether a parsed result.json has the shape the leaderboards read (anything else is
     treated as missing: reported, and rerun by ``--resume``)."""
@@ -45,26 +49,17 @@ def valid_result(res: Any) -> bool:
     if res.get("status") != "ok":
         return res.get("status") == "failed"
     cfg, ev = res.get("config"), res.get("evaluation")
-    if not isinstance(cfg, dict) or not isinstance(ev, dict):
+    if not (_has(cfg, "suite", "seed", "agent", "augmentation", "planners", "train_map")
+            and _has(cfg["agent"], "display") and _has(cfg["augmentation"], "name")
+            and _has(cfg["train_map"], "name") and _has(cfg["planners"], "planner", "simplifier")
+            and isinstance(ev, dict)):
         return False
-    try:
-        for key in ("suite", "seed"):
-            cfg[key]  # noqa: B018
-        for key in ("agent", "augmentation", "planners", "train_map"):
-            if not isinstance(cfg[key], dict):
-                return False
-        cfg["agent"]["display"], cfg["augmentation"]["name"], cfg["train_map"]["name"]  # noqa: B018
-        cfg["planners"]["planner"], cfg["planners"]["simplifier"]  # noqa: B018
-        for item in ev.values():
-            if not isinstance(item, dict):
-                return False
-            n, s = item["plans"], item["successes"]
-            if isinstance(n, bool) or not isinstance(n, int) or not isinstance(s, int) or not 0 <= s <= n:
-                return False
-            if not isinstance(item.get("outcomes", {}), dict):
-                return False
-    except (KeyError, TypeError):
-        return False
+    for item in ev.values():
+        if not _has(item, "plans", "successes") or not isinstance(item.get("outcomes", {}), dict):
+            return False
+        n, s = item["plans"], item["successes"]
+        if isinstance(n, bool) or not isinstance(n, int) or not isinstance(s, int) or not 0 <= s <= n:
+            return False
     return True
 
 

@@ -109,7 +109,12 @@ def _spl(records: dict[str, Any] | None) -> float:
 
 
 def build_leaderboard(out_dir: str | Path, problems: list[str] | None = None) -> pd.DataFrame:
-    df = pd.DataFrame(leaderboard_rows(read_results(out_dir, problems)), columns=LEADERBOARD_COLUMNS)
+    return board_from_results(read_results(out_dir, problems))
+
+
+def board_from_results(results: list[dict[str, Any]]) -> pd.DataFrame:
+    """The leaderboard of already-read results, sorted by RATD."""
+    df = pd.DataFrame(leaderboard_rows(results), columns=LEADERBOARD_COLUMNS)
     if not df.empty:
         df = df.sort_values(["ratd", "label", "test_map", "seed"], ascending=[False, True, True, True],
                             kind="mergesort").reset_index(drop=True)

@@ -241,6 +241,7 @@ def failure_map_panels(results: list[dict[str, Any]]) -> tuple[list[tuple[str, b
 
     notes: list[str] = []
     groups: dict[tuple[tuple[str, ...], str], list[dict[str, Any]]] = {}
+    grid_maps: set[str] = set()
     without = 0
     for res in results:
         for tmap, ev in res["evaluation"].items():
@@ -249,6 +250,8 @@ def failure_map_panels(results: list[dict[str, Any]]) -> tuple[list[tuple[str, b
                 without += 1
                 continue
             groups.setdefault((_group_key(res), tmap), []).append(rec)
+            if res["config"].get("env_kind") == "grid":  # GridWorld reports (row, col)
+                grid_maps.add(tmap)
     if without:
         notes.append(f"{without} cell x map evaluation(s) hold no per-plan records (results written "
                      "before harness 0.x recorded them, or the multi-vessel env): not drawn")
@@ -269,7 +272,7 @@ def failure_map_panels(results: list[dict[str, Any]]) -> tuple[list[tuple[str, b
         geomap = maps[tmap]
         if geomap is None:
             continue
-        grid = geomap.resolution == 1.0 and geomap.bbox[0] == 0.0 and max(geomap.shape) <= 64
+        grid = tmap in grid_maps
 
         h, w = geomap.shape
         fig, ax = plt.subplots(figsize=(5.2, 5.2 * h / w if w else 4))
@@ -481,14 +484,10 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
 
     matplotlib.use("Agg")
     from harness import __version__
-    from harness.runner.leaderboard import LEADERBOARD_COLUMNS, build_summary, leaderboard_rows
+    from harness.runner.leaderboard import board_from_results, build_summary
 
     folder = read_folder(path)
-    rows = leaderboard_rows(folder.ok)
-    board = pd.DataFrame(rows, columns=LEADERBOARD_COLUMNS)
-    if not board.empty:
-        board = board.sort_values(["ratd", "label", "test_map", "seed"],
-                                  ascending=[False, True, True, True], kind="mergesort")
+    board = board_from_results(folder.ok)
     summary = build_summary(board)
     notes = list(folder.problems)
     parts = [f"<h1>vessel-harness report: {_e(board['suite'].iloc[0] if not board.empty else folder.path.name)}</h1>",
