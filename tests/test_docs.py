@@ -195,8 +195,20 @@ def _execute(block: Block, state: PageState, quiet: bool) -> None:
     state.done[block.line] = "ok"
 
 
+def _venv_up_to_date() -> None:
+    """Pages run ``make …`` in a folder that links this checkout's ``.venv``: were its stamp
+    older than pyproject.toml, make would reinstall through the link and leave console
+    scripts whose ``#!`` names the temporary folder. Bring it up to date here, by its path."""
+    if shutil.which("make") is None or not (REPO / ".venv" / ".installed").exists():
+        return
+    stale = subprocess.run(["make", "-q", "setup"], cwd=REPO, capture_output=True, timeout=60)
+    if stale.returncode != 0:
+        subprocess.run(["make", "-s", "setup"], cwd=REPO, check=True, timeout=1800)
+
+
 @pytest.fixture(scope="module")
 def docs_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    _venv_up_to_date()
     return tmp_path_factory.mktemp("docs")
 
 
