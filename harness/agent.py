@@ -412,17 +412,23 @@ class FlushDenormals:
             return self._act(obs, explore)
 
     def update(self) -> dict[str, float]:
-        # ``update_ratio`` (a hyper-parameter of the built-in agents): the share of the
-        # training loop's update() calls that make a gradient step; the others return {}
-        # and the loop does not count them (harness.training.train)
+        # ``update_ratio`` (a hyper-parameter of the built-in agents): gradient steps per
+        # update() call of the training loop, fractions carried over. Below 1 some calls
+        # return {} (the loop does not count them); above 1 a call makes several steps and
+        # says how many in "gradient_steps" (harness.training counts those)
         ratio = float(getattr(self.config, "update_ratio", 1.0))
-        if ratio < 1.0:
-            self._update_carry += ratio
-            if self._update_carry < 1.0 - 1e-9:
-                return {}
-            self._update_carry -= 1.0
+        self._update_carry += ratio
+        n = int(self._update_carry + 1e-9)
+        if n < 1:
+            return {}
+        self._update_carry -= n
+        metrics: dict[str, float] = {}
         with denormals_flushed(self.config.flush_denormal):
-            return self._update()
+            for _ in range(n):
+                metrics = self._update() or metrics
+        if metrics and n > 1:
+            metrics = {**metrics, "gradient_steps": float(n)}
+        return metrics
 
 
 @contextlib.contextmanager
@@ -467,7 +473,7 @@ class BaseAgent:
         self.preset, base = preset_values(type(self), hyperparams.pop("preset", DEFAULT_PRESET),
                                           self.family)
         self.config = build_config(self.Config, {**base, **hyperparams}, self.owner)
-        self._update_carry = 1.0 - float(getattr(self.config, "update_ratio", 1.0))
+        self._update_carry = max(0.0, 1.0 - float(getattr(self.config, "update_ratio", 1.0)))
         self.action_type = action_type_of(action_space)
         if self.action_type not in self.capabilities["action_types"]:
             raise ConfigError(f"{self.owner} supports {'/'.join(sorted(self.capabilities['action_types']))} "

@@ -263,7 +263,7 @@ class EpisodeLearner:
         for _ in range(n):
             m = self.agent.update()
             if m:
-                self.updates += 1
+                self.updates += int(m.get("gradient_steps", 1))
                 self.metrics = m
         self.update_s += perf() - t1
 

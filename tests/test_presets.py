@@ -105,15 +105,29 @@ def _fake(n, action_space, seed=0):
             for _ in range(n)]
 
 
-@pytest.mark.parametrize("ratio,expected", [(1.0, 8), (0.5, 4), (0.25, 2)])
-def test_update_ratio_skips_calls(ratio, expected):
+@pytest.mark.parametrize("ratio,expected", [(1.0, 8), (0.5, 4), (0.25, 2), (1.5, 12), (2.0, 16)])
+def test_update_ratio_sets_gradient_steps_per_call(ratio, expected):
     a = build("ddpg", update_ratio=ratio, batch_size=4, learning_starts=4, net="small")
     a.observe(_fake(16, CONTINUOUS))
-    done = [bool(a.update()) for _ in range(8)]
-    assert sum(done) == expected and done[0]  # the first call updates
+    metrics = [a.update() for _ in range(8)]
+    assert bool(metrics[0])  # the first call updates
     assert a.updates == expected
-    with pytest.raises(ConfigError, match="update_ratio"):
-        build("ddpg", update_ratio=0.0)
+    # what the training loop counts: one per call, or the call's "gradient_steps"
+    assert sum(int(m.get("gradient_steps", 1)) for m in metrics if m) == expected
+    for bad in (0.0, 17.0):
+        with pytest.raises(ConfigError, match="update_ratio"):
+            build("ddpg", update_ratio=bad)
+
+
+def test_training_counts_every_gradient_step():
+    from harness.training import EpisodeLearner
+
+    a = build("dqn", action_space=spaces.Discrete(8), spec=EnvSpec("discrete"), update_ratio=2.0,
+              batch_size=4, learning_starts=4, net="small")
+    learner = EpisodeLearner(a, get_registry().create("augmentation", "none"), 1.0)
+    episode = _fake(6, spaces.Discrete(8))
+    learner.episode_ended(episode, None)
+    assert learner.updates == a.updates == 12
 
 
 def test_preact_penalty_reported_and_applied():

@@ -71,7 +71,7 @@ class DQNConfig(AgentConfig):
     batch_size: int = hp(32, "minibatch size")
     buffer_size: int = hp(DEFAULT_CAPACITY, "replay capacity in transitions")
     learning_starts: int = hp(32, "transitions stored before the first update")
-    update_ratio: float = hp(1.0, "share of the training loop's update() calls that make a gradient step, in (0, 1] (effective updates per env step = the suite's updates_per_step x this)")
+    update_ratio: float = hp(1.0, "gradient steps per update() call of the training loop, in (0, 16]: 0.5 steps every other call, 2 makes two (updates per env step = the suite's updates_per_step x this)")
     target_update_interval: int = hp(200, "updates between hard copies to the target network")
     eps_start: float = hp(1.0, "initial epsilon")
     eps_end: float = hp(0.1, "final epsilon")
@@ -96,7 +96,7 @@ class DQNConfig(AgentConfig):
         check_range(o, "n_step", self.n_step, 1)
         check_range(o, "buffer_size", self.buffer_size, 1)
         check_range(o, "target_update_interval", self.target_update_interval, 1)
-        check_range(o, "update_ratio", self.update_ratio, 0.0, 1.0, lo_open=True)
+        check_range(o, "update_ratio", self.update_ratio, 0.0, 16.0, lo_open=True)
         check_range(o, "l2", self.l2, 0.0)
         for name in ("eps_start", "eps_end", "eps_fraction"):
             check_range(o, name, getattr(self, name), 0.0, 1.0)

@@ -75,7 +75,7 @@ class TD3Config(AgentConfig):
     buffer_size: int = hp(DEFAULT_CAPACITY, "replay capacity in transitions")
     learning_starts: int = hp(32, "transitions stored before the first update")
     random_steps: int = hp(0, "first exploring steps that take uniform-random actions instead of the actor's (SB3's learning_starts warm-up; 0: none, the paper)")
-    update_ratio: float = hp(1.0, "share of the training loop's update() calls that make a gradient step, in (0, 1] (effective updates per env step = the suite's updates_per_step x this)")
+    update_ratio: float = hp(1.0, "gradient steps per update() call of the training loop, in (0, 16]: 0.5 steps every other call, 2 makes two (updates per env step = the suite's updates_per_step x this)")
     n_critics: int = hp(2, "critics; the target is the smallest of their values (TD3: 2, DDPG: 1)")
     policy_delay: int = hp(2, "critic updates per actor (and soft target) update (TD3: 2, DDPG: 1)")
     target_update: str = hp("soft", "'soft' (Polyak tau, TD3) or 'hard' (copy every target_update_interval)")
@@ -106,7 +106,7 @@ class TD3Config(AgentConfig):
         check_range(o, "actor_lr", self.actor_lr, 0.0, lo_open=True)
         check_range(o, "critic_lr", self.critic_lr, 0.0, lo_open=True)
         check_range(o, "tau", self.tau, 0.0, 1.0, lo_open=True)
-        check_range(o, "update_ratio", self.update_ratio, 0.0, 1.0, lo_open=True)
+        check_range(o, "update_ratio", self.update_ratio, 0.0, 16.0, lo_open=True)
         for name in ("l2", "actor_l2", "random_steps", "exploration_noise", "target_noise",
                      "target_noise_clip", "ou_sigma", "preact_penalty"):
             check_range(o, name, getattr(self, name), 0.0)
