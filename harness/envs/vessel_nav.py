@@ -7,6 +7,12 @@ intermediate-goal rule; the next episode starts where the last one ended. See
 docs/environments.md for every parameter, the observation values, the action geometry,
 the outcomes, the ``info`` keys and the two episode modes.
 
+This module is the Gymnasium layer: the map, planner, coordinates, action geometry and
+drawing helpers are :class:`~harness.envs.nav_core.NavCore`, the plans
+:class:`~harness.envs.nav_plans.PlanSampler`, the settings
+:class:`~harness.envs.nav_settings.NavSettings`; here are the per-plan rasters, the step
+and the episode bookkeeping.
+
 Coordinates: positions and goals are ``(lon, lat)`` degrees. Internally the environment
 works in continuous *padded pixel* coordinates ``(y, x)`` of the map raster padded by
 ``pad`` pixels of land (``y`` grows southwards, ``x`` eastwards).
@@ -14,188 +20,43 @@ works in continuous *padded pixel* coordinates ``(y, x)`` of the map raster padd
 
 from __future__ import annotations
 
-import collections
 import difflib
 import math
-import operator
-import weakref
-from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from harness.envs import geometry
-from harness.envs.render import render_vessel_frame
-from harness.envs.views import (
-    GOAL,
-    LAND,
-    OBSTACLE,
-    WATER,
-    disc_pixels_many,
-    disc_stamp_flat,
-    pad_raster,
+from harness.envs.nav_core import GOAL_PAINT, NavCore, layers, resolve_map, rotate_vectors
+from harness.envs.nav_plans import Plan, PlanSampler, first_waypoint
+from harness.envs.nav_settings import (
+    ACTION_DIRECTIONS,
+    ACTION_NAMES,
+    MAX_OBSTACLES,
+    MAX_STEPS,
+    MAX_VIEW,
+    OUTCOMES,
+    PLAN_FAILURES,
+    NavSettings,
 )
-from harness.errors import ConfigError, HarnessError, MapError
+from harness.envs.render import render_vessel_frame
+from harness.envs.views import GOAL, LAND, OBSTACLE, WATER
+from harness.errors import ConfigError
 from harness.maps import GeoMap, MapSource
-from harness.planning import PathPlanner, Simplifier, intermediate_goal, view_half_box_deg
+from harness.planning import PathPlanner, Simplifier, intermediate_goal
 
-OUTCOMES = ("arrive_target", "arrive_destination", "hit_land", "hit_obstacle",
-            "vanish_target", "timeout", "normal")
-#: outcomes that end the plan as a failure
-PLAN_FAILURES = frozenset({"hit_land", "hit_obstacle", "vanish_target", "timeout"})
+__all__ = ["VesselNavEnv", "Plan", "OUTCOMES", "PLAN_FAILURES", "ACTION_NAMES",
+           "ACTION_DIRECTIONS", "MAX_OBSTACLES", "MAX_STEPS", "MAX_VIEW", "resolve_map",
+           "rotate_vectors", "GOAL", "LAND", "OBSTACLE", "WATER"]
 
-#: discrete actions: (east, north) compass directions, clockwise from north; a diagonal
-#: move changes longitude and latitude by ``velocity`` each (as in the original)
-ACTION_NAMES = ("N", "NE", "E", "SE", "S", "SW", "W", "NW")
-ACTION_DIRECTIONS = np.array([(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)],
-                             dtype=np.float64)
-
-_EPISODE_MODES = ("goal", "plan")
-#: upper bounds on settings (README "Limits and errors"): beyond them a plan cannot be drawn or
-#: stepped in bounded memory and time
-MAX_OBSTACLES = 10_000
-MAX_STEPS = 1_000_000
-MAX_VIEW = 1_001
-#: plans sampled together; origins per plan in a batch; destination candidates per origin
-_PLAN_BATCH = 32
-_ORIGIN_TRIES = 4
-_DEST_TRIES = 16
-#: continuous actions this little outside [-1, 1] (float rounding) are clipped, not refused
-_ACTION_TOL = 1.000001
-_VIEW_CHANNELS = ("single", "layers")
-
-
-@dataclass(frozen=True, eq=False)
-class Plan:
-    """One plan: origin, destination, the static obstacles and the planned path."""
-
-    plan_id: int
-    origin: tuple[float, float]
-    destination: tuple[float, float]
-    obstacles: np.ndarray  # (K, 2) lon/lat
-    path: np.ndarray  # (N, 2) planner path, origin ... destination
-    waypoints: np.ndarray  # (M, 2) simplified path, origin ... destination
-    meta: dict[str, Any] = field(default_factory=dict)
-
-
-# -- per-map data shared by every env on the same GeoMap -------------------------------
-@dataclass(eq=False)
-class _MapData:  # must not reference the GeoMap (it is the weak key)
-    pad: int
-    base: np.ndarray  # uint8 padded raster, WATER / LAND
-    land: np.ndarray  # bool padded, True on land and outside the map
-    dland: np.ndarray  # float64 padded distance to the nearest land pixel, degrees
-    water_flat: np.ndarray  # flat indices (into geomap.land) of water pixels
-
-
-_MAP_DATA: weakref.WeakKeyDictionary[GeoMap, dict[int, _MapData]] = weakref.WeakKeyDictionary()
-#: prepared planners by (map, planner name + parameters); a few, most recent last
-_PLANNERS: collections.OrderedDict[tuple[int, str], tuple[GeoMap, PathPlanner]] = collections.OrderedDict()
-_PLANNER_CACHE_SIZE = 8
-_NAMED_MAPS: dict[str, GeoMap] = {}
-
-
-def _map_data(geomap: GeoMap, pad: int) -> _MapData:
-    import cv2
-
-    per_map = _MAP_DATA.setdefault(geomap, {})
-    data = per_map.get(pad)
-    if data is None:
-        base = pad_raster(geomap.land, pad)
-        land = base == LAND
-        water_u8 = (~land).astype(np.uint8)
-        dist = cv2.distanceTransform(water_u8, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-        dland = dist.astype(np.float64) * geomap.resolution
-        water_flat = np.flatnonzero(~geomap.land)
-        data = per_map[pad] = _MapData(pad, base, land, dland, water_flat)
-    return data
-
-
-def _key(name: str, params: dict[str, Any]) -> str:
-    import json
-
-    return json.dumps([name, params], sort_keys=True, default=repr)
-
-
-def resolve_map(map: str | GeoMap | MapSource, map_params: dict[str, Any] | None) -> GeoMap:
-    """A GeoMap from a plugin name (cached in-process), a MapSource or a GeoMap."""
-    if isinstance(map, GeoMap):
-        if map_params:
-            raise ConfigError("map_params cannot be used with a GeoMap object; build the map "
-                              "with those parameters first")
-        return map.require_water()
-    if isinstance(map, MapSource):
-        return map.load()
-    if not isinstance(map, str):
-        raise ConfigError(f"map must be a map plugin name, a MapSource or a GeoMap, got {map!r}")
-    key = _key(map, map_params or {})
-    geomap = _NAMED_MAPS.get(key)
-    if geomap is None:
-        from harness.registry import get_registry
-
-        reg = get_registry()
-        _check_env_kind(reg, map, "nav")
-        try:
-            geomap = reg.create("map", map, **(map_params or {})).load()
-        except HarnessError as exc:
-            if isinstance(exc, ConfigError):
-                raise
-            raise ConfigError(str(exc)) from exc
-        _NAMED_MAPS[key] = geomap
-    return geomap
-
-
-def _check_env_kind(reg: Any, name: str, kind: str) -> None:
-    try:
-        info = reg.info("map", name)
-    except HarnessError as exc:
-        raise ConfigError(str(exc)) from exc
-    if info.capabilities.get("env_kind", "nav") != kind:
-        other = "harness/GridWorld-v0" if kind == "nav" else "harness/VesselNav-v0"
-        raise ConfigError(f"map {name!r} is a {info.capabilities.get('env_kind')!r} map; "
-                          f"use it with {other}")
-
-
-def _resolve_plugin(kind: str, obj: Any, params: dict[str, Any] | None, base: type) -> Any:
-    if isinstance(obj, base):
-        if params:
-            raise ConfigError(f"{kind}_params cannot be used with a {kind} object")
-        return obj
-    if not isinstance(obj, str):
-        raise ConfigError(f"{kind} must be a {kind} plugin name or a {base.__name__}, got {obj!r}")
-    from harness.registry import get_registry
-
-    try:
-        return get_registry().create(kind, obj, **(params or {}))
-    except HarnessError as exc:
-        if isinstance(exc, ConfigError):
-            raise
-        raise ConfigError(str(exc)) from exc
-    except TypeError as exc:
-        raise ConfigError(f"{kind} {obj!r}: bad parameters ({exc})") from exc
-
-
-def _number(name: str, value: Any, *, low: float | None = None, strict: bool = True,
-            integer: bool = False) -> Any:
-    try:
-        ok_type = not isinstance(value, bool)
-        v = operator.index(value) if integer else float(value)
-    except (TypeError, ValueError):
-        ok_type = False
-    if not ok_type or (not integer and not math.isfinite(v)):
-        kind = "an integer" if integer else "a finite number"
-        raise ConfigError(f"{name} must be {kind}, got {value!r}")
-    if low is not None and (v <= low if strict else v < low):
-        raise ConfigError(f"{name} must be {'>' if strict else '>='} {low}, got {value!r}")
-    return v
-
-
-def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
-    if value not in allowed:
-        raise ConfigError(f"{name} must be one of {', '.join(map(repr, allowed))}, got {value!r}")
-    return value
+#: the scalar settings copied from :class:`NavSettings` onto the env (public attributes)
+_SETTING_ATTRS = ("action_type", "episode_mode", "view_channels", "render_mode", "velocity",
+                  "d_max", "agent_radius", "goal_radius", "obstacle_radius", "d_min",
+                  "n_obstacles", "view_size", "half", "goal_box", "max_steps", "max_episodes",
+                  "goal_draw_scale", "plan_attempts")
+_NOT_SETTINGS = ("self", "map", "map_params", "planner", "planner_params", "simplifier",
+                 "simplifier_params", "ais")
 
 
 class VesselNavEnv(gym.Env):
@@ -305,62 +166,17 @@ class VesselNavEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def _set_parameters(self, *, action_type: Any, episode: Any, view_channels: Any, render_mode: Any,
-                        velocity: Any, d_max: Any, agent_radius: Any, goal_radius: Any,
-                        obstacle_radius: Any, d_min: Any, obstacles: Any, view_size: Any,
-                        goal_box: Any, max_steps: Any, max_episodes: Any, goal_draw_scale: Any,
-                        plan_attempts: Any, reward_arrive: Any, reward_land: Any,
-                        reward_obstacle: Any, reward_vanish: Any, reward_goal_coef: Any,
-                        reward_land_coef: Any, reward_step: Any, seed: Any) -> None:
-        """Check and store the scalar settings (everything but the map, planner, simplifier
-        and AIS source); raises :class:`ConfigError` naming the setting."""
-        self.action_type = _choice("action_type", action_type, ("discrete", "continuous"))
-        self.episode_mode = _choice("episode", episode, _EPISODE_MODES)
-        self.view_channels = _choice("view_channels", view_channels, _VIEW_CHANNELS)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.render_mode = render_mode
-        self.velocity = _number("velocity", velocity, low=0.0)
-        self.d_max = _number("d_max", d_max, low=0.0)
-        self.agent_radius = _number("agent_radius", agent_radius, low=0.0, strict=False)
-        self.goal_radius = _number("goal_radius", goal_radius, low=0.0)
-        self.obstacle_radius = _number("obstacle_radius", obstacle_radius, low=0.0, strict=False)
-        self.d_min = (self.goal_radius + self.agent_radius if d_min is None
-                      else _number("d_min", d_min, low=0.0, strict=False))
-        if self.d_min >= self.d_max:
-            raise ConfigError(f"d_min ({self.d_min}) must be smaller than d_max ({self.d_max})")
-        self.n_obstacles = _number("obstacles", obstacles, low=0, strict=False, integer=True)
-        self.view_size = _number("view_size", view_size, low=0, integer=True)
-        if self.view_size % 2 == 0:
-            raise ConfigError(f"view_size must be odd (the vessel is the centre pixel), got {view_size}")
-        self.half = self.view_size // 2
-        self.goal_box = _number("goal_box", goal_box, low=0, integer=True)
-        if self.goal_box > self.half:
-            raise ConfigError(f"goal_box ({goal_box} px) must be at most half the view ({self.half} px)")
-        self.max_steps = _number("max_steps", max_steps, low=0, integer=True)
-        self.max_episodes = _number("max_episodes", max_episodes, low=0, integer=True)
-        self.goal_draw_scale = _number("goal_draw_scale", goal_draw_scale, low=0.0)
-        self.plan_attempts = _number("plan_attempts", plan_attempts, low=0, integer=True)
-        self.rewards = {k: float(_number(k, v)) for k, v in dict(
-            reward_arrive=reward_arrive, reward_land=reward_land, reward_obstacle=reward_obstacle,
-            reward_vanish=reward_vanish, reward_goal_coef=reward_goal_coef,
-            reward_land_coef=reward_land_coef, reward_step=reward_step).items()}
-        self._default_seed = None if seed is None else _number("seed", seed, low=0, strict=False,
-                                                               integer=True)
-        if self.n_obstacles > MAX_OBSTACLES:
-            raise ConfigError(f"obstacles must be at most {MAX_OBSTACLES:,} per plan (each is "
-                              f"drawn into the plan's raster and checked every step), got "
-                              f"{self.n_obstacles:,}")
-        if self.max_steps > MAX_STEPS or self.max_episodes > MAX_STEPS:
-            raise ConfigError(f"max_steps and max_episodes must be at most {MAX_STEPS:,}")
-        if self.view_size > MAX_VIEW:
-            raise ConfigError(f"view_size must be at most {MAX_VIEW} px, got {self.view_size}")
-
     @classmethod
     def check_settings(cls, **settings: Any) -> None:
         """Validate env settings (the keyword arguments of ``harness/VesselNav-v0`` other than
         the map, planner, simplifier and AIS source) without building the env: unknown keys
         and bad values raise :class:`ConfigError`. The suite loader checks every cell with it."""
+        cls.make_settings(**settings)
+
+    @classmethod
+    def make_settings(cls, **settings: Any) -> NavSettings:
+        """The checked :class:`NavSettings` of these keyword arguments (the env's defaults for
+        the others; the map, planner, simplifier and AIS arguments are ignored)."""
         import inspect
 
         sig = inspect.signature(cls.__init__)
@@ -373,10 +189,8 @@ class VesselNavEnv(gym.Env):
                                      f"; settings: {', '.join(known)}"))
         bound = sig.bind_partial(None, **settings)
         bound.apply_defaults()
-        args = {k: v for k, v in bound.arguments.items()
-                if k not in ("self", "map", "map_params", "planner", "planner_params", "simplifier",
-                             "simplifier_params", "ais")}
-        cls.__new__(cls)._set_parameters(**args)
+        return NavSettings.check(**{k: v for k, v in bound.arguments.items()
+                                    if k not in _NOT_SETTINGS})
 
     def __init__(
         self,
@@ -413,8 +227,9 @@ class VesselNavEnv(gym.Env):
         render_mode: str | None = None,
         seed: int | None = None,
     ):
+
         # -- parameters (checked without building anything: check_settings) --------------
-        self._set_parameters(action_type=action_type, episode=episode,
+        settings = NavSettings.check(action_type=action_type, episode=episode,
             view_channels=view_channels, render_mode=render_mode, velocity=velocity,
             d_max=d_max, agent_radius=agent_radius, goal_radius=goal_radius,
             obstacle_radius=obstacle_radius, d_min=d_min, obstacles=obstacles,
@@ -424,76 +239,28 @@ class VesselNavEnv(gym.Env):
             reward_obstacle=reward_obstacle, reward_vanish=reward_vanish,
             reward_goal_coef=reward_goal_coef, reward_land_coef=reward_land_coef,
             reward_step=reward_step, seed=seed)
+        for name in _SETTING_ATTRS:
+            setattr(self, name, getattr(settings, name))
+        self.rewards = dict(settings.rewards)
+        self._default_seed = settings.default_seed
 
-        # -- map, planner, simplifier ----------------------------------------------------
-        self.geomap = resolve_map(map, map_params)
-        self.planner_name = planner if isinstance(planner, str) else getattr(planner, "name", "")
-        planner_obj = _resolve_plugin("planner", planner, planner_params, PathPlanner)
-        self.simplifier = _resolve_plugin("simplifier", simplifier, simplifier_params, Simplifier)
-        if isinstance(planner, str):  # prepared planners are shared by envs on the same map
-            pkey = (id(self.geomap), _key(planner, planner_params or {}))
-            hit = _PLANNERS.get(pkey)
-            if hit is None or hit[0] is not self.geomap:
-                hit = (self.geomap, planner_obj.prepare(self.geomap) or planner_obj)
-                _PLANNERS[pkey] = hit
-                while len(_PLANNERS) > _PLANNER_CACHE_SIZE:
-                    _PLANNERS.popitem(last=False)
-            _PLANNERS.move_to_end(pkey)
-            self.planner = hit[1]
-        else:
-            self.planner = planner_obj.prepare(self.geomap) or planner_obj
-
-        res = self.resolution = self.geomap.resolution
-        step_px = self.velocity / res * math.sqrt(2.0)
-        self.pad = self.half + 2 + math.ceil(step_px)
-        self._md = _map_data(self.geomap, self.pad)
-        self._lon_min, self._lat_max = self.geomap.bbox[0], self.geomap.bbox[3]
-        self._map_w = self.geomap.width
-        self._inv_res = 1.0 / res
-        # radii in pixels
-        self._r_goal_contact = (self.agent_radius + self.goal_radius) / res
-        self._r_obs_contact = (self.agent_radius + self.obstacle_radius) / res
-        self._r_goal_draw = max(self.goal_radius * self.goal_draw_scale / res, 1e-9)
-        self._r_obs_draw = max(self.obstacle_radius / res, 1e-9)
-        self._goal_box_deg = view_half_box_deg(res, self.goal_box)
-        # the "near an obstacle" square: (2k+1)^2 pixels around each obstacle's pixel. A move
-        # that comes closer than the contact radius R to an obstacle passes through a pixel
-        # at most ceil(R) rows / columns from the obstacle's; the step's fast path looks at
-        # the move's pixel box grown by 1, so k = ceil(R) - 1 suffices (+1 for safety)
-        self._near_k = k = math.ceil(self._r_obs_contact)
-        wp = self._md.base.shape[1]
-        self._near_offsets = ((np.arange(-k, k + 1) * wp)[:, None] + np.arange(-k, k + 1)).ravel()
-
-        # -- obstacle source -------------------------------------------------------------
-        self.ais = None
-        self._ais_positions = np.zeros((0, 2))
-        if ais is not None:
-            from harness.ais import load_ais
-
-            self.ais = load_ais(ais)
-            pos = self.ais.positions
-            self._ais_positions = pos[~self.geomap.is_land(pos[:, 0], pos[:, 1])]
-            if self.n_obstacles and not len(self._ais_positions):
-                raise ConfigError(f"none of the {len(pos)} AIS positions of {self.ais.source} lies "
-                                  f"on water inside map {self.geomap.name!r} {self.geomap.bbox}")
-
-        # -- spaces ----------------------------------------------------------------------
-        n_ch = 1 if self.view_channels == "single" else 3
-        self.observation_space = spaces.Box(0, 255, (n_ch, self.view_size, self.view_size), np.uint8)
-        if self.action_type == "discrete":
-            self.action_space: spaces.Space = spaces.Discrete(len(ACTION_DIRECTIONS))
-            self.action_directions: np.ndarray | None = ACTION_DIRECTIONS.copy()
-            self._deltas = [(float(e) * self.velocity, float(n) * self.velocity)
-                            for e, n in ACTION_DIRECTIONS]
-            self._rot_table: np.ndarray | None = _rotation_table(ACTION_DIRECTIONS)
-        else:
-            self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-            self.action_directions = None
-            self._deltas = []
-            self._rot_table = None
+        # -- map, planner, simplifier, obstacle source, spaces: the navigation core -------
+        self.core = core = NavCore(settings, map=map, map_params=map_params, planner=planner,
+                                   planner_params=planner_params, simplifier=simplifier,
+                                   simplifier_params=simplifier_params, ais=ais)
+        self.plan_sampler = PlanSampler(core)
+        self.geomap, self.planner_name = core.geomap, core.planner_name
+        self.planner, self.simplifier, self.ais = core.planner, core.simplifier, core.ais
+        self.resolution, self.pad = core.resolution, core.pad
+        self.observation_space = core.observation_space
+        self.action_space = core.action_space
+        self.action_directions = core.action_directions
+        # the step's hot path reads these directly
+        self._md = md = core.md
+        self._inv_res, self._lon_min, self._lat_max = core.inv_res, core.lon_min, core.lat_max
+        self._r_obs_contact, self._r_goal_contact = core.r_obs_contact, core.r_goal_contact
 
         # -- per-plan rasters (copies of the map's) --------------------------------------
-        md = self._md
         self._plan_raster = md.base.copy()  # land + the plan's obstacles
         self._ep_raster = md.base.copy()  # + the current goal
         self._hazard = md.land.astype(np.uint8)  # bit 1: land; bit 2: near an obstacle
@@ -507,10 +274,7 @@ class VesselNavEnv(gym.Env):
 
         # -- state -----------------------------------------------------------------------
         self.plan: Plan | None = None
-        self._pending_plan: dict[str, Any] | None = None
-        self._plan_seed = 0
         self._seeded = False
-        self._batch: dict[str, Any] | None = None
         self._plan_counter = 0
         self._plan_alive = False
         self._episode_over = True
@@ -526,22 +290,6 @@ class VesselNavEnv(gym.Env):
         self.plans_succeeded = 0
 
     # ==================================================================================
-    # coordinates
-    # ==================================================================================
-    def _to_px(self, lon: Any, lat: Any) -> tuple[Any, Any]:
-        """Continuous padded-pixel ``(y, x)`` of lon/lat (scalars or arrays)."""
-        return ((self._lat_max - lat) * self._inv_res + self.pad,
-                (lon - self._lon_min) * self._inv_res + self.pad)
-
-    def _check_in_raster(self, lonlat: tuple[float, float], what: str) -> tuple[float, float]:
-        y, x = self._to_px(*lonlat)
-        h, w = self._md.base.shape
-        m = self.half + 1
-        if not (m <= y < h - m and m <= x < w - m):
-            raise ValueError(f"{what} {lonlat} is too far outside map {self.geomap.name!r}")
-        return y, x
-
-    # ==================================================================================
     # action geometry (for augmentations)
     # ==================================================================================
     def rotate_action(self, action: Any, k: int) -> Any:
@@ -550,38 +298,7 @@ class VesselNavEnv(gym.Env):
         direction ``(east, north)`` turned by ``k * 90`` degrees counter-clockwise,
         ``(e, n) -> (-n, e)`` per quarter turn. Works on one action or an array of them
         (discrete: integers; continuous: ``(..., 2)`` floats)."""
-        k = int(k) % 4
-        if self._rot_table is not None:
-            out = self._rot_table[k][np.asarray(action, dtype=np.int64)]
-            return int(out) if np.ndim(out) == 0 else out
-        return rotate_vectors(action, k)
-
-    def _action_delta(self, action: Any) -> tuple[float, float]:
-        if self._deltas:
-            if isinstance(action, (bool, np.bool_)):
-                raise ValueError(f"invalid action {action!r} for Discrete(8): expected an integer")
-            try:
-                a = operator.index(action)
-            except TypeError:
-                raise ValueError(f"invalid action {action!r} for Discrete(8): expected an integer "
-                                 "0..7 (N, NE, E, SE, S, SW, W, NW)") from None
-            if not 0 <= a < 8:
-                raise ValueError(f"invalid action {a} for Discrete(8): expected 0..7 "
-                                 "(N, NE, E, SE, S, SW, W, NW)")
-            return self._deltas[a]
-        try:
-            arr = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"invalid action {action!r}: expected 2 numbers (v_east, v_north) "
-                             "in [-1, 1]") from None
-        if arr.shape != (2,):
-            raise ValueError(f"invalid action of shape {arr.shape}: expected (2,) = "
-                             "(v_east, v_north) in [-1, 1]")
-        e, n = float(arr[0]), float(arr[1])
-        if not (-_ACTION_TOL <= e <= _ACTION_TOL and -_ACTION_TOL <= n <= _ACTION_TOL):
-            raise ValueError(f"invalid action {arr.tolist()}: each component must be a finite "
-                             "number in [-1, 1]")  # NaN fails the comparison too
-        return min(max(e, -1.0), 1.0) * self.velocity, min(max(n, -1.0), 1.0) * self.velocity
+        return self.core.rotate_action(action, k)
 
     # ==================================================================================
     # plans
@@ -596,206 +313,9 @@ class VesselNavEnv(gym.Env):
         simplified path as given (``None``: the planner and simplifier make it).
         ``reset(options={"plan": {...}})`` with the same keys does the same.
         """
-        origin = self._check_point("origin", origin)
-        destination = self._check_point("destination", destination)
-        obs = None
-        if obstacles is not None:
-            obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
-            if not np.isfinite(obs).all():
-                raise ConfigError("obstacle positions must be finite lon/lat pairs")
-        wp = None
-        if path is not None:
-            wp = np.asarray(path, dtype=float).reshape(-1, 2)
-            if len(wp) < 1 or not np.isfinite(wp).all():
-                raise ConfigError("path must be a non-empty (N, 2) array of finite lon/lat")
-        self._pending_plan = {"origin": origin, "destination": destination,
-                              "obstacles": obs, "path": wp}
-
-    def _check_point(self, what: str, p: Any) -> tuple[float, float]:
-        try:
-            lon, lat = (float(v) for v in p)
-        except (TypeError, ValueError):
-            raise ConfigError(f"{what} must be a (lon, lat) pair, got {p!r}") from None
-        if not (math.isfinite(lon) and math.isfinite(lat)):
-            raise ConfigError(f"{what} must be finite, got {p!r}")
-        if bool(self.geomap.is_land(lon, lat)):
-            raise ConfigError(f"{what} {p!r} is on land or outside map {self.geomap.name!r}")
-        return lon, lat
-
-    # -- plan sampling: plan i depends on the reset seed and i only -----------------------
-    #
-    # Plans are drawn in batches of _PLAN_BATCH with numpy (batch b from its own generator
-    # seeded by (plan seed, b)): per plan the obstacles, _ORIGIN_TRIES origins on water
-    # clear of the obstacles and, for each, the first of _DEST_TRIES destination candidates
-    # (uniform in the disc of radius d_max, >= d_min away, on water, off the obstacles).
-    # The first origin the planner connects to its destination makes the plan; when none
-    # does, the plan's own generator (seeded by (plan seed, i)) draws further pairs.
-
-    def _water_points(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` points uniform on the map's water, ``(n, 2)`` lon/lat."""
-        flat = self._md.water_flat
-        u = rng.random((n, 3))
-        r, c = np.divmod(flat[(u[:, 0] * len(flat)).astype(np.intp)], self._map_w)
-        return np.column_stack([self._lon_min + (c + u[:, 2]) * self.resolution,
-                                self._lat_max - (r + u[:, 1]) * self.resolution])
-
-    def _on_water(self, pts: np.ndarray) -> np.ndarray:
-        rows = np.floor((self._lat_max - pts[..., 1]) * self._inv_res).astype(np.intp)
-        cols = np.floor((pts[..., 0] - self._lon_min) * self._inv_res).astype(np.intp)
-        h, w = self.geomap.shape
-        inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
-        ok = np.zeros(rows.shape, bool)
-        ok[inside] = ~self.geomap.land[rows[inside], cols[inside]]
-        return ok
-
-    def _plan_batch(self, b: int) -> dict[str, Any]:
-        if self._batch is not None and self._batch["b"] == b and self._batch["seed"] == self._plan_seed:
-            return self._batch
-        B, K, D, n = _PLAN_BATCH, _ORIGIN_TRIES, _DEST_TRIES, self.n_obstacles
-        rng = np.random.default_rng(np.random.SeedSequence(self._plan_seed, spawn_key=(b,)))
-        if n and self.ais is not None:  # a random subset of the AIS positions per plan
-            pos = self._ais_positions
-            m = len(pos)
-            if m <= 4 * n:
-                idx = np.argsort(rng.random((B, m)), axis=1)[:, :n]
-            else:
-                idx = np.stack([rng.choice(m, n, replace=False) for _ in range(B)])
-            obs = pos[idx]
-        else:
-            obs = self._water_points(rng, B * n).reshape(B, n, 2)
-        org = self._water_points(rng, B * K).reshape(B, K, 2)
-        u = rng.random((B, K, D, 2))
-        rad = self.d_max * np.sqrt(u[..., 0])
-        ang = 2.0 * np.pi * u[..., 1]
-        dst = org[:, :, None, :] + np.stack([rad * np.cos(ang), rad * np.sin(ang)], axis=-1)
-        valid = (rad >= self.d_min) & self._on_water(dst)
-        first = valid.argmax(axis=2)
-        ok = valid.any(axis=2)
-        dest = np.take_along_axis(dst, first[:, :, None, None], axis=2)[:, :, 0, :]
-        if obs.shape[1]:  # origins and destinations clear of the plan's obstacles
-            co, cd = self._clearances()
-            ox_, oy_ = obs[:, None, :, 0], obs[:, None, :, 1]
-            d_o = (org[:, :, None, 0] - ox_) ** 2 + (org[:, :, None, 1] - oy_) ** 2
-            d_d = (dest[:, :, None, 0] - ox_) ** 2 + (dest[:, :, None, 1] - oy_) ** 2
-            ok &= (d_o.min(-1) > co * co) & (d_d.min(-1) > cd * cd)
-        # obstacle stamps (flat padded indices), split per plan
-        wp = self._md.base.shape[1]
-        m = obs.shape[1]
-        oy, ox = self._to_px(obs[..., 0].ravel(), obs[..., 1].ravel())
-        r, c, owner = disc_pixels_many(oy, ox, self._r_obs_draw)
-        drawn = r * wp + c
-        keep = self._md.base.reshape(-1)[drawn] == WATER  # land stays land
-        drawn, owner = drawn[keep], owner[keep]
-        cuts = np.searchsorted(owner, np.arange(0, B * m + 1, max(m, 1))) if m else np.zeros(B + 1, int)
-        near = (self._near_offsets[None, :]
-                + (oy.astype(np.intp) * wp + ox.astype(np.intp))[:, None]).reshape(B, -1)
-        self._batch = {
-            "b": b, "seed": self._plan_seed, "obstacles": obs, "origins": org, "dest": dest,
-            "ok": ok, "oy": oy.reshape(B, m), "ox": ox.reshape(B, m), "near": near,
-            "drawn": [drawn[cuts[j]:cuts[j + 1]] for j in range(B)],
-        }
-        return self._batch
-
-    def _clearances(self) -> tuple[float, float]:
-        """Obstacle centres stay this far from the origin (the vessel's first move cannot
-        touch them) and from the destination (its circle stays free)."""
-        return (self.agent_radius + self.obstacle_radius + 2 * self.resolution,
-                self.goal_radius + self.obstacle_radius)
-
-    def _make_plan(self, plan_id: int) -> tuple[Plan, tuple[Any, ...] | None]:
-        """The plan and its precomputed obstacle pixels (``None``: compute them)."""
-        pending, self._pending_plan = self._pending_plan, None
-        if pending is not None:
-            return self._pending_to_plan(plan_id, pending), None
-        batch = self._plan_batch(plan_id // _PLAN_BATCH)
-        j = plan_id % _PLAN_BATCH
-        obstacles = batch["obstacles"][j]
-        px = (batch["drawn"][j], batch["near"][j], batch["oy"][j], batch["ox"][j])
-        for k in range(_ORIGIN_TRIES):
-            if not batch["ok"][j, k]:
-                continue
-            origin = (float(batch["origins"][j, k, 0]), float(batch["origins"][j, k, 1]))
-            dest = (float(batch["dest"][j, k, 0]), float(batch["dest"][j, k, 1]))
-            plan = self._connect(plan_id, origin, dest, obstacles, attempts=k + 1)
-            if plan is not None:
-                return plan, px
-        # rare: keep drawing pairs from the plan's own generator
-        rng = np.random.default_rng(np.random.SeedSequence(self._plan_seed, spawn_key=(plan_id, 1)))
-        co, cd = self._clearances()
-        for attempt in range(_ORIGIN_TRIES + 1, self.plan_attempts + 1):
-            o = self._water_points(rng, 1)[0]
-            u = rng.random((_DEST_TRIES, 2))
-            rad = self.d_max * np.sqrt(u[:, 0])
-            ang = 2.0 * np.pi * u[:, 1]
-            cand = o + np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
-            valid = (rad >= self.d_min) & self._on_water(cand)
-            if len(obstacles):
-                if (((obstacles - o) ** 2).sum(-1) <= co * co).any():
-                    continue
-                valid &= (((cand[:, None, :] - obstacles[None]) ** 2).sum(-1) > cd * cd).all(-1)
-            if not valid.any():
-                continue
-            d = cand[int(valid.argmax())]
-            plan = self._connect(plan_id, (float(o[0]), float(o[1])), (float(d[0]), float(d[1])),
-                                 obstacles, attempts=attempt)
-            if plan is not None:
-                return plan, px
-        raise MapError(f"no connected origin/destination pair within d_max={self.d_max} found on "
-                       f"map {self.geomap.name!r} after {self.plan_attempts} attempts; increase "
-                       "d_max or plan_attempts, or check that the map has connected water")
-
-    def _connect(self, plan_id: int, origin: tuple[float, float], dest: tuple[float, float],
-                 obstacles: np.ndarray, **meta: Any) -> Plan | None:
-        result = self.planner.plan(origin, dest)
-        if not result.reachable or len(result.path) == 0:
-            return None
-        path = np.asarray(result.path, dtype=float)
-        return self._finish_plan(plan_id, origin, dest, obstacles, path, self._simplify(path), **meta)
-
-    def _pending_to_plan(self, plan_id: int, pending: dict[str, Any]) -> Plan:
-        origin, dest = pending["origin"], pending["destination"]
-        if pending["path"] is not None:
-            path = waypoints = pending["path"]
-        else:
-            result = self.planner.plan(origin, dest)
-            if not result.reachable:
-                raise ConfigError(f"the planner cannot connect {origin} to {dest}: {result.reason}")
-            path = np.asarray(result.path, dtype=float)
-            waypoints = self._simplify(path)
-        obstacles = pending["obstacles"]
-        if obstacles is None:  # the obstacles the sampled plan of this id would have
-            obstacles = self._plan_batch(plan_id // _PLAN_BATCH)["obstacles"][plan_id % _PLAN_BATCH]
-        return self._finish_plan(plan_id, origin, dest, obstacles, path, waypoints, given=True)
-
-    def _simplify(self, path: np.ndarray) -> np.ndarray:
-        if len(path) <= 2:
-            return path
-        return np.asarray(self.simplifier.simplify(path, self.geomap), dtype=float)
-
-    def _finish_plan(self, plan_id: int, origin: tuple[float, float], dest: tuple[float, float],
-                     obstacles: Any, path: np.ndarray, waypoints: np.ndarray,
-                     **meta: Any) -> Plan:
-        wp = np.asarray(waypoints, dtype=float).reshape(-1, 2)
-        if len(wp) == 0 or wp[-1, 0] != dest[0] or wp[-1, 1] != dest[1]:
-            wp = np.vstack([wp, dest])
-        obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 2)
-        return Plan(plan_id, origin, dest, obstacles, path.reshape(-1, 2), wp, meta)
+        self.plan_sampler.set_plan(origin, destination, obstacles, path)
 
     # -- per-plan rasters -------------------------------------------------------------
-    def _obstacle_pixels(self, obstacles: np.ndarray) -> tuple[Any, ...]:
-        """Drawn pixels, "near" squares and pixel centres of obstacles (flat padded)."""
-        h, w = self._md.base.shape
-        oy, ox = self._to_px(obstacles[:, 0], obstacles[:, 1])
-        m = max(self._near_k, math.ceil(self._r_obs_draw)) + 1
-        ok = (oy >= m) & (oy < h - m) & (ox >= m) & (ox < w - m)  # others cannot matter
-        oy, ox = oy[ok], ox[ok]
-        r, c, _ = disc_pixels_many(oy, ox, self._r_obs_draw)
-        drawn = r * w + c
-        drawn = drawn[self._md.base.reshape(-1)[drawn] == WATER]
-        near = (self._near_offsets[None, :]
-                + (oy.astype(np.intp) * w + ox.astype(np.intp))[:, None]).ravel()
-        return drawn, near, oy, ox
-
     def _install_plan(self, plan: Plan, px: tuple[Any, ...] | None = None) -> None:
         """Erase the last plan's obstacles and goal, draw the new plan's obstacles."""
         base_flat, plan_flat, ep_flat = self._md.base.reshape(-1), self._plan_flat, self._ep_flat
@@ -804,7 +324,7 @@ class VesselNavEnv(gym.Env):
         d = self._obs_patch
         plan_flat[d] = ep_flat[d] = base_flat[d]
         self._hazard_flat[self._near_patch] &= 1
-        drawn, near, self._obs_y, self._obs_x = px or self._obstacle_pixels(plan.obstacles)
+        drawn, near, self._obs_y, self._obs_x = px or self.core.obstacle_pixels(plan.obstacles)
         plan_flat[drawn] = ep_flat[drawn] = OBSTACLE
         # a square around each obstacle that the vessel's centre must enter to touch it
         # (contact radius + 1 px): the step's fast path skips every move that avoids them
@@ -812,43 +332,31 @@ class VesselNavEnv(gym.Env):
         self._obs_patch, self._near_patch = drawn, near
         self._goal_patch = np.zeros(0, np.intp)
 
-    def _goal_stamp(self, goal: tuple[float, float]) -> np.ndarray:
-        """Flat padded indices of the goal disc (only its water pixels are painted)."""
-        gy, gx = self._to_px(*goal)
-        h, w = self._md.base.shape
-        k = self._r_goal_draw + 2
-        if not (k <= gy < h - k and k <= gx < w - k):
-            return np.zeros(0, np.intp)
-        return disc_stamp_flat(gy, gx, self._r_goal_draw, w)
-
     def _set_goal(self, goal: tuple[float, float]) -> None:
         gp = self._goal_patch
         self._ep_flat[gp] = self._plan_flat[gp]
         self._goal = goal
-        gp = self._goal_stamp(goal)
+        gp = self.core.goal_stamp(goal)
         # water -> goal; land and obstacles stay on top
-        self._ep_flat[gp] = _GOAL_PAINT[self._plan_flat[gp]]
+        self._ep_flat[gp] = GOAL_PAINT[self._plan_flat[gp]]
         self._goal_patch = gp
 
     def _next_goal(self) -> None:
-        ig = intermediate_goal(self._pos, self._waypoints[self._wp_next:], self._goal_box_deg)
+        ig = intermediate_goal(self._pos, self._waypoints[self._wp_next:], self.core.goal_box_deg)
         self._wp_next += ig.n_reached
         self._set_goal((float(ig.point[0]), float(ig.point[1])))
         self._episode_in_plan += 1
         self._step_in_episode = 0
 
     def _start_plan(self) -> None:
-        plan, px = self._make_plan(self._plan_counter)
+        plan, px = self.plan_sampler.make_plan(self._plan_counter)
         self._plan_counter += 1
         self.plan = plan
         self._install_plan(plan, px)
         self._pos = plan.origin
         self._dest = plan.destination
         self._waypoints = plan.waypoints
-        # the origin itself is never an intermediate goal
-        wp0 = plan.waypoints[0]
-        self._wp_next = int(len(plan.waypoints) > 1 and wp0[0] == plan.origin[0]
-                            and wp0[1] == plan.origin[1])
+        self._wp_next = first_waypoint(plan)  # the origin itself is never an intermediate goal
         self._episode_in_plan = 0
         self._plan_alive = True
         self._trajectory = [self._pos]
@@ -868,7 +376,7 @@ class VesselNavEnv(gym.Env):
         options = options or {}
         if seed is not None or not self._seeded:
             # the plan sequence depends on this seed only (one generator per plan id)
-            self._plan_seed = int(self.np_random.integers(0, 2**63 - 1))
+            self.plan_sampler.reseed(int(self.np_random.integers(0, 2**63 - 1)))
             self._seeded = True
             self._plan_counter = 0
             self._plan_alive = False
@@ -876,7 +384,7 @@ class VesselNavEnv(gym.Env):
             p = dict(options["plan"])
             self.set_plan(p.pop("origin"), p.pop("destination"), **p)
         if (not self._plan_alive or self.episode_mode == "plan" or not self._episode_over
-                or options.get("new_plan") or self._pending_plan is not None):
+                or options.get("new_plan") or self.plan_sampler.pending is not None):
             self._start_plan()
         self._next_goal()
         self._episode_over = False
@@ -888,7 +396,7 @@ class VesselNavEnv(gym.Env):
     def step(self, action: Any):
         if self._episode_over:
             raise RuntimeError("step() called after the episode ended; call reset() first")
-        dlon, dlat = self._action_delta(action)
+        dlon, dlat = self.core.action_delta(action)
         prev = self._pos
         pos = (prev[0] + dlon, prev[1] + dlat)
         goal = self._goal
@@ -929,13 +437,13 @@ class VesselNavEnv(gym.Env):
         return self._observe(), reward, terminated, truncated, info
 
     def _observe(self) -> np.ndarray:
-        y, x = self._to_px(*self._pos)
+        y, x = self.core.to_px(*self._pos)
         r, c = int(y), int(x)  # padded coordinates are positive: int() is floor()
         h = self.half
         view = self._ep_raster[r - h:r + h + 1, c - h:c + h + 1]
         if self.view_channels == "single":
             return view[None].copy()
-        return _layers(view)
+        return layers(view)
 
     # ==================================================================================
     # transition evaluation (also for goal relabelling)
@@ -1009,8 +517,8 @@ class VesselNavEnv(gym.Env):
         prev = (float(prev_position[0]), float(prev_position[1]))
         pos = (float(position[0]), float(position[1]))
         g = (float(goal[0]), float(goal[1]))
-        self._check_in_raster(prev, "prev_position")
-        self._check_in_raster(pos, "position")
+        self.core.check_in_raster(prev, "prev_position")
+        self.core.check_in_raster(pos, "position")
         reward, outcome = self._evaluate(prev, pos, g)
         terminated = outcome != "normal" and not (outcome == "arrive_target"
                                                   and self.episode_mode == "plan")
@@ -1020,24 +528,21 @@ class VesselNavEnv(gym.Env):
         """The observation with the vessel at ``position`` and the goal at ``goal``, with the
         current plan's obstacles (for goal relabelling; call it before the next reset)."""
         pos = (float(position[0]), float(position[1]))
-        y, x = self._check_in_raster(pos, "position")
+        y, x = self.core.check_in_raster(pos, "position")
         r, c = int(y), int(x)
         h, n = self.half, self.view_size
         view = self._plan_raster[r - h:r + h + 1, c - h:c + h + 1].copy()
         w = self._md.base.shape[1]
-        flat = self._goal_stamp((float(goal[0]), float(goal[1])))
+        flat = self.core.goal_stamp((float(goal[0]), float(goal[1])))
         gr, gc = flat // w - (r - h), flat % w - (c - h)
         keep = (gr >= 0) & (gr < n) & (gc >= 0) & (gc < n)
         gr, gc = gr[keep], gc[keep]
-        view[gr, gc] = _GOAL_PAINT[view[gr, gc]]
-        return view[None] if self.view_channels == "single" else _layers(view)
+        view[gr, gc] = GOAL_PAINT[view[gr, gc]]
+        return view[None] if self.view_channels == "single" else layers(view)
 
     def goal_in_view(self, position: tuple[float, float], goal: tuple[float, float]) -> bool:
         """Whether ``goal``'s pixel lies inside the view centred on ``position``."""
-        y, x = self._to_px(float(position[0]), float(position[1]))
-        gy, gx = self._to_px(float(goal[0]), float(goal[1]))
-        return (abs(math.floor(gy) - math.floor(y)) <= self.half
-                and abs(math.floor(gx) - math.floor(x)) <= self.half)
+        return self.core.goal_in_view(position, goal)
 
     # ==================================================================================
     # rendering and read-only state
@@ -1068,47 +573,4 @@ class VesselNavEnv(gym.Env):
 
     @property
     def plan_seed(self) -> int:
-        return self._plan_seed
-
-
-#: what a goal pixel becomes over each raster value: water -> goal, the rest unchanged
-_GOAL_PAINT = np.arange(256, dtype=np.uint8)
-_GOAL_PAINT[WATER] = GOAL
-
-
-def _layers(view: np.ndarray) -> np.ndarray:
-    out = np.empty((3,) + view.shape, dtype=np.uint8)
-    np.multiply(view == LAND, 255, out=out[0], casting="unsafe")
-    np.multiply(view == OBSTACLE, 255, out=out[1], casting="unsafe")
-    np.multiply(view == GOAL, 255, out=out[2], casting="unsafe")
-    return out
-
-
-def _rotation_table(dirs: np.ndarray) -> np.ndarray:
-    """``table[k, a]``: the action whose direction is ``dirs[a]`` turned ``k`` quarter
-    turns counter-clockwise."""
-    table = np.zeros((4, len(dirs)), dtype=np.int64)
-    for k in range(4):
-        rot = rotate_vectors(dirs, k)
-        for i, v in enumerate(rot):
-            j = np.flatnonzero(np.all(np.abs(dirs - v) < 1e-9, axis=1))
-            if len(j) != 1:
-                raise ValueError("the action directions are not closed under quarter turns")
-            table[k, i] = j[0]
-    return table
-
-
-def rotate_vectors(v: Any, k: int) -> np.ndarray:
-    """``(..., 2)`` vectors ``(east, north)`` turned ``k`` quarter turns counter-clockwise."""
-    a = np.asarray(v, dtype=np.float64 if np.asarray(v).dtype == np.float64 else np.float32)
-    k = int(k) % 4
-    e, n = a[..., 0], a[..., 1]
-    if k == 0:
-        out = (e, n)
-    elif k == 1:
-        out = (-n, e)
-    elif k == 2:
-        out = (-e, -n)
-    else:
-        out = (n, -e)
-    return np.stack(out, axis=-1).astype(a.dtype, copy=False)
+        return self.plan_sampler.plan_seed
