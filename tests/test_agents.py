@@ -404,8 +404,9 @@ def _flushed() -> bool:
 
 def test_denormals_flushed_only_inside_agent_calls_and_never_undo_a_process_setting(monkeypatch):
     import harness.agent as agent_mod
+    import harness.agent_torch as torch_settings
 
-    monkeypatch.setattr(agent_mod, "_process_flush", False)
+    monkeypatch.setattr(torch_settings, "_process_flush", False)
     env = GridWorldEnv(map="toy-horizontal")
     obs, _ = env.reset(seed=0)
     agent = make_agent("dqn", env, seed=0)
