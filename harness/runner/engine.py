@@ -17,6 +17,7 @@ from typing import Any
 
 from harness.cache import atomic_write_text
 from harness.errors import ConfigError, HarnessError
+from harness.runner.results import valid_result
 from harness.suite import Cell, Suite, expand, load_suite
 
 LOCK_NAME = ".harness.lock"
@@ -35,32 +36,6 @@ class RunSummary:
     @property
     def ok(self) -> bool:
         return not self.failed
-
-
-def _has(mapping: Any, *keys: str) -> bool:
-    return isinstance(mapping, dict) and all(k in mapping for k in keys)
-
-
-def valid_result(res: Any) -> bool:
-    """Whether a parsed result.json has the shape the leaderboards read (anything else is
-    treated as missing: reported, and rerun by ``--resume``)."""
-    if not isinstance(res, dict) or not isinstance(res.get("cell"), str):
-        return False
-    if res.get("status") != "ok":
-        return res.get("status") == "failed"
-    cfg, ev = res.get("config"), res.get("evaluation")
-    if not (_has(cfg, "suite", "seed", "agent", "augmentation", "planners", "train_map")
-            and _has(cfg["agent"], "display") and _has(cfg["augmentation"], "name")
-            and _has(cfg["train_map"], "name") and _has(cfg["planners"], "planner", "simplifier")
-            and isinstance(ev, dict)):
-        return False
-    for item in ev.values():
-        if not _has(item, "plans", "successes") or not isinstance(item.get("outcomes", {}), dict):
-            return False
-        n, s = item["plans"], item["successes"]
-        if isinstance(n, bool) or not isinstance(n, int) or not isinstance(s, int) or not 0 <= s <= n:
-            return False
-    return True
 
 
 def fingerprint(text: str) -> str:

@@ -44,7 +44,7 @@ def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
 def read_results(out_dir: str | Path, problems: list[str] | None = None) -> list[dict[str, Any]]:
     """Every readable, well-formed ``cells/*/result.json``. A damaged one is left out (and
     named in ``problems`` when given); ``--resume`` reruns that cell."""
-    from harness.runner.engine import valid_result
+    from harness.runner.results import valid_result
 
     results = []
     for path in sorted(Path(out_dir).glob("cells/*/result.json")):
