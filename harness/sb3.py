@@ -10,12 +10,14 @@
 * :class:`TD3SplitLR` — SB3's TD3 with separate actor and critic learning rates (SB3 has
   one learning rate for both; the built-in ``td3``/``ddpg`` use 1e-4 / 1e-3).
 * :func:`sb3_dqn`, :func:`sb3_td3` — SB3 models whose hyper-parameters are read from the
-  built-in ``dqn`` / ``td3`` configs (buffer, batch, gamma, learning rates, optimiser,
-  target updates, exploration), with the built-in networks by default.
+  built-in ``dqn`` / ``td3`` configs as a suite resolves them for the env (the ``default``
+  preset's row for its map family unless ``preset=`` says otherwise: buffer, batch, gamma,
+  learning rates, optimiser, updates per step, target updates, exploration, random
+  warm-up), with the built-in networks by default.
 * :class:`StepScheduled` — a built-in agent whose exploration schedule follows environment
   steps (as SB3's ``exploration_fraction``) instead of plans, for equal-budget runs.
 
-What cannot be matched (SB3 has no hook for it) is listed in :data:`DIFFERENCES`.
+What cannot be matched (SB3 has no hook for it) is listed by :func:`differences`.
 
 Importing this module needs ``stable-baselines3`` (``pip install vessel-harness[sb3]``).
 ``scripts/compare_sb3.py`` (``make compare-sb3``) runs the comparison.
@@ -34,7 +36,15 @@ from stable_baselines3 import DQN, TD3
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from harness.agent import Agent, EnvSpec, action_type_of, view_centre
+from harness.agent import (
+    Agent,
+    EnvSpec,
+    action_type_of,
+    build_config,
+    env_family,
+    preset_values,
+    view_centre,
+)
 from harness.augment import SampleTransform, Transition
 from harness.nets import PAPER_DENSE, SMALL_DENSE, ConvTrunk, resolve_net, trunk_input_shape
 
@@ -65,9 +75,10 @@ class HarnessCNN(BaseFeaturesExtractor):
         return self.trunk(observations)
 
 
-def builtin_network(agent_name: str, env: Any) -> tuple[str, tuple[int, int] | None]:
-    """``(kind, centre)`` of the trunk the built-in agent ``agent_name`` builds for ``env``."""
-    cfg = _builtin_config(agent_name)
+def builtin_network(agent_name: str, env: Any, config: Any = None) -> tuple[str, tuple[int, int] | None]:
+    """``(kind, centre)`` of the trunk the built-in agent ``agent_name`` builds for ``env``
+    (with ``config``, or the one :func:`builtin_config` resolves for ``env``)."""
+    cfg = config if config is not None else builtin_config(agent_name, env)
     centre = view_centre(EnvSpec.from_env(env), getattr(cfg, "centre_view", "off"))
     kind = resolve_net(cfg.net, trunk_input_shape(env.observation_space.shape, centre))
     return kind, centre
@@ -158,70 +169,114 @@ class SB3Agent:
         self.model.set_parameters(str(path))
 
 
-#: differences between the SB3 models of :func:`sb3_dqn` / :func:`sb3_td3` and the built-ins
-DIFFERENCES = {
-    "dqn": [
-        "SB3 DQN's loss is the Huber loss (fixed); the built-in dqn uses the paper's squared TD error",
-        "the built-in L2 penalty of 0.001 on the dense kernels has no SB3 equivalent (SB3: none)",
-        "SB3 acts uniformly at random for its first learning_starts steps (epsilon is 1 there anyway)",
-    ],
-    "td3": [
-        "SB3's twin critics share one conv trunk (ContinuousCritic); the built-in td3 gives each "
-        "critic its own trunk (3 trunks updated per step instead of 2)",
-        "the built-in L2 penalty of 0.001 on the dense kernels has no SB3 equivalent (SB3: none)",
-        "SB3 acts uniformly at random for its first learning_starts steps; the built-in td3 acts "
-        "with its policy plus noise from the start",
-    ],
-}
-
-
-def _builtin_config(name: str) -> Any:
+def builtin_config(agent_name: str, env: Any = None, preset: str = "default",
+                   **overrides: Any) -> Any:
+    """The built-in agent's resolved config for ``env``, as :func:`harness.agent.make_agent`
+    resolves it: ``Config`` defaults < ``preset``'s row for the env's map family <
+    ``overrides``. Without ``env``: the ``Config`` defaults (the ``paper`` preset)."""
     from harness.registry import get_registry
 
-    return get_registry().get("agent", name).Config()
+    cls = get_registry().get("agent", agent_name)
+    if env is None:
+        return build_config(cls.Config, overrides, f"agent {agent_name!r}")
+    family = env_family(env.observation_space.shape, EnvSpec.from_env(env))
+    _, base = preset_values(cls, preset, family)
+    return build_config(cls.Config, {**base, **overrides}, f"agent {agent_name!r}")
 
 
-def _net(net: str, agent_name: str, env: Any) -> tuple[str, tuple[int, int] | None]:
+def differences(agent_name: str, config: Any) -> list[str]:
+    """What an SB3 model of :func:`sb3_dqn` / :func:`sb3_td3` cannot match of ``config``."""
+    c = config
+    out: list[str] = []
+    if agent_name == "dqn":
+        if c.loss != "huber":
+            out.append("SB3 DQN's loss is the Huber loss (fixed); the built-in dqn uses the squared TD error")
+        if c.double_dqn:
+            out.append("the built-in dqn uses Double DQN targets; SB3 DQN has none")
+        if c.dueling:
+            out.append("the built-in dqn has a dueling head; SB3 DQN has none")
+        if c.n_step > 1:
+            out.append("the built-in dqn uses n-step returns; SB3 DQN is one-step")
+        out.append("SB3 acts uniformly at random for its first learning_starts steps (epsilon is 1 there anyway)")
+    else:
+        out.append("SB3's twin critics share one conv trunk (ContinuousCritic); the built-in td3 gives "
+                   "each critic its own trunk (3 trunks updated per step instead of 2)")
+        if getattr(c, "preact_penalty", 0.0) > 0:
+            out.append(f"the built-in pre-tanh penalty {c.preact_penalty:g} on the actor has no SB3 "
+                       "equivalent (SB3: none)")
+        if getattr(c, "noise", "gaussian") != "gaussian":
+            out.append("the built-in exploration noise is Ornstein-Uhlenbeck; SB3 here: Gaussian")
+        if getattr(c, "random_steps", 0) != c.learning_starts:
+            out.append(f"SB3 acts uniformly at random for its first learning_starts = "
+                       f"{max(c.learning_starts, c.random_steps)} steps; the built-in td3 for "
+                       f"random_steps = {c.random_steps}")
+    if c.l2 > 0 or getattr(c, "actor_l2", 0.0) > 0:
+        out.append("the built-in L2 penalty on the dense kernels has no SB3 equivalent (SB3: none)")
+    return out
+
+
+def _schedule(update_ratio: float) -> dict[str, Any]:
+    """SB3 ``train_freq``/``gradient_steps`` for the built-in ``update_ratio`` (updates per step)."""
+    if update_ratio >= 1.0:
+        return {"train_freq": 1, "gradient_steps": int(round(update_ratio))}
+    return {"train_freq": int(round(1.0 / update_ratio)), "gradient_steps": 1}
+
+
+def _net(net: str, agent_name: str, env: Any, config: Any) -> tuple[str, tuple[int, int] | None]:
     """``net="builtin"``: exactly the built-in agent's trunk for ``env`` (kind and centring)."""
-    return builtin_network(agent_name, env) if net == "builtin" else (net, None)
+    return builtin_network(agent_name, env, config) if net == "builtin" else (net, None)
 
 
-def sb3_dqn(env: Any, seed: int = 0, net: str = "builtin", **overrides: Any) -> DQN:
-    """An SB3 DQN with the built-in ``dqn``'s ``paper`` preset (its Config values): RMSprop (lr, rho, eps), buffer, batch,
-    gamma, learning_starts, target copy every ``target_update_interval`` steps (one update
-    per step: the same count), epsilon 1.0 -> 0.1 over the first half of the run (of
-    ``total_timesteps``), no gradient clipping, and the network the built-in ``dqn`` builds
-    for ``env`` (``net="builtin"``; ``"paper"``/``"small"``/``"auto"`` without re-centring;
-    ``"nature"`` for SB3's NatureCNN)."""
-    c = _builtin_config("dqn")
+def sb3_dqn(env: Any, seed: int = 0, net: str = "builtin", preset: str = "default",
+            hyperparams: Mapping[str, Any] | None = None, **overrides: Any) -> DQN:
+    """An SB3 DQN with the hyper-parameters the built-in ``dqn`` gets on ``env``
+    (:func:`builtin_config`: ``preset`` and ``hyperparams`` resolved as a suite resolves
+    them): its optimiser (Adam or RMSprop with rho, eps) and learning rate, buffer, batch,
+    gamma, learning_starts, updates per step (``update_ratio`` as ``train_freq`` /
+    ``gradient_steps``), target copy every ``target_update_interval`` updates, epsilon
+    schedule (over ``total_timesteps``), gradient clipping, and the network the built-in
+    ``dqn`` builds for ``env`` (``net="builtin"``; ``"paper"``/``"small"``/``"auto"``
+    without re-centring; ``"nature"`` for SB3's NatureCNN). What SB3 cannot match:
+    :func:`differences`. ``overrides`` go to SB3's ``DQN`` as they are."""
+    c = builtin_config("dqn", env, preset, **dict(hyperparams or {}))
+    sched = _schedule(c.update_ratio)
+    if c.optimizer == "adam":
+        opt = {"optimizer_class": torch.optim.Adam}
+    else:
+        opt = {"optimizer_class": torch.optim.RMSprop,
+               "optimizer_kwargs": {"alpha": c.rms_alpha, "eps": c.rms_eps}}
     kw: dict[str, Any] = dict(
         learning_rate=c.lr, buffer_size=c.buffer_size, learning_starts=c.learning_starts,
-        batch_size=c.batch_size, gamma=c.gamma, train_freq=1, gradient_steps=1,
-        target_update_interval=c.target_update_interval, exploration_fraction=c.eps_fraction,
+        batch_size=c.batch_size, gamma=c.gamma, **sched,
+        # SB3 counts the interval in environment steps; the built-in dqn in updates
+        target_update_interval=max(1, int(round(c.target_update_interval
+                                                * sched["train_freq"] / sched["gradient_steps"]))),
+        exploration_fraction=c.eps_fraction,
         exploration_initial_eps=c.eps_start, exploration_final_eps=c.eps_end,
         max_grad_norm=c.max_grad_norm if c.max_grad_norm > 0 else float("inf"),
-        policy_kwargs=policy_kwargs(env.observation_space, *_net(net, "dqn", env),
-                                    optimizer_class=torch.optim.RMSprop,
-                                    optimizer_kwargs={"alpha": c.rms_alpha, "eps": c.rms_eps}),
+        policy_kwargs=policy_kwargs(env.observation_space, *_net(net, "dqn", env, c), **opt),
         seed=seed, verbose=0, device="cpu")
     kw.update(overrides)
     return DQN("CnnPolicy", env, **kw)
 
 
-def sb3_td3(env: Any, seed: int = 0, net: str = "builtin", **overrides: Any) -> TD3SplitLR:
-    """An SB3 TD3 with the built-in ``td3`` defaults: Adam actor/critic learning rates,
-    buffer, batch, gamma, learning_starts, Polyak tau, policy delay, target smoothing noise
-    and clip, Gaussian exploration noise, and the built-in ``td3``'s networks (``net`` as
-    for :func:`sb3_dqn`)."""
-    c = _builtin_config("td3")
+def sb3_td3(env: Any, seed: int = 0, net: str = "builtin", preset: str = "default",
+            hyperparams: Mapping[str, Any] | None = None, **overrides: Any) -> TD3SplitLR:
+    """An SB3 TD3 with the hyper-parameters the built-in ``td3`` gets on ``env``
+    (:func:`builtin_config`): Adam actor/critic learning rates, buffer, batch, gamma,
+    learning_starts (and the uniform-random warm-up: SB3 acts at random until
+    learning_starts, so it gets ``max(learning_starts, random_steps)``), updates per step,
+    Polyak tau, policy delay, target smoothing noise and clip, Gaussian exploration noise,
+    and the built-in ``td3``'s networks (``net`` as for :func:`sb3_dqn`)."""
+    c = builtin_config("td3", env, preset, **dict(hyperparams or {}))
     dim = int(np.prod(env.action_space.shape))
     kw: dict[str, Any] = dict(
         actor_lr=c.actor_lr, critic_lr=c.critic_lr, buffer_size=c.buffer_size,
-        learning_starts=c.learning_starts, batch_size=c.batch_size, gamma=c.gamma, tau=c.tau,
-        train_freq=1, gradient_steps=1, policy_delay=c.policy_delay,
+        learning_starts=max(c.learning_starts, c.random_steps), batch_size=c.batch_size,
+        gamma=c.gamma, tau=c.tau, **_schedule(c.update_ratio), policy_delay=c.policy_delay,
         target_policy_noise=c.target_noise, target_noise_clip=c.target_noise_clip,
         action_noise=NormalActionNoise(np.zeros(dim), np.full(dim, c.exploration_noise)),
-        policy_kwargs=policy_kwargs(env.observation_space, *_net(net, "td3", env)),
+        policy_kwargs=policy_kwargs(env.observation_space, *_net(net, "td3", env, c)),
         seed=seed, verbose=0, device="cpu")
     kw.update(overrides)
     return TD3SplitLR("CnnPolicy", env, **kw)

@@ -3,8 +3,9 @@
 
 For each task, every implementation trains for the same number of environment steps on
 the same plan stream (the training env is reset with each of ``--seeds``; the built-in
-loop ends with the episode that reaches ``--steps``, and SB3 then gets exactly the steps
-its built-in partner took), is timed, and is then evaluated greedily with
+loop ends with the episode that reaches ``--steps``, and SB3 then gets the steps
+its built-in partner took, rounded up to whole ``train_freq`` chunks where the built-in
+makes less than one update per step), is timed, and is then evaluated greedily with
 :func:`harness.training.evaluate` on the same evaluation plans (``--eval-seed``); SB3
 models are evaluated through :class:`harness.sb3.SB3Agent`.
 
@@ -13,15 +14,18 @@ models are evaluated through :class:`harness.sb3.SB3Agent`.
     vesselnav-continuous   td3      td3, ddpg        harness/VesselNav-v0, continuous actions
     gridworld              dqn      dqn              harness/GridWorld-v0 (toy-horizontal)
 
-SB3 gets the built-in hyper-parameters and networks (see harness/sb3.py; ``--sb3-net
-nature`` keeps SB3's NatureCNN); the built-in agents run with their defaults, their
+SB3 gets the hyper-parameters the built-in agent gets on the task's env (its ``default``
+preset's row for the map family, and any ``--hp`` overrides: harness.sb3.builtin_config)
+and the built-in networks (``--sb3-net nature`` keeps SB3's NatureCNN); what SB3 cannot
+match is listed in ``comparison.md``. The built-in agents run with their defaults, their
 exploration schedule following steps as SB3's does (``StepScheduled``). ``greedy`` and
 ``random`` are evaluated on the same plans for reference.
 
 Writes ``runs.csv`` (one row per run), ``ratios.csv`` (built-in / SB3 per pair),
 ``comparison.md`` (the tables and the set-up) and ``environment.json`` under ``--out``.
 
-    make compare-sb3                              # the default budget, ~10 min on 2 cores
+    make compare-sb3                              # the default budget, 5 seeds
+    .venv/bin/python scripts/compare_sb3.py --seeds 0 1 2 3 4   # the issue #12 comparison
     .venv/bin/python scripts/compare_sb3.py --steps 20000 --grid-steps 20000 --seeds 0 1 2
 """
 
@@ -47,6 +51,7 @@ import torch
 
 import harness  # noqa: F401  (registers the environments)
 from harness.agent import configure_torch, make_agent
+from harness.runner.stats import bootstrap_iqm_ci
 from harness.training import evaluate, train
 
 try:
@@ -95,9 +100,11 @@ def make_env(task: Task):
     return gymnasium.make(task.env_id, **task.env_kwargs)
 
 
-def run_sb3(task: Task, algo: str, steps: int, seed: int, net: str) -> tuple[Any, dict[str, Any]]:
+def run_sb3(task: Task, algo: str, steps: int, seed: int, net: str,
+            hyperparams: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
     env = make_env(task)
-    model = (hsb3.sb3_dqn if algo == "dqn" else hsb3.sb3_td3)(env, seed=seed, net=net)
+    model = (hsb3.sb3_dqn if algo == "dqn" else hsb3.sb3_td3)(env, seed=seed, net=net,
+                                                              hyperparams=hyperparams)
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps)
     wall = time.perf_counter() - t0
@@ -154,6 +161,8 @@ def summarise(rows: list[dict[str, Any]], tasks: Sequence[Task]) -> list[dict[st
             if not s or not h:
                 continue
             sps_s, sps_h = mean(s, "steps_per_s"), mean(h, "steps_per_s")
+            iqm_s = bootstrap_iqm_ci([float(r["ratd"]) for r in s])
+            iqm_h = bootstrap_iqm_ci([float(r["ratd"]) for r in h])
             ratios.append({
                 "task": task.name, "sb3": sb3_algo, "harness": builtin, "seeds": len(h),
                 "steps": round(mean(h, "steps")),
@@ -161,10 +170,17 @@ def summarise(rows: list[dict[str, Any]], tasks: Sequence[Task]) -> list[dict[st
                 "speed_ratio": sps_h / sps_s if sps_s > 0 else float("nan"),
                 "sb3_ratd": mean(s, "ratd"), "harness_ratd": mean(h, "ratd"),
                 "ratd_diff": mean(h, "ratd") - mean(s, "ratd"),
+                "sb3_iqm": iqm_s[0], "sb3_iqm_low": iqm_s[1], "sb3_iqm_high": iqm_s[2],
+                "harness_iqm": iqm_h[0], "harness_iqm_low": iqm_h[1], "harness_iqm_high": iqm_h[2],
                 "sb3_eval_steps_per_s": mean(s, "eval_steps_per_s"),
                 "harness_eval_steps_per_s": mean(h, "eval_steps_per_s"),
             })
     return ratios
+
+
+def interval(q: dict[str, Any], impl: str) -> str:
+    return (f"{fmt(q[impl + '_iqm'])} [{fmt(q[impl + '_iqm_low'])}, "
+            f"{fmt(q[impl + '_iqm_high'])}]")
 
 
 def markdown(rows: list[dict[str, Any]], ratios: list[dict[str, Any]], meta: dict[str, Any]) -> str:
@@ -177,15 +193,19 @@ def markdown(rows: list[dict[str, Any]], ratios: list[dict[str, Any]], meta: dic
              f"Versions: stable-baselines3 {meta['sb3']}, torch {meta['torch']}, gymnasium "
              f"{meta['gymnasium']}, Python {meta['python']}. SB3 network: {meta['sb3_net']}. "
              f"Wall time {meta['wall_s']:.0f} s.", "",
-             "| task | built-in | SB3 | env steps | steps/s built-in | steps/s SB3 | speed ratio | "
-             "RATD built-in | RATD SB3 | eval plans |",
-             "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+             "RATD: interquartile mean over the seeds with its 95 % bootstrap interval "
+             "(harness.runner.stats.bootstrap_iqm_ci); the per-seed figures are below.", "",
+             "| task | built-in | SB3 | seeds | env steps | steps/s built-in | steps/s SB3 | speed ratio | "
+             "RATD IQM built-in | RATD IQM SB3 | eval plans |",
+             "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     plans = {r["task"]: r["eval_plans"] for r in rows}
     for q in ratios:
-        lines.append(f"| {q['task']} | {q['harness']} | {q['sb3']} | {q['steps']:,} | "
+        lines.append(f"| {q['task']} | {q['harness']} | {q['sb3']} | {q['seeds']} | {q['steps']:,} | "
                      f"{fmt(q['harness_steps_per_s'])} | {fmt(q['sb3_steps_per_s'])} | "
-                     f"{q['speed_ratio']:.2f}x | {fmt(q['harness_ratd'])} | {fmt(q['sb3_ratd'])} | "
+                     f"{q['speed_ratio']:.2f}x | {interval(q, 'harness')} | {interval(q, 'sb3')} | "
                      f"{plans.get(q['task'], '')} |")
+    lines += ["", "What SB3 cannot match of the built-in settings:", ""]
+    lines += [f"* {k}: {d}" for k, ds in meta["differences"].items() for d in ds]
     lines += ["", "Every run (evaluation: greedy actions on the plans of the evaluation seed):", "",
               "| task | impl | agent | seed | steps | train s | steps/s | updates | RATD | eval steps/s |",
               "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
@@ -224,7 +244,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                    help="environment steps of training per GridWorld run (default 5000)")
     p.add_argument("--eval-plans", type=int, default=50, help="VesselNav evaluation plans")
     p.add_argument("--grid-eval-plans", type=int, default=200, help="GridWorld evaluation plans")
-    p.add_argument("--seeds", type=int, nargs="+", default=[0], help="training seeds")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4],
+                   help="training seeds (default 0-4: one seed is never a result)")
     p.add_argument("--eval-seed", type=int, default=10_000, help="seed of the evaluation plans")
     p.add_argument("--tasks", nargs="+", choices=sorted(TASKS), default=list(TASKS))
     p.add_argument("--sb3-net", choices=["harness", "nature"], default="harness",
@@ -274,7 +295,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             if args.sb3_net == "harness" else "SB3 NatureCNN + the built-in dense layers"),
         "flush_denormal": bool(args.flush_denormal), "builtin_hyperparameters": hps,
         "load_before": loadavg(), "started": time.strftime("%Y-%m-%d %H:%M:%S"),
-        "differences": hsb3.DIFFERENCES, "args": {k: str(v) for k, v in vars(args).items()},
+        "differences": {f"{t.name}/{s_}": hsb3.differences(
+            s_, hsb3.builtin_config(s_, make_env(t), **hps.get(b, {})))
+            for t in tasks for s_, b in t.pairs}, "args": {k: str(v) for k, v in vars(args).items()},
     }
     t_all = time.perf_counter()
     rows: list[dict[str, Any]] = []
@@ -291,7 +314,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     # built-in loop stops at the end of the episode that reaches --steps)
                     partner = next(b for s_, b in task.pairs if s_ == algo)
                     budget = used.get(partner, steps)
-                    agent, info = run_sb3(task, algo, budget, seed, net)
+                    agent, info = run_sb3(task, algo, budget, seed, net, hps.get(partner))
                 else:
                     agent, info = run_builtin(task, algo, steps, seed, hps.get(algo))
                     used[algo] = info["steps"]

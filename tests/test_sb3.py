@@ -97,8 +97,8 @@ def _same_q(model, agent, env, n: int = 16) -> None:
 
 
 def test_sb3_dqn_has_the_builtin_network_and_hyperparameters(discrete_env):
-    model = hsb3.sb3_dqn(discrete_env, seed=0)
-    agent = make_agent("dqn", discrete_env, preset="paper")  # harness.sb3 mirrors the Config (paper) values
+    model = hsb3.sb3_dqn(discrete_env, seed=0, preset="paper")
+    agent = make_agent("dqn", discrete_env, preset="paper")  # no dueling head there: same Q
     _same_q(model, agent, discrete_env)
     assert isinstance(model.q_net.features_extractor, hsb3.HarnessCNN)
     assert model.q_net.features_extractor.kind == "paper"
@@ -116,10 +116,32 @@ def test_sb3_dqn_has_the_builtin_network_and_hyperparameters(discrete_env):
 
 def test_sb3_dqn_gridworld_gets_the_builtin_recentred_network():
     env = gymnasium.make("harness/GridWorld-v0")
-    model = hsb3.sb3_dqn(env, seed=0, buffer_size=1000)
+    model = hsb3.sb3_dqn(env, seed=0, preset="paper", buffer_size=1000)
     agent = make_agent("dqn", env, preset="paper", buffer_size=1000)
     _same_q(model, agent, env)
     assert (model.q_net.features_extractor.trunk.centre is not None) == (agent.q.trunk.centre is not None)
+
+
+def test_sb3_mirrors_the_default_preset_of_the_env_family(discrete_env, continuous_env):
+    # grid row: Adam 2e-3, batch 64, half an update per step, target copy every 50 updates
+    grid = gymnasium.make("harness/GridWorld-v0")
+    model = hsb3.sb3_dqn(grid, seed=0, buffer_size=1000)
+    cfg = make_agent("dqn", grid, buffer_size=1000).config
+    assert isinstance(model.policy.optimizer, torch.optim.Adam)
+    assert model.policy.optimizer.defaults["lr"] == pytest.approx(cfg.lr) == pytest.approx(2e-3)
+    assert (model.batch_size, model.train_freq.frequency, model.gradient_steps) == (64, 2, 1)
+    assert model.target_update_interval == 100  # SB3 counts env steps: 50 updates x 2 steps
+    assert (model.exploration_fraction, model.exploration_final_eps) == (cfg.eps_fraction, cfg.eps_end)
+    diffs = " ".join(hsb3.differences("dqn", cfg))
+    assert "dueling" in diffs and "Double DQN" in diffs and "L2" not in diffs
+    # nav rows; --hp overrides reach both sides
+    assert hsb3.sb3_dqn(discrete_env, seed=0, hyperparams={"update_ratio": 2.0}).gradient_steps == 2
+    td3 = hsb3.sb3_td3(continuous_env, seed=0)
+    c = make_agent("td3", continuous_env).config
+    assert td3.learning_starts == max(c.learning_starts, c.random_steps) == 32
+    assert "pre-tanh" in " ".join(hsb3.differences("td3", c))
+    assert "L2" in " ".join(hsb3.differences("td3", make_agent("td3", continuous_env,
+                                                               preset="paper").config))
 
 
 def test_sb3_nature_cnn_option(discrete_env):
@@ -180,15 +202,21 @@ def test_compare_script_runs_end_to_end(tmp_path):
         sys.modules.pop("compare_sb3", None)
     out = tmp_path / "cmp"
     assert mod.main(["--tasks", "gridworld", "--grid-steps", "40", "--grid-eval-plans", "4",
-                     "--out", str(out)]) == 0
+                     "--seeds", "0", "1", "--out", str(out)]) == 0
     rows = list(csv.DictReader((out / "runs.csv").open()))
     impls = [(r["impl"], r["algo"]) for r in rows]
-    assert impls == [("harness", "dqn"), ("sb3", "dqn"), ("reference", "greedy"),
-                     ("reference", "random")]
-    # the same environment budget: SB3 gets exactly the steps the built-in loop took
-    assert rows[0]["steps"] == rows[1]["steps"] and int(rows[0]["steps"]) >= 40
+    assert impls == [("harness", "dqn"), ("sb3", "dqn")] * 2 + [("reference", "greedy"),
+                                                                 ("reference", "random")]
+    # the same environment budget: SB3 gets the steps the built-in loop took, rounded up to
+    # whole train_freq chunks (2 steps: the grid row's half update per step)
+    for a, b in ((0, 1), (2, 3)):
+        assert 0 <= int(rows[b]["steps"]) - int(rows[a]["steps"]) < 2 and int(rows[a]["steps"]) >= 40
     assert all(int(r["eval_plans"]) == 4 for r in rows)
     ratios = list(csv.DictReader((out / "ratios.csv").open()))
     assert len(ratios) == 1 and float(ratios[0]["speed_ratio"]) > 0
-    assert "| gridworld | dqn | dqn |" in (out / "comparison.md").read_text()
+    md = (out / "comparison.md").read_text()
+    assert "| gridworld | dqn | dqn | 2 |" in md and "interquartile mean" in md
+    assert "dueling head" in md  # what SB3 cannot match of the default grid row
     assert np.isfinite(float(ratios[0]["harness_ratd"]))
+    assert float(ratios[0]["harness_iqm_low"]) <= float(ratios[0]["harness_iqm"]) <= float(
+        ratios[0]["harness_iqm_high"])
