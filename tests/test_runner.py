@@ -70,6 +70,35 @@ def test_same_seed_same_leaderboard_for_any_jobs_and_order(tmp_path):
     pd.testing.assert_frame_equal(_board(a), _board(b))
 
 
+def test_threads_option_sets_and_restores_torch_threads(tmp_path, monkeypatch, capsys):
+    import torch
+
+    from harness.runner.engine import resolve_threads
+
+    before = torch.get_num_threads()
+    seen = []
+    import harness.runner.cell as cell_mod
+
+    real = cell_mod.run_cell
+    monkeypatch.setattr(cell_mod, "run_cell", lambda *a, **k: (seen.append(torch.get_num_threads()),
+                                                              real(*a, **k))[1])
+    out = tmp_path / "out"
+    assert main(["run", str(_suite(tmp_path)), "--out", str(out), "--jobs", "1", "--threads", "1",
+                 "--quiet", "--no-plots"]) == 0
+    assert seen and set(seen) == {1} and torch.get_num_threads() == before
+    assert resolve_threads(2) == max(1, (os.cpu_count() or 1) // 2)
+    monkeypatch.setenv("HARNESS_THREADS", "3")
+    assert resolve_threads(1) == 3 and resolve_threads(1, 2) == 2
+    monkeypatch.setenv("HARNESS_THREADS", "many")
+    assert main(["run", str(_suite(tmp_path)), "--out", str(tmp_path / "o2"), "--quiet"]) == 2
+    assert "HARNESS_THREADS must be a positive integer" in capsys.readouterr().err
+    monkeypatch.delenv("HARNESS_THREADS")
+    assert main(["run", str(_suite(tmp_path)), "--out", str(tmp_path / "o3"), "--threads", "0",
+                 "--quiet"]) == 2
+    assert "--threads" in capsys.readouterr().err and not (tmp_path / "o3").exists()
+    assert not (tmp_path / "o2").exists()
+
+
 @pytest.fixture
 def crashing_agent(monkeypatch):
     """A third-party-style agent that raises during training (registered in-process)."""

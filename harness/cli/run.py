@@ -16,6 +16,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true",
                    help="keep finished cells, run only missing or failed ones")
     p.add_argument("--jobs", type=int, default=None, help="parallel cells (default: one per core)")
+    p.add_argument("--threads", type=int, default=None,
+                   help="torch threads per training process (default: HARNESS_THREADS, else "
+                        "cores / jobs); results do not depend on it")
     p.add_argument("--executor", choices=["local", "ray"], default="local")
     p.add_argument("--ray-address", default=None, help="address of an existing Ray cluster")
     p.add_argument("--scale", type=float, default=None,
@@ -76,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--scale must be a positive number")
     summary = run_suite(args.suite, out_dir=args.out, resume=args.resume, jobs=args.jobs,
                         executor=args.executor, ray_address=args.ray_address,
-                        progress=not args.quiet, scale=args.scale)
+                        progress=not args.quiet, scale=args.scale, threads=args.threads)
     board, _ = write_tables(summary.out_dir)
     if not args.no_plots and not board.empty:
         from harness.runner.plots import write_figures

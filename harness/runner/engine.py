@@ -145,19 +145,44 @@ def _progress_printer(total: int) -> Callable[[str, dict[str, Any]], None]:
     return report
 
 
+def resolve_threads(jobs: int, threads: int | None = None) -> int:
+    """Torch intra-op threads per training process: ``threads``, else ``HARNESS_THREADS``,
+    else the cores shared out between the ``jobs`` (at least 1)."""
+    if threads is None and os.environ.get("HARNESS_THREADS", "").strip():
+        raw = os.environ["HARNESS_THREADS"].strip()
+        try:
+            threads = int(raw)
+        except ValueError:
+            raise ConfigError(f"HARNESS_THREADS must be a positive integer, got {raw!r}") from None
+    if threads is not None:
+        if threads < 1:
+            raise ConfigError(f"--threads (HARNESS_THREADS) must be at least 1, got {threads}")
+        return int(threads)
+    return max(1, (os.cpu_count() or 1) // max(1, jobs))
+
+
 def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
-               report: Callable[[str, dict[str, Any]], None]) -> Iterable[tuple[Cell, dict[str, Any]]]:
+               report: Callable[[str, dict[str, Any]], None],
+               threads: int | None = None) -> Iterable[tuple[Cell, dict[str, Any]]]:
     from harness.runner.cell import run_cell
 
     if jobs <= 1:
-        for cell in cells:
-            yield cell, run_cell(cell, out_dir, progress=lambda d: report("cell_progress", d))
+        import torch
+
+        before = torch.get_num_threads()
+        if threads is not None:  # in this process: set for the run, then restored
+            torch.set_num_threads(threads)
+        try:
+            for cell in cells:
+                yield cell, run_cell(cell, out_dir, progress=lambda d: report("cell_progress", d))
+        finally:
+            torch.set_num_threads(before)
         return
     import multiprocessing as mp
     import queue as queue_mod
 
     ctx = mp.get_context("spawn")
-    threads = max(1, (os.cpu_count() or 1) // jobs)
+    threads = resolve_threads(jobs, threads)
     # a plain queue inherited by the workers (no manager process: nothing of a run may outlive
     # it, and a manager survives a kill -9 of the parent)
     events = ctx.Queue()
@@ -310,8 +335,14 @@ def scale_suite(suite: Suite, scale: float) -> Suite:
 
 def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool = False,
               jobs: int | None = None, executor: str = "local", ray_address: str | None = None,
-              progress: bool = True, scale: float | None = None) -> RunSummary:
+              progress: bool = True, scale: float | None = None,
+              threads: int | None = None) -> RunSummary:
     """Run every cell of a suite file (only missing / failed ones with ``resume``).
+
+    ``threads``: torch intra-op threads per training process (default ``HARNESS_THREADS``,
+    else the cores divided by ``jobs``; with one job in this process, torch's own setting
+    unless given). Results do not depend on it; speed does: on a shared machine, give each
+    process one thread per core it may use.
 
     ``scale`` multiplies the budgets (batches, plans, test plans, evaluation plans; each at
     least 1) for a try-out; it is part of the fingerprint that ``resume`` checks.
@@ -332,6 +363,8 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     if (out / REFERENCE_MARKER).exists():
         raise ConfigError(f"{out} holds committed reference results ({REFERENCE_MARKER}) and is "
                           "never written; run into another folder with --out DIR")
+    if threads is not None or os.environ.get("HARNESS_THREADS", "").strip():
+        threads = resolve_threads(jobs or min(len(cells), os.cpu_count() or 1), threads)
     prepare_out_dir(out)
     jobs = jobs or min(len(cells), os.cpu_count() or 1)
     summary = RunSummary(out)
@@ -346,7 +379,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
             else:
                 todo.append(cell)
         report = _progress_printer(len(todo)) if progress else (lambda e, d: None)
-        runner = (_run_local(todo, out, jobs, report) if executor == "local"
+        runner = (_run_local(todo, out, jobs, report, threads) if executor == "local"
                   else _run_ray(todo, out, jobs, ray_address))
         try:
             for cell, res in runner:
