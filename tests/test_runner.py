@@ -83,8 +83,9 @@ def test_threads_option_sets_and_restores_torch_threads(tmp_path, monkeypatch, c
     monkeypatch.setattr(cell_mod, "run_cell", lambda *a, **k: (seen.append(torch.get_num_threads()),
                                                               real(*a, **k))[1])
     out = tmp_path / "out"
-    assert main(["run", str(_suite(tmp_path)), "--out", str(out), "--jobs", "1", "--threads", "1",
-                 "--quiet", "--no-plots"]) == 0
+    rc = main(["run", str(_suite(tmp_path)), "--out", str(out), "--jobs", "1", "--threads", "1",
+               "--quiet", "--no-plots"])
+    assert rc == 0, capsys.readouterr().err
     assert seen and set(seen) == {1} and torch.get_num_threads() == before
     assert resolve_threads(2) == max(1, (os.cpu_count() or 1) // 2)
     monkeypatch.setenv("HARNESS_THREADS", "3")
