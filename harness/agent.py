@@ -32,7 +32,6 @@ presets), :mod:`harness.agent_torch` (threads, precision, denormals, seeding) an
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 from harness.agent_base import (
@@ -73,6 +72,7 @@ from harness.agent_torch import (
     seeded_torch,
 )
 from harness.augment import SampleTransform, Transition
+from harness.config import config_params
 
 __all__ = [
     # protocol and environment description (harness.agent_spec)
@@ -107,14 +107,7 @@ def make_agent(name: str, env: Any, seed: int = 0, **hyperparams: Any) -> Agent:
 
 def agent_hyperparameters(agent_cls: type) -> list[dict[str, Any]]:
     """Name, default and type of every hyper-parameter of an agent class (for docs/CLI)."""
-    cfg = getattr(agent_cls, "Config", AgentConfig)
-    out = []
-    for f in config_fields(cfg):
-        default = f.default if f.default is not dataclasses.MISSING else (
-            f.default_factory() if f.default_factory is not dataclasses.MISSING else None)  # type: ignore[misc]
-        out.append({"name": f.name, "default": default, "type": str(f.type),
-                    "doc": f.metadata.get("doc", "")})
-    return out
+    return config_params(getattr(agent_cls, "Config", AgentConfig))
 
 
 def agent_presets(agent_cls: type) -> dict[str, dict[str, dict[str, Any]]]:

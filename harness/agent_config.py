@@ -3,102 +3,34 @@
 An agent's ``Config`` is a dataclass of :func:`hp` fields (a default and a doc string);
 :func:`build_config` parses overrides from YAML / CLI into it (unknown names and wrong
 types are :class:`~harness.errors.ConfigError`), :func:`check_range` / :func:`check_choice`
-check values. Presets are per-map-family tables over the ``Config`` defaults
+check values — the one configuration style of every plugin kind, from :mod:`harness.config`. Presets are per-map-family tables over the ``Config`` defaults
 (:data:`HyperparameterTable`, :func:`preset_values`). Import these from :mod:`harness.agent`.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import difflib
-import typing
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from harness.agent_spec import EnvSpec
+from harness.config import build_config as _build_config
+from harness.config import check_choice, check_range, config_fields, hp
 from harness.errors import ConfigError
 
-# -- hyper-parameters ---------------------------------------------------------------------
+__all__ = [
+    "CENTRE_CHOICES", "DEFAULT_PRESET", "FAMILIES", "PRESET_ALIASES", "AgentConfig",
+    "HyperparameterTable", "build_config", "check_choice", "check_range", "config_fields",
+    "env_family", "hp", "preset_names", "preset_values", "view_centre",
+]
 
-def config_fields(config_cls: type) -> list[dataclasses.Field]:
-    return [f for f in dataclasses.fields(config_cls) if f.init]
-
-
-def _coerce(name: str, value: Any, annotation: Any, owner: str) -> Any:
-    """Light type checking for values from YAML/CLI: ints for floats, lists for tuples."""
-    ann = annotation if not isinstance(annotation, str) else annotation
-    text = str(ann)
-    origin = typing.get_origin(ann)
-    if ann is bool or text == "bool":
-        if isinstance(value, bool):
-            return value
-        raise ConfigError(f"{owner}: {name} must be true or false, got {value!r}")
-    if ann is float or text == "float":
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return float(value)
-        raise ConfigError(f"{owner}: {name} must be a number, got {value!r}")
-    if ann is int or text == "int":
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
-            raise ConfigError(f"{owner}: {name} must be an integer, got {value!r}")
-        return int(value)
-    if ann is str or text == "str":
-        if not isinstance(value, str):
-            raise ConfigError(f"{owner}: {name} must be a string, got {value!r}")
-        return value
-    if origin is tuple or text.startswith("tuple"):
-        if not isinstance(value, (list, tuple)):
-            raise ConfigError(f"{owner}: {name} must be a list, got {value!r}")
-        return tuple(value)
-    return value
-
+# -- hyper-parameters (the one configuration style of harness.config) ----------------------
 
 def build_config(config_cls: type, overrides: Mapping[str, Any], owner: str) -> Any:
-    """``config_cls(**overrides)`` with a :class:`ConfigError` naming unknown or bad fields."""
-    fields = {f.name: f for f in config_fields(config_cls)}
-    unknown = [k for k in overrides if k not in fields]
-    if unknown:
-        hints = []
-        for k in unknown:
-            close = difflib.get_close_matches(k, list(fields), n=1)
-            if close:
-                hints.append(f"{close[0]!r}" + (f" for {k!r}" if len(unknown) > 1 else ""))
-        hint = f"; did you mean {', '.join(hints)}?" if hints else ""
-        raise ConfigError(f"{owner} has no hyper-parameter {', '.join(map(repr, unknown))}; "
-                          f"valid: {', '.join(fields) or '(none)'}{hint}")
-    hints_map = typing.get_type_hints(config_cls)
-    values = {k: _coerce(k, v, hints_map.get(k, Any), owner) for k, v in overrides.items()}
-    try:
-        return config_cls(**values)
-    except ConfigError:
-        raise
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(f"{owner}: {exc}") from None
-
-
-def check_choice(owner: str, name: str, value: Any, choices: Sequence[Any]) -> None:
-    if value not in choices:
-        raise ConfigError(f"{owner}: {name} must be one of {', '.join(map(str, choices))}, "
-                          f"got {value!r}")
-
-
-def check_range(owner: str, name: str, value: float, lo: float | None = None,
-                hi: float | None = None, *, lo_open: bool = False) -> None:
-    bad = (lo is not None and (value <= lo if lo_open else value < lo)) or \
-        (hi is not None and value > hi)
-    if bad:
-        lo_s = "-inf" if lo is None else str(lo)
-        hi_s = "inf" if hi is None else str(hi)
-        br = "(" if lo_open else "["
-        raise ConfigError(f"{owner}: {name} must be in {br}{lo_s}, {hi_s}], got {value}")
-
-
-def hp(default: Any, doc: str) -> Any:
-    """A documented hyper-parameter: ``lr: float = hp(2.5e-4, "RMSprop learning rate")``."""
-    if isinstance(default, (list, dict, set)):
-        return dataclasses.field(default_factory=lambda: type(default)(default),
-                                 metadata={"doc": doc})
-    return dataclasses.field(default=default, metadata={"doc": doc})
+    """``config_cls(**overrides)`` with a :class:`ConfigError` naming unknown or bad
+    hyper-parameters (:func:`harness.config.build_config`; the config's own errors name the
+    agent themselves)."""
+    return _build_config(config_cls, overrides, owner, noun="hyper-parameter", name_errors=False)
 
 
 @dataclass

@@ -3,7 +3,6 @@ checks catch broken plugins (each negative test breaks one property on purpose).
 
 from __future__ import annotations
 
-import inspect
 import json
 from pathlib import Path
 from typing import Any, ClassVar
@@ -13,6 +12,7 @@ import pytest
 
 from harness.agent import BaseAgent, agent_hyperparameters
 from harness.augment import BaseAugmentation, Transition, make_augmentation
+from harness.config import plugin_param_names
 from harness.errors import HarnessError
 from harness.maps import GeoMap, MapSource
 from harness.planning import PathPlanner, PlanResult, Simplifier
@@ -64,10 +64,7 @@ def _map_params(name: str, tmp_path: Path) -> dict[str, Any]:
 
 
 def _accepts(cls: Any, param: str) -> bool:
-    try:
-        return param in inspect.signature(cls).parameters
-    except (TypeError, ValueError):
-        return False
+    return param in (plugin_param_names(cls) or ())
 
 
 def _small_agent_hyperparams(cls: type) -> dict[str, Any]:

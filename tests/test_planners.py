@@ -282,9 +282,9 @@ def _params(name: str) -> dict:
 
 
 def _accepts(name: str) -> set[str]:
-    import inspect
+    from harness.config import plugin_param_names
 
-    return set(inspect.signature(get_registry().get("planner", name)).parameters)
+    return set(plugin_param_names(get_registry().get("planner", name)))
 
 
 @pytest.mark.parametrize("name", PLANNERS)

@@ -8,13 +8,14 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from harness_plugins.planners.base import GraphPlanner
+from harness_plugins.planners.base import GraphPlanner, GraphPlannerConfig
 
 
 class AStarPlanner(GraphPlanner):
     """A* on the same grid graph as floyd (octile heuristic): a single-query baseline.
 
-    Parameters: ``nodes_x``, ``nodes_y``, ``spacing_deg``, ``connect_cells`` as ``floyd``;
+    Parameters (:class:`GraphPlannerConfig`): ``nodes_x``, ``nodes_y``, ``spacing_deg``,
+    ``connect_cells`` as ``floyd``;
     ``penalties`` (default none: plain lengths, the same path lengths as ``floyd``; give
     ``[3, 1.5]`` for the ``modified-floyd`` weights). The heuristic is the octile distance
     on the node grid with the smallest column / row / diagonal spacing, a lower bound of
@@ -23,11 +24,7 @@ class AStarPlanner(GraphPlanner):
 
     name: ClassVar[str] = "astar"
     capabilities: ClassVar[dict[str, Any]] = {"precompute": "none", "weights": "length"}
-
-    def __init__(self, nodes_x: int = 100, nodes_y: int | None = None,
-                 spacing_deg: float | None = None, connect_cells: int = 2,
-                 penalties: Any = ()) -> None:
-        super().__init__(nodes_x, nodes_y, spacing_deg, connect_cells, penalties)
+    Config: ClassVar[type] = GraphPlannerConfig
 
     def _prepare_search(self) -> None:
         g = self.graph

@@ -4,34 +4,54 @@ start and goal to it, and turning a node path into a lon/lat :class:`PlanResult`
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
-from harness.errors import ConfigError, HarnessError
+from harness.config import configure, hp
+from harness.errors import HarnessError
 from harness.maps import GeoMap
 from harness.planning import PathPlanner, PlanResult, land_raster, segment_in_water
-from harness_plugins.planners.graph import PlanningGraph, _int_param, check_penalties
+from harness_plugins.planners.graph import GridConfig, PlanningGraph, check_penalties
+
+
+@dataclass
+class GraphPlannerConfig(GridConfig):
+    """The grid and edge weights of a grid-graph planner."""
+
+    penalties: Sequence[float] = hp((), "edge-weight factors by the end node's distance to "
+                                        "land in grid steps: [3, 1.5] gives the modified-floyd "
+                                        "weights; [] plain lengths (each factor >= 1)")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.penalties = check_penalties(self.penalties)
 
 
 class GraphPlanner(PathPlanner):
     """Base of the grid-graph planners (see :mod:`harness_plugins.planners.graph`).
 
-    Parameters common to all: ``nodes_x`` (100), ``nodes_y`` (from the aspect ratio),
-    ``spacing_deg`` (instead of both), ``connect_cells`` (2: the start and the goal connect
-    to the nearest node with a clear straight segment within this many grid cells).
+    Parameters (its ``Config``, :class:`GraphPlannerConfig`): ``nodes_x`` (100), ``nodes_y``
+    (from the aspect ratio), ``spacing_deg`` (instead of both), ``connect_cells`` (2: the
+    start and the goal connect to the nearest node with a clear straight segment within
+    this many grid cells) and ``penalties``. A subclass sets its own ``Config`` (a
+    :class:`GridConfig` subclass); without a ``penalties`` field it uses
+    ``_default_penalties``.
     """
 
-    def __init__(self, nodes_x: int = 100, nodes_y: int | None = None,
-                 spacing_deg: float | None = None, connect_cells: int = 2,
-                 penalties: Any = ()) -> None:
-        self.nodes_x = nodes_x
-        self.nodes_y = nodes_y
-        self.spacing_deg = spacing_deg
-        self.connect_cells = _int_param("connect_cells", connect_cells)
-        if self.connect_cells < 1:
-            raise ConfigError(f"connect_cells must be >= 1, got {connect_cells!r}")
-        self.penalties = check_penalties(penalties)
+    Config: ClassVar[type] = GraphPlannerConfig
+    _default_penalties: ClassVar[tuple[float, ...]] = ()
+
+    def __init__(self, *args: Any, **params: Any) -> None:
+        self.config = configure(self, "planner", args, params)
+        c = self.config
+        self.nodes_x = c.nodes_x
+        self.nodes_y = c.nodes_y
+        self.spacing_deg = c.spacing_deg
+        self.connect_cells = c.connect_cells
+        self.penalties = tuple(getattr(c, "penalties", self._default_penalties))
         self.graph: PlanningGraph | None = None
         self.geomap: GeoMap | None = None
 

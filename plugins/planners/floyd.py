@@ -20,15 +20,24 @@ from __future__ import annotations
 
 import logging
 from collections import OrderedDict
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 from scipy.sparse.csgraph import dijkstra, floyd_warshall
 
 from harness import cache
+from harness.config import check_choice, hp
 from harness.errors import CacheError, ConfigError
 from harness_plugins.planners.base import GraphPlanner
-from harness_plugins.planners.graph import GRAPH_VERSION, _int_param, check_penalties, map_digest
+from harness_plugins.planners.graph import (
+    GRAPH_VERSION,
+    GridConfig,
+    check_penalties,
+    int_param,
+    map_digest,
+)
 
 log = logging.getLogger(__name__)
 
@@ -38,33 +47,61 @@ _BYTES_PER_PAIR = 12
 _NO_NODE = -9999  # scipy's "no predecessor"
 
 
+@dataclass
+class FloydConfig(GridConfig):
+    """``floyd``'s parameters: the grid, how the table is computed and where it is kept."""
+
+    method: str = hp("dijkstra", "how the all-pairs table is computed: dijkstra or "
+                                 "floyd-warshall (the same lengths)")
+    max_table_mb: float = hp(1024, "largest all-pairs table in MB; above it: single-source "
+                                   "Dijkstra from each queried goal (the same paths), cached")
+    goal_cache: int = hp(256, "goals whose single-source rows are kept (LRU) above max_table_mb")
+    cache: bool = hp(True, "keep the all-pairs tables on disk (harness.cache)")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_choice(None, "method", self.method, _METHODS)
+        try:
+            self.max_table_mb = float(self.max_table_mb)
+        except (TypeError, ValueError):
+            raise ConfigError(f"max_table_mb must be a number, got {self.max_table_mb!r}") from None
+        self.goal_cache = int_param("goal_cache", self.goal_cache)
+        self.cache = bool(self.cache)
+
+
+@dataclass
+class ModifiedFloydConfig(FloydConfig):
+    """``modified-floyd``'s parameters: ``floyd``'s and the land penalties."""
+
+    penalties: Sequence[float] = hp((3.0, 1.5), "edge-weight factors by the end node's distance "
+                                                "to land in grid steps (each >= 1)")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.penalties = check_penalties(self.penalties)
+
+
 class FloydPlanner(GraphPlanner):
     """Shortest paths for all pairs of grid nodes, edge weight = segment length (paper: Floyd).
 
-    Parameters: ``nodes_x`` (100), ``nodes_y`` (aspect ratio), ``spacing_deg``,
-    ``connect_cells`` (2), ``method`` ("dijkstra" | "floyd-warshall"), ``max_table_mb``
-    (1024; above it: single-source from the goal, cached), ``goal_cache`` (256 goals),
-    ``cache`` (True: keep tables on disk).
+    Parameters (:class:`FloydConfig`): ``nodes_x`` (100), ``nodes_y`` (aspect ratio),
+    ``spacing_deg``, ``connect_cells`` (2), ``method`` ("dijkstra" | "floyd-warshall"),
+    ``max_table_mb`` (1024; above it: single-source from the goal, cached), ``goal_cache``
+    (256 goals), ``cache`` (True: keep tables on disk).
     """
 
     name: ClassVar[str] = "floyd"
     capabilities: ClassVar[dict[str, Any]] = {"precompute": "all-pairs", "weights": "length"}
+    Config: ClassVar[type] = FloydConfig
     _default_penalties: ClassVar[tuple[float, ...]] = ()
 
-    def __init__(self, nodes_x: int = 100, nodes_y: int | None = None,
-                 spacing_deg: float | None = None, connect_cells: int = 2,
-                 method: str = "dijkstra", max_table_mb: float = 1024,
-                 goal_cache: int = 256, cache: bool = True) -> None:
-        super().__init__(nodes_x, nodes_y, spacing_deg, connect_cells, self._default_penalties)
-        if method not in _METHODS:
-            raise ConfigError(f"method must be one of {', '.join(_METHODS)}, got {method!r}")
-        try:
-            self.max_table_mb = float(max_table_mb)
-        except (TypeError, ValueError):
-            raise ConfigError(f"max_table_mb must be a number, got {max_table_mb!r}") from None
-        self.method = method
-        self.goal_cache = max(1, _int_param("goal_cache", goal_cache))
-        self.use_cache = bool(cache)
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
+        c = self.config
+        self.max_table_mb = c.max_table_mb
+        self.method = c.method
+        self.goal_cache = max(1, c.goal_cache)
+        self.use_cache = c.cache
         self.mode = ""  # "all-pairs" or "single-source" after prepare()
         self.next_hop: np.ndarray | None = None  # [goal, node] -> next node towards goal
         self.dist_to: np.ndarray | None = None  # [goal, node] -> path length node -> goal
@@ -178,13 +215,5 @@ class ModifiedFloydPlanner(FloydPlanner):
 
     name: ClassVar[str] = "modified-floyd"
     capabilities: ClassVar[dict[str, Any]] = {"precompute": "all-pairs", "weights": "land-penalised"}
+    Config: ClassVar[type] = ModifiedFloydConfig
     _default_penalties: ClassVar[tuple[float, ...]] = (3.0, 1.5)
-
-    def __init__(self, nodes_x: int = 100, nodes_y: int | None = None,
-                 spacing_deg: float | None = None, connect_cells: int = 2,
-                 method: str = "dijkstra", max_table_mb: float = 1024,
-                 goal_cache: int = 256, cache: bool = True,
-                 penalties: Any = (3.0, 1.5)) -> None:
-        super().__init__(nodes_x, nodes_y, spacing_deg, connect_cells, method, max_table_mb,
-                         goal_cache, cache)
-        self.penalties = check_penalties(penalties)

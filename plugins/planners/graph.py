@@ -25,6 +25,7 @@ import scipy.sparse as sp
 from scipy.ndimage import distance_transform_cdt
 from scipy.sparse.csgraph import connected_components
 
+from harness.config import PluginConfig, hp
 from harness.errors import ConfigError
 from harness.maps import GeoMap
 from harness.planning import land_raster, segments_clear_px
@@ -51,19 +52,14 @@ def grid_shape(geomap: GeoMap, nodes_x: int | None = 100, nodes_y: int | None = 
     width_deg, height_deg = geomap.width * geomap.resolution, geomap.height * geomap.resolution
     del lon_min, lon_max, lat_min, lat_max
     if spacing_deg is not None:
-        try:
-            spacing = float(spacing_deg)
-        except (TypeError, ValueError):
-            raise ConfigError(f"spacing_deg must be a number of degrees, got {spacing_deg!r}") from None
-        if not (spacing > 0 and math.isfinite(spacing)):
-            raise ConfigError(f"spacing_deg must be > 0, got {spacing_deg!r}")
+        spacing = check_spacing(spacing_deg)
         nx, ny = round(width_deg / spacing), round(height_deg / spacing)
     else:
         if nodes_x is None:
             raise ConfigError("give nodes_x or spacing_deg for the planning grid")
-        nx = _int_param("nodes_x", nodes_x)
+        nx = int_param("nodes_x", nodes_x)
         ny = (round(nx * geomap.height / geomap.width) if nodes_y is None
-              else _int_param("nodes_y", nodes_y))
+              else int_param("nodes_y", nodes_y))
     if nx < 2 or ny < 2:
         raise ConfigError(f"planning grid {nx} x {ny} is too small; need at least 2 x 2 nodes")
     if nx > geomap.width or ny > geomap.height:
@@ -72,7 +68,19 @@ def grid_shape(geomap: GeoMap, nodes_x: int | None = 100, nodes_y: int | None = 
     return ny, nx
 
 
-def _int_param(name: str, value: Any) -> int:
+def check_spacing(spacing_deg: Any) -> float:
+    """A grid spacing: a finite number of degrees > 0."""
+    try:
+        spacing = float(spacing_deg)
+    except (TypeError, ValueError):
+        raise ConfigError(f"spacing_deg must be a number of degrees, got {spacing_deg!r}") from None
+    if not (spacing > 0 and math.isfinite(spacing)):
+        raise ConfigError(f"spacing_deg must be > 0, got {spacing_deg!r}")
+    return spacing
+
+
+def int_param(name: str, value: Any) -> int:
+    """``value`` as an int (integral floats too); :class:`ConfigError` naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         if isinstance(value, float) and value.is_integer():
             return int(value)
@@ -94,6 +102,31 @@ def check_penalties(penalties: Any) -> tuple[float, ...]:
     if not all(math.isfinite(v) and v >= 1 for v in vals):
         raise ConfigError(f"penalties must be finite factors >= 1, got {penalties!r}")
     return vals
+
+
+@dataclass
+class GridConfig(PluginConfig):
+    """The planning grid's parameters (every grid-graph planner has them)."""
+
+    nodes_x: int | None = hp(100, "grid columns (at least 2; at most the raster's width)")
+    nodes_y: int | None = hp(None, "grid rows (default: round(nodes_x * height / width))")
+    spacing_deg: float | None = hp(None, "grid spacing in degrees, instead of nodes_x / nodes_y")
+    connect_cells: int = hp(2, "start and goal connect to the nearest node with a clear straight "
+                               "segment within this many grid cells (>= 1)")
+
+    def __post_init__(self) -> None:
+        if self.nodes_x is not None:
+            self.nodes_x = int_param("nodes_x", self.nodes_x)
+        if self.nodes_y is not None:
+            self.nodes_y = int_param("nodes_y", self.nodes_y)
+        if self.spacing_deg is not None:
+            check_spacing(self.spacing_deg)
+        elif self.nodes_x is None:
+            raise ConfigError("give nodes_x or spacing_deg for the planning grid")
+        value = self.connect_cells
+        self.connect_cells = int_param("connect_cells", value)
+        if self.connect_cells < 1:
+            raise ConfigError(f"connect_cells must be >= 1, got {value!r}")
 
 
 @dataclass(eq=False)

@@ -12,10 +12,12 @@ e.g. on paths that double back).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
+from harness.config import PluginConfig, configure, hp
 from harness.errors import ConfigError
 from harness.maps import GeoMap
 from harness.planning import Simplifier, land_raster, ragged_ranges, segments_clear_px
@@ -30,7 +32,8 @@ def _check_path(path: Any) -> np.ndarray:
     return p
 
 
-def _check_tolerance(tolerance: Any) -> float:
+def check_tolerance(tolerance: Any) -> float:
+    """A simplification tolerance: a finite number of degrees >= 0."""
     try:
         tol = float(tolerance)
     except (TypeError, ValueError):
@@ -38,6 +41,17 @@ def _check_tolerance(tolerance: Any) -> float:
     if not (tol >= 0 and math.isfinite(tol)):
         raise ConfigError(f"tolerance must be >= 0 degrees, got {tolerance!r}")
     return tol
+
+
+@dataclass
+class ToleranceConfig(PluginConfig):
+    """``rdp``'s and ``lardp``'s parameter."""
+
+    tolerance: float = hp(0.001, "degrees: a point closer than this to the chord of its "
+                                 "sub-path is dropped (>= 0)")
+
+    def __post_init__(self) -> None:
+        self.tolerance = check_tolerance(self.tolerance)
 
 
 #: below this many points a plain-Python loop beats numpy's per-call overhead (the
@@ -133,9 +147,11 @@ class RdpSimplifier(Simplifier):
 
     name: ClassVar[str] = "rdp"
     capabilities: ClassVar[dict[str, Any]] = {"needs_map": False}
+    Config: ClassVar[type] = ToleranceConfig
 
-    def __init__(self, tolerance: float = 0.001) -> None:
-        self.tolerance = _check_tolerance(tolerance)
+    def __init__(self, *args: Any, **params: Any) -> None:
+        self.config = configure(self, "simplifier", args, params)
+        self.tolerance = self.config.tolerance
 
     def keep_indices(self, path: np.ndarray, geomap: GeoMap | None = None) -> np.ndarray:
         return rdp_indices(_check_path(path), self.tolerance)
@@ -152,9 +168,11 @@ class LardpSimplifier(Simplifier):
 
     name: ClassVar[str] = "lardp"
     capabilities: ClassVar[dict[str, Any]] = {"needs_map": True}
+    Config: ClassVar[type] = ToleranceConfig
 
-    def __init__(self, tolerance: float = 0.001) -> None:
-        self.tolerance = _check_tolerance(tolerance)
+    def __init__(self, *args: Any, **params: Any) -> None:
+        self.config = configure(self, "simplifier", args, params)
+        self.tolerance = self.config.tolerance
 
     def keep_indices(self, path: np.ndarray, geomap: GeoMap | None = None) -> np.ndarray:
         if geomap is None:
@@ -167,6 +185,7 @@ class NoSimplifier(Simplifier):
 
     name: ClassVar[str] = "none"
     capabilities: ClassVar[dict[str, Any]] = {"needs_map": False}
+    Config: ClassVar[type] = PluginConfig
 
     def keep_indices(self, path: np.ndarray, geomap: GeoMap | None = None) -> np.ndarray:
         return np.arange(len(_check_path(path)))

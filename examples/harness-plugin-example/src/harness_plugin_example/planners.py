@@ -19,6 +19,7 @@ from typing import Any, ClassVar
 import numpy as np
 from harness.planning import segment_in_water
 from harness_plugins.planners.base import GraphPlanner
+from harness_plugins.planners.graph import GridConfig
 
 
 class ThetaStarPlanner(GraphPlanner):
@@ -28,9 +29,9 @@ class ThetaStarPlanner(GraphPlanner):
     capabilities: ClassVar[dict[str, Any]] = {"precompute": "none", "weights": "length",
                                               "any_angle": True}
 
-    def __init__(self, nodes_x: int = 100, nodes_y: int | None = None,
-                 spacing_deg: float | None = None, connect_cells: int = 2) -> None:
-        super().__init__(nodes_x, nodes_y, spacing_deg, connect_cells)
+    #: the grid's parameters (nodes_x, nodes_y, spacing_deg, connect_cells), documented and
+    #: checked by the built-in GridConfig; no penalties (Theta* uses plain lengths)
+    Config: ClassVar[type] = GridConfig
 
     def _prepare_search(self) -> None:
         g = self.graph

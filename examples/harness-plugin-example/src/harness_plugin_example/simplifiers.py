@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import heapq
 import math
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
+from harness.config import PluginConfig, check_number, configure, hp
 from harness.errors import ConfigError
 from harness.maps import GeoMap
 from harness.planning import Simplifier, segment_in_water
@@ -26,23 +28,30 @@ def _area(p: np.ndarray, a: int, b: int, c: int) -> float:
     return 0.5 * abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0))
 
 
+@dataclass
+class VisvalingamConfig(PluginConfig):
+    """``visvalingam``'s parameters (``harness list --params visvalingam`` shows them)."""
+
+    tolerance: float = hp(0.001, "degrees: points whose effective area is below "
+                                 "tolerance^2 / 2 are removed (>= 0)")
+    land_aware: bool = hp(True, "with the map, keep a point whose removal makes a chord cross land")
+
+    def __post_init__(self) -> None:
+        self.tolerance = check_number("tolerance", self.tolerance, low=0.0, strict=False)
+
+
 class VisvalingamWhyatt(Simplifier):
     """Visvalingam–Whyatt: drop the points of smallest effective area (land-aware with a map)."""
 
     name: ClassVar[str] = "visvalingam"
     capabilities: ClassVar[dict[str, Any]] = {"needs_map": False}
+    Config: ClassVar[type] = VisvalingamConfig
 
-    def __init__(self, tolerance: float = 0.001, land_aware: bool = True) -> None:
-        try:
-            tol = float(tolerance)
-        except (TypeError, ValueError):
-            raise ConfigError(f"simplifier 'visvalingam': tolerance must be a number of degrees, "
-                              f"got {tolerance!r}") from None
-        if not (tol >= 0 and math.isfinite(tol)):
-            raise ConfigError(f"simplifier 'visvalingam': tolerance must be >= 0, got {tolerance!r}")
-        self.tolerance = tol
-        self.min_area = 0.5 * tol * tol
-        self.land_aware = bool(land_aware)
+    def __init__(self, *args: Any, **params: Any) -> None:
+        c = self.config = configure(self, "simplifier", args, params)
+        self.tolerance = c.tolerance
+        self.min_area = 0.5 * c.tolerance * c.tolerance
+        self.land_aware = c.land_aware
 
     def keep_indices(self, path: np.ndarray, geomap: GeoMap | None = None) -> np.ndarray:
         p = np.asarray(path, dtype=float)
