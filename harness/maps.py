@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from harness import cache
+from harness.config import PluginConfig
 from harness.errors import CacheError, ConfigError, MapError
 
 log = logging.getLogger(__name__)
@@ -165,13 +166,17 @@ def raster_shape(bbox: tuple[float, float, float, float], resolution: float,
 class MapSource:
     """Base class of map plugins.
 
-    Subclasses set ``name``, ``capabilities = {"env_kind": "nav" | "grid"}``, take their
-    parameters as keyword arguments in ``__init__`` and implement :meth:`build`.
+    Subclasses set ``name``, ``capabilities = {"env_kind": "nav" | "grid"}``, declare their
+    parameters as a ``Config`` dataclass (:mod:`harness.config`: ``hp()`` fields,
+    ``__post_init__`` checks), build it in ``__init__`` with
+    ``configure(self, "map", args, params)`` and implement :meth:`build`.
     :meth:`load` adds the on-disk cache when :meth:`cache_key` returns a key.
     """
 
     name: ClassVar[str] = ""
     capabilities: ClassVar[dict[str, Any]] = {"env_kind": "nav"}
+    #: the parameters (none here); see :mod:`harness.config`
+    Config: ClassVar[type] = PluginConfig
 
     def build(self) -> GeoMap:
         raise NotImplementedError

@@ -12,6 +12,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from harness.config import PluginConfig
 from harness.maps import GeoMap
 
 
@@ -34,13 +35,16 @@ class PlanResult:
 class PathPlanner:
     """Base class of path-planner plugins.
 
-    ``__init__`` takes the planner's parameters (keywords). :meth:`prepare` builds what
-    the planner needs for one map (graph, tables; may use the disk cache) and is called
-    once per map; :meth:`plan` answers one query and must be cheap.
+    ``__init__`` takes the planner's parameters (keywords), declared as a ``Config``
+    dataclass (:mod:`harness.config`). :meth:`prepare` builds what the planner needs for one
+    map (graph, tables; may use the disk cache) and is called once per map; :meth:`plan`
+    answers one query and must be cheap.
     """
 
     name: ClassVar[str] = ""
     capabilities: ClassVar[dict[str, Any]] = {}
+    #: the parameters (none here); see :mod:`harness.config`
+    Config: ClassVar[type] = PluginConfig
 
     def prepare(self, geomap: GeoMap) -> PathPlanner:
         raise NotImplementedError
@@ -50,10 +54,13 @@ class PathPlanner:
 
 
 class Simplifier:
-    """Base class of path-simplifier plugins: keep a subsequence of a path."""
+    """Base class of path-simplifier plugins: keep a subsequence of a path. Parameters: a
+    ``Config`` dataclass, as for planners (:mod:`harness.config`)."""
 
     name: ClassVar[str] = ""
     capabilities: ClassVar[dict[str, Any]] = {}
+    #: the parameters (none here); see :mod:`harness.config`
+    Config: ClassVar[type] = PluginConfig
 
     def simplify(self, path: np.ndarray, geomap: GeoMap | None = None) -> np.ndarray:
         """Return the kept points (a subsequence of ``path``, same first and last)."""

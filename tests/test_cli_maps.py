@@ -81,7 +81,7 @@ def _bad(argv: list[str], capsys: pytest.CaptureFixture, match: str) -> None:
     (["gshhs"], "needs a bounding box"),
     (["halifax", "--resolution", "0"], "positive"),
     (["halifax", "--resolution", "-0.001"], "positive"),
-    (["halifax", "--param", "resolution=abc"], "not a number"),
+    (["halifax", "--param", "resolution=abc"], "resolution must be a number"),
     (["halifax", "--resolution", "0.000001"], "exceeds the limit"),
     (["gshhs", "--param", "bbox=-63.3,-63.2,45.0,45.1", "--resolution", "0.001"], "no water"),
     (["halifax", "--param", "colour=red"], "no parameter 'colour'"),

@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import functools
 import importlib.util
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
+from harness.config import PluginConfig, configure, hp
 from harness.errors import MapError
 from harness.maps import DEFAULT_MAX_PIXELS, GeoMap, MapSource, check_bbox, raster_shape
 
@@ -138,20 +140,34 @@ def rasterize_gshhs(bbox: tuple[float, float, float, float], resolution: float,
     return GeoMap(land, bbox, float(resolution), name)
 
 
+@dataclass
+class GshhsConfig(PluginConfig):
+    """``gshhs``'s parameters: the box and the raster."""
+
+    bbox: Any = hp(None, "lon_min,lon_max,lat_min,lat_max (required; a string or a list)")
+    resolution: float = hp(DEFAULT_RESOLUTION, "degrees per pixel (> 0)")
+    max_pixels: int = hp(DEFAULT_MAX_PIXELS, "largest raster, in pixels")
+
+    def __post_init__(self) -> None:
+        if self.bbox is None:
+            raise MapError("map 'gshhs' needs a bounding box: --param bbox=lon_min,lon_max,lat_min,lat_max")
+        self.bbox = check_bbox(self.bbox)
+        raster_shape(self.bbox, self.resolution, self.max_pixels)  # validate now, not at build time
+
+
 class Gshhs(MapSource):
     """Any bounding box from the GSHHG full-resolution shorelines."""
 
     name: ClassVar[str] = "gshhs"
     capabilities: ClassVar[dict[str, Any]] = {"env_kind": "nav"}
+    Config: ClassVar[type] = GshhsConfig
 
-    def __init__(self, bbox: Any = None, resolution: float = DEFAULT_RESOLUTION,
-                 max_pixels: int = DEFAULT_MAX_PIXELS):
-        if bbox is None:
-            raise MapError("map 'gshhs' needs a bounding box: --param bbox=lon_min,lon_max,lat_min,lat_max")
-        self.bbox = check_bbox(bbox)
-        self.max_pixels = int(max_pixels)
-        raster_shape(self.bbox, resolution, self.max_pixels)  # validate now, not at build time
-        self.resolution = float(resolution)
+    def __init__(self, *args: Any, **params: Any):
+        c = configure(self, "map", args, params)
+        self.config = c
+        self.bbox = c.bbox
+        self.max_pixels = int(c.max_pixels)
+        self.resolution = float(c.resolution)
 
     def build(self) -> GeoMap:
         return rasterize_gshhs(self.bbox, self.resolution, self.max_pixels, self.name)
@@ -162,21 +178,40 @@ class Gshhs(MapSource):
                 "version": RASTER_VERSION}
 
 
-class _FixedBox(Gshhs):
+@dataclass
+class FixedBoxConfig(PluginConfig):
+    """A fixed-box GSHHG map's parameters (``halifax``, ``montreal``): the raster only."""
+
+    resolution: float = hp(DEFAULT_RESOLUTION, "degrees per pixel (> 0)")
+    max_pixels: int = hp(DEFAULT_MAX_PIXELS, "largest raster, in pixels")
+
+    def __post_init__(self) -> None:
+        raster_shape((0.0, 1.0, 0.0, 1.0), self.resolution, 2**62)  # checks the number only
+
+
+class FixedBoxMap(Gshhs):
+    """Base of the GSHHG maps of one fixed box (``default_bbox``); parameters: the raster's."""
+
     default_bbox: ClassVar[tuple[float, float, float, float]]
+    Config: ClassVar[type] = FixedBoxConfig
 
-    def __init__(self, resolution: float = DEFAULT_RESOLUTION, max_pixels: int = DEFAULT_MAX_PIXELS):
-        super().__init__(self.default_bbox, resolution, max_pixels)
+    def __init__(self, *args: Any, **params: Any):
+        c = configure(self, "map", args, params)
+        self.config = c
+        self.bbox = check_bbox(self.default_bbox)
+        self.max_pixels = int(c.max_pixels)
+        raster_shape(self.bbox, c.resolution, self.max_pixels)
+        self.resolution = float(c.resolution)
 
 
-class Halifax(_FixedBox):
+class Halifax(FixedBoxMap):
     """Halifax harbour, the paper's training map (lon -63.69..-63.49, lat 44.58..44.73), GSHHG."""
 
     name: ClassVar[str] = "halifax"
     default_bbox = HALIFAX_BBOX
 
 
-class Montreal(_FixedBox):
+class Montreal(FixedBoxMap):
     """Montreal and the St. Lawrence, the paper's unseen test map (lon -74.10..-73.70, lat 45.30..45.50), GSHHG."""
 
     name: ClassVar[str] = "montreal"

@@ -10,11 +10,13 @@ is bright). ``land_is="light"`` (default) makes bright pixels land, e.g. a 0/1 o
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
+from harness.config import PluginConfig, configure, hp
 from harness.errors import MapError
 from harness.maps import DEFAULT_MAX_PIXELS, GeoMap, MapSource, check_bbox, raster_shape
 
@@ -49,34 +51,51 @@ def read_mask_values(path: Path) -> np.ndarray:
     return img.astype(np.float64) / scale
 
 
+@dataclass
+class ImageConfig(PluginConfig):
+    """``image``'s parameters: the file, where it lies and how to read it."""
+
+    path: str | None = hp(None, "the PNG / JPEG / TIFF image or .npy array (required)")
+    bbox: Any = hp(None, "lon_min,lon_max,lat_min,lat_max the image covers (required)")
+    resolution: float | None = hp(None, "degrees per pixel to resample to (default: the "
+                                        "image's own pixels, which must be square)")
+    threshold: float = hp(0.5, "brightness (0..1) above which a pixel is light")
+    land_is: str = hp("light", "which pixels are land: light or dark")
+    max_pixels: int = hp(DEFAULT_MAX_PIXELS, "largest raster, in pixels")
+
+    def __post_init__(self) -> None:
+        if not self.path:
+            raise MapError("map 'image' needs a file: --param path=FILE.png (or .npy)")
+        if self.bbox is None:
+            raise MapError("map 'image' needs the file's bounding box: "
+                           "--param bbox=lon_min,lon_max,lat_min,lat_max")
+        if self.land_is not in ("light", "dark"):
+            raise MapError(f"land_is must be 'light' or 'dark', got {self.land_is!r}")
+        try:
+            self.threshold = float(self.threshold)
+        except (TypeError, ValueError):
+            raise MapError(f"threshold must be a number, got {self.threshold!r}") from None
+        self.bbox = check_bbox(self.bbox)
+        if self.resolution is not None:
+            raster_shape(self.bbox, self.resolution, int(self.max_pixels))
+            self.resolution = float(self.resolution)
+
+
 class ImageMap(MapSource):
     """Land mask from a PNG or .npy file placed on a given bounding box."""
 
     name: ClassVar[str] = "image"
     capabilities: ClassVar[dict[str, Any]] = {"env_kind": "nav"}
+    Config: ClassVar[type] = ImageConfig
 
-    def __init__(self, path: str | None = None, bbox: Any = None, resolution: float | None = None,
-                 threshold: float = 0.5, land_is: str = "light",
-                 max_pixels: int = DEFAULT_MAX_PIXELS):
-        if not path:
-            raise MapError("map 'image' needs a file: --param path=FILE.png (or .npy)")
-        if bbox is None:
-            raise MapError("map 'image' needs the file's bounding box: "
-                           "--param bbox=lon_min,lon_max,lat_min,lat_max")
-        if land_is not in ("light", "dark"):
-            raise MapError(f"land_is must be 'light' or 'dark', got {land_is!r}")
-        try:
-            self.threshold = float(threshold)
-        except (TypeError, ValueError):
-            raise MapError(f"threshold must be a number, got {threshold!r}") from None
-        self.path = Path(str(path)).expanduser()
-        self.bbox = check_bbox(bbox)
-        self.max_pixels = int(max_pixels)
-        self.resolution = None
-        if resolution is not None:
-            raster_shape(self.bbox, resolution, self.max_pixels)
-            self.resolution = float(resolution)
-        self.land_is = land_is
+    def __init__(self, *args: Any, **params: Any):
+        c = self.config = configure(self, "map", args, params)
+        self.threshold = c.threshold
+        self.path = Path(str(c.path)).expanduser()
+        self.bbox = c.bbox
+        self.max_pixels = int(c.max_pixels)
+        self.resolution = c.resolution
+        self.land_is = c.land_is
 
     def build(self) -> GeoMap:
         import cv2

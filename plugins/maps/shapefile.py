@@ -10,11 +10,13 @@ cut out (a hole covered by another polygon stays land).
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
+from harness.config import PluginConfig, configure, hp
 from harness.errors import MapError
 from harness.maps import DEFAULT_MAX_PIXELS, GeoMap, MapSource, check_bbox, raster_shape
 
@@ -179,26 +181,43 @@ def polygons_bbox(polys: list[Polygon]) -> tuple[float, float, float, float]:
     return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
 
 
+@dataclass
+class ShapefileConfig(PluginConfig):
+    """``shapefile``'s parameters: the file, its CRS and the raster."""
+
+    path: str | None = hp(None, "the ESRI shapefile (.shp) or GeoJSON file of land polygons "
+                                "(required)")
+    bbox: Any = hp(None, "lon_min,lon_max,lat_min,lat_max to rasterise (default: the "
+                         "polygons' extent)")
+    resolution: float = hp(DEFAULT_RESOLUTION, "degrees per pixel (> 0)")
+    crs: str | None = hp(None, "the file's CRS when it names none (e.g. EPSG:32620)")
+    max_pixels: int = hp(DEFAULT_MAX_PIXELS, "largest raster, in pixels")
+
+    def __post_init__(self) -> None:
+        if not self.path:
+            raise MapError("map 'shapefile' needs a file: --param path=FILE.shp (or .geojson)")
+        self.bbox = None if self.bbox is None else check_bbox(self.bbox)
+        self.crs = None if self.crs is None else str(self.crs)
+        if self.bbox is not None:
+            raster_shape(self.bbox, self.resolution, int(self.max_pixels))
+        else:
+            raster_shape((0.0, 1.0, 0.0, 1.0), self.resolution, 2**62)  # checks the number only
+
+
 class ShapefileMap(MapSource):
     """Land polygons from an ESRI shapefile or GeoJSON file (any CRS), rasterised over a box."""
 
     name: ClassVar[str] = "shapefile"
     capabilities: ClassVar[dict[str, Any]] = {"env_kind": "nav"}
+    Config: ClassVar[type] = ShapefileConfig
 
-    def __init__(self, path: str | None = None, bbox: Any = None,
-                 resolution: float = DEFAULT_RESOLUTION, crs: str | None = None,
-                 max_pixels: int = DEFAULT_MAX_PIXELS):
-        if not path:
-            raise MapError("map 'shapefile' needs a file: --param path=FILE.shp (or .geojson)")
-        self.path = Path(str(path)).expanduser()
-        self.bbox = None if bbox is None else check_bbox(bbox)
-        self.crs = None if crs is None else str(crs)
-        self.max_pixels = int(max_pixels)
-        if self.bbox is not None:
-            raster_shape(self.bbox, resolution, self.max_pixels)
-        else:
-            raster_shape((0.0, 1.0, 0.0, 1.0), resolution, 2**62)  # checks the number only
-        self.resolution = float(resolution)
+    def __init__(self, *args: Any, **params: Any):
+        c = self.config = configure(self, "map", args, params)
+        self.path = Path(str(c.path)).expanduser()
+        self.bbox = c.bbox
+        self.crs = c.crs
+        self.max_pixels = int(c.max_pixels)
+        self.resolution = float(c.resolution)
 
     def build(self) -> GeoMap:
         polys = load_polygons(self.path, self.crs)

@@ -14,11 +14,13 @@ centre at x = col + 0.5, y = 9.5 - row.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 from scipy import ndimage
 
+from harness.config import PluginConfig, configure, hp
 from harness.errors import ConfigError
 from harness.maps import GeoMap, MapSource
 
@@ -68,19 +70,32 @@ def _diagonal(rng: np.random.Generator) -> np.ndarray:
     return walls
 
 
+@dataclass
+class ToyConfig(PluginConfig):
+    """A grid map's parameter: which layout of the family."""
+
+    seed: int = hp(0, "the layout: the family's generator seeded with it (>= 0)")
+
+    def __post_init__(self) -> None:
+        try:
+            seed = int(self.seed)
+        except (TypeError, ValueError):
+            raise ConfigError(f"seed must be an integer, got {self.seed!r}") from None
+        if seed < 0:
+            raise ConfigError(f"seed must be >= 0, got {self.seed}")
+        self.seed = seed
+
+
 class ToyMap(MapSource):
     """Base of the 10 x 10 grid maps; subclasses set ``name`` and ``_draw``."""
 
     capabilities: ClassVar[dict[str, Any]] = {"env_kind": "grid"}
     size: ClassVar[int] = SIZE
+    Config: ClassVar[type] = ToyConfig
 
-    def __init__(self, seed: int = 0):
-        try:
-            self.seed = int(seed)
-        except (TypeError, ValueError):
-            raise ConfigError(f"map {self.name!r}: seed must be an integer, got {seed!r}") from None
-        if self.seed < 0:
-            raise ConfigError(f"map {self.name!r}: seed must be >= 0, got {seed}")
+    def __init__(self, *args: Any, **params: Any):
+        self.config = configure(self, "map", args, params)
+        self.seed = self.config.seed
 
     @staticmethod
     def _draw(rng: np.random.Generator) -> np.ndarray:
