@@ -21,12 +21,12 @@ pipeline: HER relabels, then every original and relabelled transition is rotated
 from __future__ import annotations
 
 import difflib
-import inspect
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
+from harness.config import PluginConfig, plugin_param_names
 from harness.errors import ConfigError
 
 
@@ -86,11 +86,15 @@ class Augmentation(Protocol):
 
 
 class BaseAugmentation:
-    """Convenience base: stores the episode unchanged, no sample transform."""
+    """Convenience base: stores the episode unchanged, no sample transform. Parameters: a
+    ``Config`` dataclass built in ``__init__`` by ``configure(self, "augmentation", args,
+    params)`` (:mod:`harness.config`)."""
 
     name: ClassVar[str] = ""
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"}}
     stage: ClassVar[int] = 10
+    #: the parameters (none here); see :mod:`harness.config`
+    Config: ClassVar[type] = PluginConfig
 
     def bind(self, env: Any) -> None:
         return None
@@ -141,8 +145,7 @@ class Composed(BaseAugmentation):
 
 
 def _accepted(cls: type) -> list[str]:
-    sig = inspect.signature(cls)
-    return [p for p in sig.parameters if p != "self"]
+    return plugin_param_names(cls) or []
 
 
 def make_augmentation(spec: str | Augmentation | None = "none", **params: Any) -> Augmentation:

@@ -16,12 +16,14 @@ from __future__ import annotations
 import math
 import operator
 import random
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from harness.config import PluginConfig, build_config, hp
 from harness.envs.render import render_grid_frame
 from harness.envs.views import GRID_AGENT, GRID_FREE, GRID_TARGET, GRID_WALL
 from harness.errors import ConfigError, HarnessError
@@ -34,6 +36,62 @@ FREE, WALL, AGENT, TARGET = GRID_FREE, GRID_WALL, GRID_AGENT, GRID_TARGET
 ACTION_NAMES = ("up", "down", "left", "right")
 ACTION_DIRECTIONS = np.array([(0, 1), (0, -1), (-1, 0), (1, 0)], dtype=np.float64)
 _MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))
+
+
+#: render modes of the grid world
+RENDER_MODES = ("rgb_array",)
+#: the reward settings, in the order of ``GridWorldEnv.rewards``
+REWARD_KEYS = ("reward_target", "reward_wall", "shaping", "reward_step")
+
+
+@dataclass
+class GridSettings(PluginConfig):
+    """The scalar settings of ``harness/GridWorld-v0`` (:mod:`harness.config` style:
+    documented fields, checked in ``__post_init__``; ``harness list --params GridWorld-v0``)."""
+
+    resample_layout: bool = hp(True, "draw a new layout of the map's family every episode "
+                                     "(False: keep the map's own layout)")
+    max_steps: int = hp(50, "steps before an episode times out (>= 1)")
+    reward_target: float = hp(1.0, "reward on reaching the target")
+    reward_wall: float = hp(-1.0, "reward on hitting a wall or leaving the field")
+    shaping: float = hp(0.1, "reward per cell of distance gained towards the target")
+    reward_step: float = hp(0.0, "reward added to every step")
+    render_mode: str | None = hp(None, "None or rgb_array")
+    seed: int | None = hp(None, "default seed of the first reset (>= 0)")
+
+    def __post_init__(self) -> None:
+        if self.render_mode is not None and self.render_mode not in RENDER_MODES:
+            raise ConfigError(f"render_mode must be None or 'rgb_array', got {self.render_mode!r}")
+        try:
+            max_steps = operator.index(self.max_steps)
+        except TypeError:
+            raise ConfigError(f"max_steps must be an integer, got {self.max_steps!r}") from None
+        if max_steps < 1:
+            raise ConfigError(f"max_steps must be >= 1, got {self.max_steps}")
+        self.max_steps = max_steps
+        for k in REWARD_KEYS:
+            v = getattr(self, k)
+            try:
+                fv = float(v)
+            except (TypeError, ValueError):
+                fv = math.nan
+            if not math.isfinite(fv):
+                raise ConfigError(f"{k} must be a finite number, got {v!r}")
+            setattr(self, k, fv)
+        seed = self.seed
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))
+                                 or seed < 0):
+            raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
+        self.seed = None if seed is None else int(seed)
+
+    @classmethod
+    def check(cls, **settings: Any) -> GridSettings:
+        """The settings checked as the env takes them (keyword names as its ``__init__``);
+        :class:`ConfigError` naming the first bad one."""
+        return build_config(cls, settings, "env", name_errors=False)
+
+
+_DEFAULTS = GridSettings()
 
 
 def _check_layout(layout: Any) -> np.ndarray:
@@ -49,45 +107,31 @@ def _check_layout(layout: Any) -> np.ndarray:
 class GridWorldEnv(gym.Env):
     """The paper's 10 x 10 grid world with walls (``harness/GridWorld-v0``)."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 4}
 
     def __init__(
         self,
         map: str | MapSource | GeoMap = "toy-horizontal",
         map_params: dict[str, Any] | None = None,
         layout: Any = None,
-        resample_layout: bool = True,
-        max_steps: int = 50,
-        reward_target: float = 1.0,
-        reward_wall: float = -1.0,
-        shaping: float = 0.1,
-        reward_step: float = 0.0,
-        render_mode: str | None = None,
-        seed: int | None = None,
+        resample_layout: bool = _DEFAULTS.resample_layout,
+        max_steps: int = _DEFAULTS.max_steps,
+        reward_target: float = _DEFAULTS.reward_target,
+        reward_wall: float = _DEFAULTS.reward_wall,
+        shaping: float = _DEFAULTS.shaping,
+        reward_step: float = _DEFAULTS.reward_step,
+        render_mode: str | None = _DEFAULTS.render_mode,
+        seed: int | None = _DEFAULTS.seed,
     ):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.render_mode = render_mode
-        try:
-            self.max_steps = operator.index(max_steps)
-        except TypeError:
-            raise ConfigError(f"max_steps must be an integer, got {max_steps!r}") from None
-        if self.max_steps < 1:
-            raise ConfigError(f"max_steps must be >= 1, got {max_steps}")
-        self.rewards = {}
-        for k, v in dict(reward_target=reward_target, reward_wall=reward_wall, shaping=shaping,
-                         reward_step=reward_step).items():
-            try:
-                fv = float(v)
-            except (TypeError, ValueError):
-                fv = math.nan
-            if not math.isfinite(fv):
-                raise ConfigError(f"{k} must be a finite number, got {v!r}")
-            self.rewards[k] = fv
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))
-                                 or seed < 0):
-            raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
-        self._default_seed = None if seed is None else int(seed)
+        self.settings: GridSettings = GridSettings.check(
+            resample_layout=resample_layout, max_steps=max_steps, reward_target=reward_target,
+            reward_wall=reward_wall, shaping=shaping, reward_step=reward_step,
+            render_mode=render_mode, seed=seed)
+        cfg = self.settings
+        self.render_mode = cfg.render_mode
+        self.max_steps = cfg.max_steps
+        self.rewards = {k: getattr(cfg, k) for k in REWARD_KEYS}
+        self._default_seed = cfg.seed
 
         # -- layouts -----------------------------------------------------------------------
         self.map_name = ""
@@ -103,7 +147,7 @@ class GridWorldEnv(gym.Env):
             source = self._resolve_source(map, map_params)
             self.map_name = getattr(source, "name", "") or type(source).__name__
             gen = getattr(source, "generate", None)
-            if resample_layout and callable(gen):
+            if cfg.resample_layout and callable(gen):
                 self._generator = gen
             else:
                 self._fixed = _check_layout(source.load().land)

@@ -12,15 +12,30 @@ reward and termination (``env.evaluate_transition``). The originals are kept, so
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from harness.augment import BaseAugmentation, Transition
+from harness.config import PluginConfig, configure, hp
 from harness.errors import ConfigError
 
 #: outcomes whose position makes no sense as a goal
 COLLISIONS = frozenset({"hit_land", "hit_obstacle"})
+
+
+@dataclass
+class HERConfig(PluginConfig):
+    """``her``'s parameters."""
+
+    k: int = hp(4, "goals relabelled per real transition (>= 1): up to 1 + k stored per step")
+    seed: int | None = hp(0, "seed of the goal draws")
+
+    def __post_init__(self) -> None:
+        k = self.k
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ConfigError(f"k must be a positive integer, got {k!r}")
 
 
 class HER(BaseAugmentation):
@@ -29,12 +44,12 @@ class HER(BaseAugmentation):
     name: ClassVar[str] = "her"
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"}}
     stage: ClassVar[int] = 0
+    Config: ClassVar[type] = HERConfig
 
-    def __init__(self, k: int = 4, seed: int = 0):
-        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-            raise ConfigError(f"augmentation 'her': k must be a positive integer, got {k!r}")
-        self.k = k
-        self.rng = np.random.default_rng(seed)
+    def __init__(self, *args: Any, **params: Any):
+        self.config = configure(self, "augmentation", args, params)
+        self.k = self.config.k
+        self.rng = np.random.default_rng(self.config.seed)
 
     def augment(self, episode: Sequence[Transition], env: Any) -> list[Transition]:
         u = env.unwrapped

@@ -11,6 +11,7 @@ times more environment steps. In expectation both train on the same distribution
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -25,9 +26,22 @@ from harness.augment import (
     transform_obs,
     transform_transition,
 )
+from harness.config import PluginConfig, configure, hp
 from harness.errors import ConfigError
 
 MODES = ("store", "sample")
+
+
+@dataclass
+class SymmetryConfig(PluginConfig):
+    """The symmetry augmentations' parameter."""
+
+    mode: str = hp("store", "store: each transition with its transformed copies; sample: "
+                            "stored once, one random symmetry per sampled transition")
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ConfigError(f"mode must be 'store' or 'sample', got {self.mode!r}")
 
 
 class SymmetryAugmentation(BaseAugmentation):
@@ -36,12 +50,11 @@ class SymmetryAugmentation(BaseAugmentation):
     stage: ClassVar[int] = 10
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"}}
     symmetries: ClassVar[tuple[Symmetry, ...]] = ((False, 0),)
+    Config: ClassVar[type] = SymmetryConfig
 
-    def __init__(self, mode: str = "store"):
-        if mode not in MODES:
-            raise ConfigError(f"augmentation {self.name!r}: mode must be 'store' or 'sample', "
-                              f"got {mode!r}")
-        self.mode = mode
+    def __init__(self, *args: Any, **params: Any):
+        self.config = configure(self, "augmentation", args, params)
+        self.mode = self.config.mode
         self.geom: ActionGeometry | None = None
 
     def bind(self, env: Any) -> None:

@@ -11,6 +11,7 @@ quarter_turns=0)`` (east-west) or ``(True, 2)`` (north-south).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -24,6 +25,7 @@ from harness.augment import (
     transform_obs,
     transform_transition,
 )
+from harness.config import PluginConfig, check_choice, configure, hp
 from harness.errors import ConfigError
 
 AXES: dict[str, tuple[Symmetry, ...]] = {
@@ -34,21 +36,31 @@ AXES: dict[str, tuple[Symmetry, ...]] = {
 MODES = ("store", "sample")
 
 
+@dataclass
+class MirrorConfig(PluginConfig):
+    """``mirror``'s parameters (``harness list --params mirror`` shows them)."""
+
+    axes: str = hp("both", "which reflections: east-west, north-south or both")
+    mode: str = hp("store", "store: the mirrored copies are stored; sample: one drawn per "
+                            "sampled transition")
+
+    def __post_init__(self) -> None:
+        check_choice(None, "axes", self.axes, tuple(AXES))
+        check_choice(None, "mode", self.mode, MODES)
+
+
 class Mirror(BaseAugmentation):
     """Mirror transitions east-west and/or north-south (state, next state and action)."""
 
     name: ClassVar[str] = "mirror"
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"}}
     stage: ClassVar[int] = 10
+    Config: ClassVar[type] = MirrorConfig
 
-    def __init__(self, axes: str = "both", mode: str = "store") -> None:
-        if axes not in AXES:
-            raise ConfigError(f"augmentation 'mirror': axes must be one of {', '.join(AXES)}, "
-                              f"got {axes!r}")
-        if mode not in MODES:
-            raise ConfigError(f"augmentation 'mirror': mode must be 'store' or 'sample', got {mode!r}")
-        self.axes, self.mode = axes, mode
-        self.symmetries = AXES[axes]
+    def __init__(self, *args: Any, **params: Any) -> None:
+        c = self.config = configure(self, "augmentation", args, params)
+        self.axes, self.mode = c.axes, c.mode
+        self.symmetries = AXES[c.axes]
         self.geom: ActionGeometry | None = None
 
     def bind(self, env: Any) -> None:
