@@ -148,21 +148,13 @@ def _accepted(cls: type) -> list[str]:
     return plugin_param_names(cls) or []
 
 
-def make_augmentation(spec: str | Augmentation | None = "none", **params: Any) -> Augmentation:
-    """Build an augmentation from a registry name or a composition ``"a+b"``.
-
-    ``params`` go to the parts that accept them: ``k=4`` reaches ``her``; a prefix selects one
-    part explicitly (``**{"her.k": 4}``). A parameter no part accepts is a :class:`ConfigError`.
-    An :class:`Augmentation` instance is returned as is; ``None`` means ``"none"``.
-    """
+def augmentation_parts(spec: str, params: Mapping[str, Any] | None = None
+                       ) -> dict[str, dict[str, Any]]:
+    """The parts of an augmentation spec (``"a+b"``) with the parameters each one gets:
+    ``k=4`` reaches the parts that accept ``k``; a prefix selects one part explicitly
+    (``{"her.k": 4}``). A parameter no part accepts is a :class:`ConfigError`."""
     from harness.registry import get_registry
 
-    if spec is None:
-        spec = "none"
-    if not isinstance(spec, str):
-        if params:
-            raise ConfigError("augmentation parameters given with an augmentation instance")
-        return spec
     names = [n.strip() for n in spec.split("+") if n.strip()]
     if not names:
         raise ConfigError(f"empty augmentation {spec!r}; use e.g. 'none', 'sar' or 'sar+her'")
@@ -171,7 +163,7 @@ def make_augmentation(spec: str | Augmentation | None = "none", **params: Any) -
     reg = get_registry()
     classes = {n: reg.get("augmentation", n) for n in names}
     per_part: dict[str, dict[str, Any]] = {n: {} for n in names}
-    for key, value in params.items():
+    for key, value in (params or {}).items():
         if "." in key:
             part, _, pname = key.partition(".")
             if part not in classes:
@@ -191,7 +183,28 @@ def make_augmentation(spec: str | Augmentation | None = "none", **params: Any) -
                               f"accepted: {', '.join(valid) or '(none)'}{hint}")
         for t in targets:
             per_part[t][pname] = value
-    parts = [reg.create("augmentation", n, **per_part[n]) for n in names]
+    return per_part
+
+
+def make_augmentation(spec: str | Augmentation | None = "none", **params: Any) -> Augmentation:
+    """Build an augmentation from a registry name or a composition ``"a+b"``.
+
+    ``params`` go to the parts that accept them (:func:`augmentation_parts`): ``k=4``
+    reaches ``her``; a prefix selects one part explicitly (``**{"her.k": 4}``). A parameter
+    no part accepts is a :class:`ConfigError`. An :class:`Augmentation` instance is returned
+    as is; ``None`` means ``"none"``.
+    """
+    from harness.registry import get_registry
+
+    if spec is None:
+        spec = "none"
+    if not isinstance(spec, str):
+        if params:
+            raise ConfigError("augmentation parameters given with an augmentation instance")
+        return spec
+    per_part = augmentation_parts(spec, params)
+    reg = get_registry()
+    parts = [reg.create("augmentation", n, **p) for n, p in per_part.items()]
     return parts[0] if len(parts) == 1 else Composed(parts)
 
 

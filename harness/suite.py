@@ -1,4 +1,5 @@
-"""Suite files: schema, validation (with file and line in every error) and expansion into cells.
+"""Suite files: loading and validation (with file and line in every error) and expansion into
+cells; the schema is :mod:`harness.suite_schema` (re-exported here).
 
 A suite crosses agents × augmentations × planner pairs × train maps × env settings × seeds;
 each combination is a *cell*, trained once and evaluated on every test map.
@@ -14,121 +15,31 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError, field_validator
+from pydantic import ValidationError
 
 from harness.errors import ConfigError, HarnessError
+from harness.suite_schema import (
+    MAX_BATCHES,
+    MAX_PLANS,
+    MAX_UPDATES_PER_STEP,
+    AgentSpec,
+    EvaluateSpec,
+    PlannerPair,
+    PluginRef,
+    Suite,
+    TrainOverride,
+    TrainSpec,
+    as_ref,
+)
 
-# ----------------------------------------------------------------------------- schema
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-#: largest budgets one suite entry may ask for (docs: README "Limits and errors"); the paper
-#: needs 40 batches x 1,100 plans per cell and 10,000 evaluation plans
-MAX_BATCHES = 10_000
-MAX_PLANS = 1_000_000
-MAX_UPDATES_PER_STEP = 1_000.0
-
-
-class TrainOverride(_Strict):
-    """Per-agent changes to the suite's ``train`` budget (any subset of its fields)."""
-
-    batches: StrictInt | None = Field(None, ge=1, le=MAX_BATCHES)
-    plans: StrictInt | None = Field(None, ge=1, le=MAX_PLANS)
-    test_plans: StrictInt | None = Field(None, ge=1, le=MAX_PLANS)
-    updates_per_step: float | None = Field(None, gt=0, le=MAX_UPDATES_PER_STEP, allow_inf_nan=False)
-
-    def apply(self, base: TrainSpec) -> TrainSpec:
-        return base.model_copy(update=self.model_dump(exclude_none=True))
-
-
-class TrainSpec(_Strict):
-    batches: StrictInt = Field(2, ge=1, le=MAX_BATCHES,
-                               description="training batches; the best by test RATD is kept")
-    plans: StrictInt = Field(200, ge=1, le=MAX_PLANS, description="training plans per batch (paper: 1000)")
-    test_plans: StrictInt = Field(50, ge=1, le=MAX_PLANS,
-                                  description="test plans after each batch (paper: 100)")
-    updates_per_step: float = Field(1.0, gt=0, le=MAX_UPDATES_PER_STEP, allow_inf_nan=False,
-                                    description="gradient updates per env step")
-
-
-class AgentSpec(_Strict):
-    """One agent entry: a registry name, an optional label and parameters."""
-
-    name: str
-    label: str | None = None
-    params: dict[str, Any] = Field(default_factory=dict)
-    env: dict[str, Any] = Field(default_factory=dict)
-    #: restrict this agent to some of the suite's train maps / augmentations (default: all)
-    train_maps: list[str] | None = None
-    augmentations: list[str] | None = None
-    #: this agent's training budget, over the suite's ``train`` (e.g. more plans for the grid world)
-    train: TrainOverride | None = None
-
-    @property
-    def display(self) -> str:
-        return self.label or self.name
-
-
-class PluginRef(_Strict):
-    name: str
-    params: dict[str, Any] = Field(default_factory=dict)
-
-
-class PlannerPair(_Strict):
-    planner: str = "floyd"
-    simplifier: str = "rdp"
-    planner_params: dict[str, Any] = Field(default_factory=dict)
-    simplifier_params: dict[str, Any] = Field(default_factory=dict)
-
-
-class EvaluateSpec(_Strict):
-    plans: StrictInt = Field(500, ge=1, le=MAX_PLANS,
-                             description="evaluation plans per test map (paper: 10,000)")
-
-
-class Suite(_Strict):
-    # a folder name under results/: no path separators, no leading dot ("." or ".." escape)
-    name: str = Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$", max_length=100)
-    description: str = ""
-    seeds: list[StrictInt] = Field(default_factory=lambda: [0], min_length=1)
-    agents: list[AgentSpec] = Field(min_length=1)
-    augmentations: list[str | PluginRef] = Field(default_factory=lambda: ["none"], min_length=1)
-    planners: list[PlannerPair] = Field(default_factory=lambda: [PlannerPair()], min_length=1)
-    train_maps: list[str | PluginRef] = Field(min_length=1)
-    test_maps: list[str | PluginRef] = Field(min_length=1)
-    env: dict[str, Any] = Field(default_factory=dict)
-    train: TrainSpec = Field(default_factory=TrainSpec)
-    evaluate: EvaluateSpec = Field(default_factory=EvaluateSpec)
-
-    @field_validator("seeds", "augmentations", "train_maps", "test_maps", "planners")
-    @classmethod
-    def _no_repeats(cls, items: list[Any]) -> list[Any]:
-        seen: list[str] = []
-        for item in items:
-            key = json.dumps(item.model_dump() if isinstance(item, BaseModel) else item,
-                             sort_keys=True, default=str)
-            if key in seen:
-                raise ValueError(f"{item if not isinstance(item, BaseModel) else key} is listed "
-                                 "twice; each entry must be unique")
-            seen.append(key)
-        return items
-
-    @field_validator("agents")
-    @classmethod
-    def _unique_labels(cls, agents: list[AgentSpec]) -> list[AgentSpec]:
-        labels = [a.display for a in agents]
-        dupes = sorted({x for x in labels if labels.count(x) > 1})
-        if dupes:
-            raise ValueError(f"agent labels must be unique, repeated: {', '.join(dupes)} "
-                             "(give each entry a distinct `label`)")
-        return agents
-
-
-def _ref(item: str | PluginRef) -> PluginRef:
-    return PluginRef(name=item) if isinstance(item, str) else item
+__all__ = [
+    "ENV_MODES", "MAX_BATCHES", "MAX_CELLS", "MAX_PLANS", "MAX_SUITE_BYTES", "MAX_TOTAL_PLANS",
+    "MAX_UPDATES_PER_STEP", "MAX_YAML_DEPTH", "MAX_YAML_NODES", "AgentSpec", "Cell",
+    "EvaluateSpec", "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec", "as_ref",
+    "cell_action_type", "cell_incompatibility", "check_suite_plugins", "count_cells", "env_settings",
+    "expand", "load_suite", "max_cells", "max_total_plans", "multi_env_problem", "parse_suite",
+    "total_plans", "validate_settings",
+]
 
 
 # ----------------------------------------------------------------------------- loading
@@ -358,11 +269,11 @@ def expand(suite: Suite) -> list[Cell]:
     """All cells. A cell is tested on the suite's test maps of its train map's kind (a
     grid-world cell on the toy maps, a real-map cell on the real maps)."""
     cells = []
-    test_maps = [_ref(m) for m in suite.test_maps]
+    test_maps = [as_ref(m) for m in suite.test_maps]
     for agent, aug, pair, tmap, setting, seed in itertools.product(
             suite.agents, suite.augmentations, suite.planners, suite.train_maps,
             env_settings(suite.env), suite.seeds):
-        aug, tmap = _ref(aug), _ref(tmap)
+        aug, tmap = as_ref(aug), as_ref(tmap)
         if agent.train_maps is not None and tmap.name not in agent.train_maps:
             continue
         if agent.augmentations is not None and aug.name not in agent.augmentations:
@@ -392,30 +303,30 @@ def check_suite_plugins(suite: Suite) -> list[str]:
     for agent in suite.agents:
         lookup("agent", agent.name)
     for aug in suite.augmentations:
-        for part in _ref(aug).name.split("+"):
+        for part in as_ref(aug).name.split("+"):
             lookup("augmentation", part)
     for pair in suite.planners:
         lookup("planner", pair.planner)
         lookup("simplifier", pair.simplifier)
     kinds = {}
     for m in [*suite.train_maps, *suite.test_maps]:
-        info = lookup("map", _ref(m).name)
+        info = lookup("map", as_ref(m).name)
         if info:
-            kinds[_ref(m).name] = info.capabilities["env_kind"]
+            kinds[as_ref(m).name] = info.capabilities["env_kind"]
     if problems:
         return problems
     for agent in suite.agents:
         for field_name, pool in (("train_maps", suite.train_maps), ("augmentations", suite.augmentations)):
-            names = {_ref(x).name for x in pool}
+            names = {as_ref(x).name for x in pool}
             extra = sorted(set(getattr(agent, field_name) or []) - names)
             if extra:
                 problems.append(f"agent {agent.display!r}: {field_name} {extra} are not in the "
                                 f"suite's {field_name}")
-    test_kinds = {kinds[_ref(m).name] for m in suite.test_maps}
+    test_kinds = {kinds[as_ref(m).name] for m in suite.test_maps}
     for m in suite.train_maps:
-        if kinds[_ref(m).name] not in test_kinds:
-            kind = "grid-world (toy-*)" if kinds[_ref(m).name] == "grid" else "real"
-            problems.append(f"train map {_ref(m).name!r} is a {kind} map but no test map is; "
+        if kinds[as_ref(m).name] not in test_kinds:
+            kind = "grid-world (toy-*)" if kinds[as_ref(m).name] == "grid" else "real"
+            problems.append(f"train map {as_ref(m).name!r} is a {kind} map but no test map is; "
                             "add a test map of the same kind")
     if problems:
         return problems
@@ -459,20 +370,23 @@ def count_cells(suite: Suite) -> int:
 
 
 def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
-    """Every cell's env settings, agent hyper-parameters and map parameters, checked the way a
-    cell would check them, before anything runs: configs are built, networks and envs are not
-    (maps are loaded — they are cached — so a map without water is refused here)."""
+    """Every cell's env settings, agent hyper-parameters and planner, simplifier, map and
+    augmentation parameters, checked the way a cell would check them, before anything runs:
+    configs are built (:mod:`harness.config`), networks, planners and envs are not (maps are
+    loaded — they are cached — so a map without water is refused here)."""
     import dataclasses
 
     from harness.agent import DEFAULT_PRESET, build_config, preset_values
-    from harness.envs.grid_world import GridWorldEnv
+    from harness.augment import augmentation_parts
+    from harness.config import config_fields, validate_params
+    from harness.envs.grid_world import GridSettings, GridWorldEnv
     from harness.envs.vessel_nav import VesselNavEnv
     from harness.maps import load_map
     from harness.registry import get_registry
 
     reg = get_registry()
     cells = expand(suite)
-    kinds = {_ref(m).name: _map_kind(_ref(m).name) for m in [*suite.train_maps, *suite.test_maps]}
+    kinds = {as_ref(m).name: _map_kind(as_ref(m).name) for m in [*suite.train_maps, *suite.test_maps]}
     agent_index = {a.display: i for i, a in enumerate(suite.agents)}
     problems: list[tuple[tuple[Any, ...], str]] = []
     seen: set[str] = set()
@@ -484,15 +398,35 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
         seen.add(text)
         return True
 
+    def named(owner: str, exc: HarnessError) -> str:
+        text = str(exc)
+        return text if text.startswith(owner) else f"{owner}: {text}"
+
     for field_name in ("train_maps", "test_maps"):
         for i, item in enumerate(getattr(suite, field_name)):
-            ref = _ref(item)
+            ref = as_ref(item)
             if not once("map", ref.model_dump()):
                 continue
             try:
+                validate_params("map", ref.name, ref.params)
                 load_map(ref.name, **ref.params).require_water()
             except HarnessError as exc:
-                problems.append(((field_name, i), f"map {ref.name!r}: {exc}"))
+                problems.append(((field_name, i), named(f"map {ref.name!r}", exc)))
+    for i, pair in enumerate(suite.planners):
+        for kind, name, params in (("planner", pair.planner, pair.planner_params),
+                                   ("simplifier", pair.simplifier, pair.simplifier_params)):
+            try:
+                validate_params(kind, name, params)
+            except HarnessError as exc:
+                problems.append((("planners", i, f"{kind}_params"), named(f"{kind} {name!r}", exc)))
+    for i, item in enumerate(suite.augmentations):
+        ref = as_ref(item)
+        try:
+            for part, params in augmentation_parts(ref.name, ref.params).items():
+                validate_params("augmentation", part, params)
+        except HarnessError as exc:
+            problems.append((("augmentations", i), str(exc)))
+    grid_keys = {f.name for f in config_fields(GridSettings)}
     for cell in cells:
         kind = kinds[cell.train_map.name]
         params = {k: v for k, v in cell.env_params().items() if k != "kind"}
@@ -513,6 +447,10 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
             unknown = sorted(k for k in params if k not in allowed | nav_only | {"action_type"})
             if unknown:
                 problems.append((env_loc, f"env setting {unknown[0]!r} is unknown to both environments"))
+            try:
+                GridSettings.check(**{k: v for k, v in params.items() if k in grid_keys})
+            except HarnessError as exc:
+                problems.append((env_loc, named("env", exc)))
         family = "grid" if kind == "grid" else "nav"
         if once("agent", cell.agent.name, cell.agent.params, family):
             cls = reg.get("agent", cell.agent.name)

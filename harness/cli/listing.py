@@ -15,6 +15,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--hyperparameters", metavar="AGENT",
                    help="an agent's hyper-parameters: the Config defaults (preset 'paper' for "
                    "the built-in agents) and every preset's values per map family (grid, nav)")
+    p.add_argument("--params", metavar="NAME",
+                   help="any plugin's parameters: name, default, type and doc of its Config "
+                   "(an agent: as --hyperparameters; --kind picks the kind where a name is "
+                   f"taken by several, e.g. none; {GRID_ENV} for the grid-world env's settings)")
     p.set_defaults(func=run)
 
 
@@ -55,10 +59,70 @@ def _hyperparameters(reg, name: str, as_json: bool) -> int:
     return 0
 
 
+#: where a suite sets each kind's parameters
+WHERE = {"planner": "a planner pair's planner_params (harness plan: --planner-param)",
+         "simplifier": "a planner pair's simplifier_params (harness plan: --simplifier-param)",
+         "map": "a map entry's params, {name: NAME, params: {...}} (harness map: --param)",
+         "augmentation": "an augmentation entry's params, {name: NAME, params: {...}}",
+         "env": "the suite's env (or an agent's env)"}
+#: the name ``harness list --params`` knows the grid-world env's settings by
+GRID_ENV = "GridWorld-v0"
+
+
+def _param_rows(reg, name: str, kind: str | None) -> list[tuple[str, list[dict]]]:
+    """``[(kind, parameters)]`` of every plugin called ``name`` (of ``kind`` when given)."""
+    from harness.config import config_params, plugin_params
+
+    if name in (GRID_ENV, f"harness/{GRID_ENV}") and kind in (None, "env"):
+        from harness.envs.grid_world import GridSettings
+
+        return [("env", config_params(GridSettings))]
+    kinds = [kind] if kind else [k for k in KINDS if name in reg.names(k)]
+    if not kinds:
+        import difflib
+
+        from harness.errors import ConfigError
+
+        names = sorted({n for k in KINDS for n in reg.names(k)} | {GRID_ENV})
+        close = difflib.get_close_matches(name, names, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ConfigError(f"no plugin is called {name!r} (`harness list` shows them){hint}")
+    return [(k, plugin_params(reg.get(k, name))) for k in kinds]
+
+
+def _params(reg, name: str, kind: str | None, as_json: bool) -> int:
+    rows = _param_rows(reg, name, kind)
+    if [k for k, _ in rows] == ["agent"]:
+        return _hyperparameters(reg, name, as_json)
+    if as_json:
+        out = [{"kind": k, "name": name, "params": ps} for k, ps in rows]
+        print(json.dumps(out[0] if len(out) == 1 else out, indent=2, default=str))
+        return 0
+    for i, (k, ps) in enumerate(rows):
+        if k == "agent":
+            _hyperparameters(reg, name, False)
+            continue
+        if i:
+            print()
+        print(f"{k} {name!r}: {len(ps)} parameter(s), set in {WHERE[k]}")
+        table = [[p["name"], repr(p["default"]), p["type"], p["doc"]] for p in ps]
+        headers = ["parameter", "default", "type", "doc"]
+        if not table:
+            continue
+        widths = [max(len(h), *(len(r[c]) for r in table)) for c, h in enumerate(headers)]
+        widths[-1] = 0
+        print("  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip())
+        for r in table:
+            print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     reg = get_registry()
     if getattr(args, "hyperparameters", None):
         return _hyperparameters(reg, args.hyperparameters, args.json)
+    if getattr(args, "params", None):
+        return _params(reg, args.params, args.kind, args.json)
     rows = reg.listing(args.kind)
     if args.json:
         print(json.dumps(rows, indent=2))

@@ -1,0 +1,126 @@
+"""The suite file's schema (pydantic): every key a suite may have, its type and its limits.
+
+:mod:`harness.suite` loads a suite against it (with file and line in every error),
+validates every cell and expands it into cells; it re-exports these names.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, field_validator
+
+__all__ = ["MAX_BATCHES", "MAX_PLANS", "MAX_UPDATES_PER_STEP", "AgentSpec", "EvaluateSpec",
+           "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec", "as_ref"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+#: largest budgets one suite entry may ask for (docs: README "Limits and errors"); the paper
+#: needs 40 batches x 1,100 plans per cell and 10,000 evaluation plans
+MAX_BATCHES = 10_000
+MAX_PLANS = 1_000_000
+MAX_UPDATES_PER_STEP = 1_000.0
+
+
+class TrainOverride(_Strict):
+    """Per-agent changes to the suite's ``train`` budget (any subset of its fields)."""
+
+    batches: StrictInt | None = Field(None, ge=1, le=MAX_BATCHES)
+    plans: StrictInt | None = Field(None, ge=1, le=MAX_PLANS)
+    test_plans: StrictInt | None = Field(None, ge=1, le=MAX_PLANS)
+    updates_per_step: float | None = Field(None, gt=0, le=MAX_UPDATES_PER_STEP, allow_inf_nan=False)
+
+    def apply(self, base: TrainSpec) -> TrainSpec:
+        return base.model_copy(update=self.model_dump(exclude_none=True))
+
+
+class TrainSpec(_Strict):
+    batches: StrictInt = Field(2, ge=1, le=MAX_BATCHES,
+                               description="training batches; the best by test RATD is kept")
+    plans: StrictInt = Field(200, ge=1, le=MAX_PLANS, description="training plans per batch (paper: 1000)")
+    test_plans: StrictInt = Field(50, ge=1, le=MAX_PLANS,
+                                  description="test plans after each batch (paper: 100)")
+    updates_per_step: float = Field(1.0, gt=0, le=MAX_UPDATES_PER_STEP, allow_inf_nan=False,
+                                    description="gradient updates per env step")
+
+
+class AgentSpec(_Strict):
+    """One agent entry: a registry name, an optional label and parameters."""
+
+    name: str
+    label: str | None = None
+    params: dict[str, Any] = Field(default_factory=dict)
+    env: dict[str, Any] = Field(default_factory=dict)
+    #: restrict this agent to some of the suite's train maps / augmentations (default: all)
+    train_maps: list[str] | None = None
+    augmentations: list[str] | None = None
+    #: this agent's training budget, over the suite's ``train`` (e.g. more plans for the grid world)
+    train: TrainOverride | None = None
+
+    @property
+    def display(self) -> str:
+        return self.label or self.name
+
+
+class PluginRef(_Strict):
+    name: str
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class PlannerPair(_Strict):
+    planner: str = "floyd"
+    simplifier: str = "rdp"
+    planner_params: dict[str, Any] = Field(default_factory=dict)
+    simplifier_params: dict[str, Any] = Field(default_factory=dict)
+
+
+class EvaluateSpec(_Strict):
+    plans: StrictInt = Field(500, ge=1, le=MAX_PLANS,
+                             description="evaluation plans per test map (paper: 10,000)")
+
+
+class Suite(_Strict):
+    # a folder name under results/: no path separators, no leading dot ("." or ".." escape)
+    name: str = Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$", max_length=100)
+    description: str = ""
+    seeds: list[StrictInt] = Field(default_factory=lambda: [0], min_length=1)
+    agents: list[AgentSpec] = Field(min_length=1)
+    augmentations: list[str | PluginRef] = Field(default_factory=lambda: ["none"], min_length=1)
+    planners: list[PlannerPair] = Field(default_factory=lambda: [PlannerPair()], min_length=1)
+    train_maps: list[str | PluginRef] = Field(min_length=1)
+    test_maps: list[str | PluginRef] = Field(min_length=1)
+    env: dict[str, Any] = Field(default_factory=dict)
+    train: TrainSpec = Field(default_factory=TrainSpec)
+    evaluate: EvaluateSpec = Field(default_factory=EvaluateSpec)
+
+    @field_validator("seeds", "augmentations", "train_maps", "test_maps", "planners")
+    @classmethod
+    def _no_repeats(cls, items: list[Any]) -> list[Any]:
+        seen: list[str] = []
+        for item in items:
+            key = json.dumps(item.model_dump() if isinstance(item, BaseModel) else item,
+                             sort_keys=True, default=str)
+            if key in seen:
+                raise ValueError(f"{item if not isinstance(item, BaseModel) else key} is listed "
+                                 "twice; each entry must be unique")
+            seen.append(key)
+        return items
+
+    @field_validator("agents")
+    @classmethod
+    def _unique_labels(cls, agents: list[AgentSpec]) -> list[AgentSpec]:
+        labels = [a.display for a in agents]
+        dupes = sorted({x for x in labels if labels.count(x) > 1})
+        if dupes:
+            raise ValueError(f"agent labels must be unique, repeated: {', '.join(dupes)} "
+                             "(give each entry a distinct `label`)")
+        return agents
+
+
+def as_ref(item: str | PluginRef) -> PluginRef:
+    """A plugin entry as a :class:`PluginRef` (a bare name has no parameters)."""
+    return PluginRef(name=item) if isinstance(item, str) else item
