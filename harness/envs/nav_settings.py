@@ -4,19 +4,18 @@
 vessels of ``harness/MultiVesselNav-v0``): action type, episode mode, view, radii, limits
 and rewards. :meth:`NavSettings.check` validates the keyword arguments as the environments
 take them and raises :class:`~harness.errors.ConfigError` naming the setting;
-:func:`check_number` and :func:`check_choice` are the checks it is built from. Nothing here
-builds a map, a planner or a raster.
+:func:`check_number` (the shared one of :mod:`harness.config`) and :func:`check_choice` are
+the checks it is built from. Nothing here builds a map, a planner or a raster.
 """
 
 from __future__ import annotations
 
-import math
-import operator
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from harness.config import check_number
 from harness.errors import ConfigError
 
 __all__ = ["OUTCOMES", "PLAN_FAILURES", "ACTION_NAMES", "ACTION_DIRECTIONS", "EPISODE_MODES",
@@ -42,23 +41,6 @@ RENDER_MODES = ("rgb_array",)
 MAX_OBSTACLES = 10_000
 MAX_STEPS = 1_000_000
 MAX_VIEW = 1_001
-
-
-def check_number(name: str, value: Any, *, low: float | None = None, strict: bool = True,
-                 integer: bool = False) -> Any:
-    """``value`` as a finite float (``integer=True``: an int, bools refused), above ``low``
-    (``strict=False``: at least ``low``); :class:`ConfigError` naming ``name`` otherwise."""
-    try:
-        ok_type = not isinstance(value, bool)
-        v = operator.index(value) if integer else float(value)
-    except (TypeError, ValueError):
-        ok_type = False
-    if not ok_type or (not integer and not math.isfinite(v)):
-        kind = "an integer" if integer else "a finite number"
-        raise ConfigError(f"{name} must be {kind}, got {value!r}")
-    if low is not None and (v <= low if strict else v < low):
-        raise ConfigError(f"{name} must be {'>' if strict else '>='} {low}, got {value!r}")
-    return v
 
 
 def check_choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
