@@ -62,9 +62,12 @@ GRID_UPS = 1.0  # x update_ratio 0.5: about 10,500 updates, ~80 s on one core (i
 #: (23 % at 1,600).
 SAR_BATCHES = 5
 EVAL_PLANS = 200
-#: RATD floors. Measured (seed 0, defaults, 2026-12-15): dqn 96 % horizontal / 23 % vertical;
-#: dqn+sar 91.5 % / 78.5 % (docs/agents.md, "Learning tests"); random ~5 %, greedy ~53 %.
-GRID_MIN_HORIZONTAL = 90.0
+#: RATD floors. Measured (seed 0, defaults with epsilon over half the run, 2026-12-15):
+#: dqn 92 % horizontal / 26 % vertical; dqn+sar 86.5 % / 88 % (docs/agents.md, "Learning
+#: tests"); random ~5 %, greedy ~53 %. SAR learns four orientations with the same network, so
+#: its floor on the training family is lower.
+GRID_MIN_HORIZONTAL = 88.0
+GRID_MIN_HORIZONTAL_SAR = 80.0
 GRID_MIN_SAR_GAIN_VERTICAL = 30.0
 
 
@@ -109,7 +112,7 @@ def test_grid_dqn_learns_horizontal(grid_plain):
 
 
 def test_grid_sar_learns_horizontal_and_generalises_to_vertical(grid_plain, grid_sar):
-    assert grid_sar["toy-horizontal"] >= GRID_MIN_HORIZONTAL
+    assert grid_sar["toy-horizontal"] >= GRID_MIN_HORIZONTAL_SAR
     assert grid_sar["toy-vertical"] >= grid_plain["toy-vertical"] + GRID_MIN_SAR_GAIN_VERTICAL
 
 

@@ -42,9 +42,11 @@ from harness.replay import DEFAULT_CAPACITY, ReplayBuffer, n_step_transitions
 #: change it only with a measurement over seeds (docs/agents.md, "Defaults per map family").
 HYPERPARAMETERS: HyperparameterTable = {
     "default": {
-        # GridWorld-v0 (10 x 10 toy maps): the settings that learned the grid (docs/agents.md)
+        # GridWorld-v0 (10 x 10 toy maps): the settings that learned the grid (docs/agents.md);
+        # epsilon over half the run (was 0.2): on resampled layouts, 2 x 400 plans, seeds 0-2,
+        # horizontal RATD 32/45/44.5 % against 13.5/27/28 % (docs/agents.md, "Measured")
         "grid": dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True,
-                     double_dqn=True, target_update_interval=50, eps_fraction=0.2,
+                     double_dqn=True, target_update_interval=50, eps_fraction=0.5,
                      eps_end=0.05, update_ratio=0.5),
         # VesselNav-v0 on real maps (51 x 51 local view). Chosen from a short search on
         # Halifax, 2 x 100 plans, 1 update per step (docs/agents.md, "Defaults per map
