@@ -9,7 +9,7 @@
 #     harness run suites/paper-generalization.yaml --scale 0.01
 # or run the smaller copy suites/paper-generalization-small.yaml (minutes; the committed results).
 name: paper-generalization
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]  # at least 5: one seed is never a result (IQM + bootstrap CI over them)
 agents:
   - {name: dqn, label: A1, augmentations: [none], env: {velocity: 0.001}}
   - {name: dqn, label: B1, augmentations: [none], env: {velocity: 0.0005}}

@@ -5,7 +5,7 @@
 #     harness run suites/paper-planners.yaml --scale 0.01
 # or run the smaller copy suites/paper-planners-small.yaml (minutes; the committed results).
 name: paper-planners
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]  # at least 5: one seed is never a result (IQM + bootstrap CI over them)
 agents:
   - {name: dqn, label: A1}
   - {name: ddpg, label: C1}

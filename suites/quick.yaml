@@ -13,14 +13,13 @@
 name: quick
 seeds: [0]
 agents:
-  # the grid world: DQN with the grid-world settings of docs/agents.md (the vessel defaults
-  # learn a 10 x 10 grid far too slowly), more plans at half an update per step
+  # the grid world: DQN with its defaults (the `default` preset's grid row, `harness list
+  # --hyperparameters dqn`: its update_ratio 0.5 makes one update per step half an update),
+  # more plans than on Halifax
   - name: dqn
     label: DQN
     train_maps: [toy-horizontal]
-    params: {optimizer: adam, lr: 0.002, l2: 0.0, batch_size: 64, dueling: true, double_dqn: true,
-             target_update_interval: 50, eps_fraction: 0.2, eps_end: 0.05}
-    train: {batches: 2, plans: 600, updates_per_step: 0.5}
+    train: {batches: 2, plans: 600, updates_per_step: 1.0}
   - {name: dqn, label: VNPLV, train_maps: [halifax], params: {precision: auto}}
   # CVN needs the paper's one update per step (at 0.25 it had not left random after 400
   # plans, docs/agents.md): fewer plans, more updates
