@@ -71,6 +71,20 @@ def test_list_params_table_and_shared_names(capsys):
     assert "did you mean 'floyd'" in capsys.readouterr().err
 
 
+def test_vessel_nav_env_keywords_are_listed_from_its_reference(capsys):
+    from harness.envs.nav_settings import documented_params
+    from harness.envs.vessel_nav import VesselNavEnv
+
+    params = documented_params(VesselNavEnv)
+    sig = inspect.signature(VesselNavEnv.__init__).parameters
+    assert [p["name"] for p in params] == [n for n in sig if n != "self"]
+    assert all(p["doc"] for p in params), [p["name"] for p in params if not p["doc"]]
+    assert {p["name"]: p["default"] for p in params}["d_max"] == 0.02
+    assert main(["list", "--params", "VesselNav-v0", "--json"]) == 0
+    listed = json.loads(capsys.readouterr().out)
+    assert listed["kind"] == "env" and len(listed["params"]) == len(params)
+
+
 def test_grid_env_signature_defaults_are_its_settings():
     sig = inspect.signature(GridWorldEnv.__init__).parameters
     for f in config_fields(GridSettings):

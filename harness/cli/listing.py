@@ -67,6 +67,8 @@ WHERE = {"planner": "a planner pair's planner_params (harness plan: --planner-pa
          "env": "the suite's env (or an agent's env)"}
 #: the name ``harness list --params`` knows the grid-world env's settings by
 GRID_ENV = "GridWorld-v0"
+#: ... and the vessel-navigation env's (its keywords, documented in its docstring)
+NAV_ENV = "VesselNav-v0"
 
 
 def _param_rows(reg, name: str, kind: str | None) -> list[tuple[str, list[dict]]]:
@@ -77,13 +79,18 @@ def _param_rows(reg, name: str, kind: str | None) -> list[tuple[str, list[dict]]
         from harness.envs.grid_world import GridSettings
 
         return [("env", config_params(GridSettings))]
+    if name in (NAV_ENV, f"harness/{NAV_ENV}") and kind in (None, "env"):
+        from harness.envs.nav_settings import documented_params
+        from harness.envs.vessel_nav import VesselNavEnv
+
+        return [("env", documented_params(VesselNavEnv))]
     kinds = [kind] if kind else [k for k in KINDS if name in reg.names(k)]
     if not kinds:
         import difflib
 
         from harness.errors import ConfigError
 
-        names = sorted({n for k in KINDS for n in reg.names(k)} | {GRID_ENV})
+        names = sorted({n for k in KINDS for n in reg.names(k)} | {GRID_ENV, NAV_ENV})
         close = difflib.get_close_matches(name, names, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise ConfigError(f"no plugin is called {name!r} (`harness list` shows them){hint}")

@@ -20,7 +20,7 @@ from harness.errors import ConfigError
 
 __all__ = ["OUTCOMES", "PLAN_FAILURES", "ACTION_NAMES", "ACTION_DIRECTIONS", "EPISODE_MODES",
            "VIEW_CHANNELS", "RENDER_MODES", "MAX_OBSTACLES", "MAX_STEPS", "MAX_VIEW",
-           "NavSettings", "check_number", "check_choice"]
+           "NavSettings", "check_number", "check_choice", "documented_params"]
 
 OUTCOMES = ("arrive_target", "arrive_destination", "hit_land", "hit_obstacle",
             "vanish_target", "timeout", "normal")
@@ -140,3 +140,35 @@ class NavSettings:
                    view_size=n_view, half=half, goal_box=n_box, max_steps=n_steps,
                    max_episodes=n_episodes, goal_draw_scale=draw_scale, plan_attempts=attempts,
                    rewards=rewards, default_seed=default_seed)
+
+
+def documented_params(env_cls: type) -> list[dict[str, Any]]:
+    """Name, default, type and doc of every keyword of ``env_cls.__init__``, the docs read from
+    the class docstring's reference (``name`` (default ``X``) then an indented description:
+    Gymnasium's convention, which ``harness/VesselNav-v0`` follows), in the shape of
+    :func:`harness.config.config_params` (``harness list --params VesselNav-v0``)."""
+    import inspect
+    import re
+
+    doc = inspect.getdoc(env_cls) or ""
+    entries: dict[str, list[str]] = {}
+    current: list[str] | None = None
+    for line in doc.splitlines():
+        m = re.match(r"^``(\w+)`` \(default ``.*``\)\s*$", line)
+        if m:
+            current = entries.setdefault(m.group(1), [])
+        elif current is not None and line.startswith("    ") and line.strip():
+            current.append(line.strip())
+        elif current is not None and not line.strip():
+            continue
+        else:
+            current = None
+    out = []
+    for name, p in inspect.signature(env_cls.__init__).parameters.items():
+        if name == "self" or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+            continue
+        default = None if p.default is inspect.Parameter.empty else p.default
+        out.append({"name": name, "default": default, "type": str(p.annotation),
+                    "doc": " ".join(entries.get(name, []))})
+    return out
+
