@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.cli._common import parse_params, parse_value
+from harness.cli.common import parse_params, parse_value
 from harness.errors import ConfigError
 from harness.maps import load_map
 

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.cli._common import add_param_option, parse_params
+from harness.cli.common import add_param_option, parse_params
 from harness.errors import ConfigError
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.cache import atomic_write_bytes
-from harness.cli._common import add_param_option, parse_params
+from harness.cli.common import add_param_option, parse_params
 from harness.errors import ConfigError
 from harness.maps import GeoMap, load_map
 

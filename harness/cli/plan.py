@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from harness.cache import atomic_write_bytes
-from harness.cli._common import add_param_option, parse_params
+from harness.cli.common import add_param_option, parse_params
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap, load_map
 from harness.planning import (
