@@ -25,7 +25,7 @@ from gymnasium import spaces
 
 from harness.config import PluginConfig, build_config, hp
 from harness.envs.render import render_grid_frame
-from harness.envs.views import GRID_AGENT, GRID_FREE, GRID_TARGET, GRID_WALL
+from harness.envs.views import GRID_AGENT, GRID_FREE, GRID_TARGET, GRID_WALL, discrete_action
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap, MapSource
 
@@ -333,16 +333,7 @@ class GridWorldEnv(gym.Env):
     def step(self, action: Any):
         if self._over:
             raise RuntimeError("step() called after the episode ended; call reset() first")
-        if isinstance(action, (bool, np.bool_)):
-            raise ValueError(f"invalid action {action!r} for Discrete(4): expected an integer")
-        try:
-            a = operator.index(action)
-        except TypeError:
-            raise ValueError(f"invalid action {action!r} for Discrete(4): expected an integer "
-                             "0..3 (up, down, left, right)") from None
-        if not 0 <= a < 4:
-            raise ValueError(f"invalid action {a} for Discrete(4): expected 0..3 "
-                             "(up, down, left, right)")
+        a = discrete_action(action, ACTION_NAMES)
         prev = self._pos
         dr, dc = _MOVES[a]
         pos = (prev[0] + dr, prev[1] + dc)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import collections
 import math
-import operator
 import weakref
 from dataclasses import dataclass
 from typing import Any
@@ -24,7 +23,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from harness.envs.nav_settings import ACTION_DIRECTIONS, NavSettings
+from harness.envs.nav_settings import ACTION_DIRECTIONS, ACTION_NAMES, NavSettings
 from harness.envs.views import (
     GOAL,
     LAND,
@@ -32,6 +31,7 @@ from harness.envs.views import (
     WATER,
     disc_pixels_many,
     disc_stamp_flat,
+    discrete_action,
     pad_raster,
 )
 from harness.errors import ConfigError, HarnessError
@@ -308,17 +308,7 @@ class NavCore:
     def action_delta(self, action: Any) -> tuple[float, float]:
         """``(dlon, dlat)`` of one action; ValueError for an invalid one."""
         if self.deltas:
-            if isinstance(action, (bool, np.bool_)):
-                raise ValueError(f"invalid action {action!r} for Discrete(8): expected an integer")
-            try:
-                a = operator.index(action)
-            except TypeError:
-                raise ValueError(f"invalid action {action!r} for Discrete(8): expected an integer "
-                                 "0..7 (N, NE, E, SE, S, SW, W, NW)") from None
-            if not 0 <= a < 8:
-                raise ValueError(f"invalid action {a} for Discrete(8): expected 0..7 "
-                                 "(N, NE, E, SE, S, SW, W, NW)")
-            return self.deltas[a]
+            return self.deltas[discrete_action(action, ACTION_NAMES)]
         try:
             arr = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError):

@@ -174,3 +174,23 @@ class ViewMaker:
         if raster is None:
             return local_views(self.raster, rows, cols, self.size, windows=self.windows)
         return local_views(raster, rows, cols, self.size)
+
+
+def discrete_action(action: Any, names: tuple[str, ...]) -> int:
+    """``action`` as an index into ``names`` (the env's discrete actions), or ValueError
+    saying what a ``Discrete(len(names))`` action space expects. Shared by the environments."""
+    import operator
+
+    n = len(names)
+    if isinstance(action, (bool, np.bool_)):
+        raise ValueError(f"invalid action {action!r} for Discrete({n}): expected an integer")
+    try:
+        a = operator.index(action)
+    except TypeError:
+        raise ValueError(f"invalid action {action!r} for Discrete({n}): expected an integer "
+                         f"0..{n - 1} ({', '.join(names)})") from None
+    if not 0 <= a < n:
+        raise ValueError(f"invalid action {a} for Discrete({n}): expected 0..{n - 1} "
+                         f"({', '.join(names)})")
+    return a
+
