@@ -303,7 +303,7 @@ def _mean_vertical(aug: str) -> float:
     import pandas as pd
 
     df = pd.read_csv(REPO / "results" / "reference" / "paper-toy-sar-small" / "summary.csv")
-    part = df[(df["augmentation"] == aug) & (df["test_map"] == "toy-vertical")]
+    part = df[(df["label"] == "DQN") & (df["augmentation"] == aug) & (df["test_map"] == "toy-vertical")]
     assert len(part) == 1, part
     return float(part["ratd_mean"].iloc[0])
 
