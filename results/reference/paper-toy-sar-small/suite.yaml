@@ -1,21 +1,21 @@
-# A smaller copy of paper-toy-sar.yaml that runs in ~10 minutes on 2 cores (the results in
-# results/paper-toy-sar-small/ and docs/results.md come from it):
-# DQN, DQN+HER and DQN+SAR trained on horizontal 10 x 10 grid maps only (a new layout every
-# episode), tested on the horizontal, vertical and diagonal families.
+# A smaller copy of paper-toy-sar.yaml (results/reference/paper-toy-sar-small/ and
+# docs/results.md come from it): DQN, DQN+HER and DQN+SAR trained on horizontal 10 x 10
+# grid maps only (a new layout every episode), tested on the horizontal, vertical and
+# diagonal families; greedy (the planner-follower) and random on the same plans.
 #
-# Budget: 4 batches x (300 training + 100 test plans) at 0.5 updates per step, the best batch
-# kept by test RATD, then 500 evaluation plans per family; the paper: 200 x (1000 + 100).
-# DQN uses the grid-world settings of docs/agents.md: the vessel defaults (RMSprop 0.00025,
-# L2 0.001, target copy every 200 updates) learn the grid far too slowly for this budget.
+# DQN with its defaults (no `params`: the `default` preset's `grid` row, `harness list
+# --hyperparameters dqn`). Budget: the one issue #12's grid targets are stated at, 2 batches
+# x (400 training + 50 test plans), one update per step (x the grid row's update_ratio), the
+# best batch kept by test RATD, then 200 evaluation plans per family; 5 seeds.
+# The paper: 200 x (1000 + 100) episodes.
 name: paper-toy-sar-small
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]
 agents:
-  - name: dqn
-    label: DQN
-    params: {optimizer: adam, lr: 0.002, l2: 0.0, batch_size: 64, dueling: true, double_dqn: true,
-             target_update_interval: 50, eps_fraction: 0.2, eps_end: 0.05}
+  - {name: dqn, label: DQN}
+  - {name: greedy, label: planner-only, augmentations: [none]}
+  - {name: random, label: random, augmentations: [none]}
 augmentations: [none, her, sar]
 train_maps: [toy-horizontal]
 test_maps: [toy-horizontal, toy-vertical, toy-diagonal]
-train: {batches: 4, plans: 300, test_plans: 100, updates_per_step: 0.5}
-evaluate: {plans: 500}
+train: {batches: 2, plans: 400, test_plans: 50, updates_per_step: 1.0}
+evaluate: {plans: 200}
