@@ -180,13 +180,7 @@ def contacts(y0: np.ndarray, x0: np.ndarray, dy: np.ndarray, dx: np.ndarray,
     fy, fx, c = fy[i, j], fx[i, j], c[i, j]
     gy = dy[i] - qdy[j]
     gx = dx[i] - qdx[j]
-    a = gy * gy + gx * gx
-    b = fy * gy + fx * gx
-    disc = b * b - a * c
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (-b - np.sqrt(np.maximum(disc, 0.0))) / a
-    t = np.where((a > 0) & (disc > 0) & (t >= 0) & (t <= 1), t, np.inf)
-    t = np.where(c < 0, 0.0, t)
+    t = first_contact(gy * gy + gx * gx, fy * gy + fx * gx, c)
     order = np.lexsort((t, i))  # per row, the earliest first
     i, j, t = i[order], j[order], t[order]
     first = np.ones(i.size, bool)
@@ -217,8 +211,12 @@ def circle_contacts(y0: np.ndarray, x0: np.ndarray, y1: np.ndarray, x1: np.ndarr
     fy, fx = y0 - cy, x0 - cx
     c = fy * fy + fx * fx - radius * radius
     dy, dx = y1 - y0, x1 - x0
-    a = dy * dy + dx * dx
-    b = fy * dy + fx * dx
+    return first_contact(dy * dy + dx * dx, fy * dy + fx * dx, c)
+
+
+def first_contact(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Earliest ``t`` in [0, 1] with ``a t^2 + 2 b t + c = 0`` (a move's squared distance to a
+    circle minus its radius squared): 0 where it starts inside (``c < 0``), ``inf`` for none."""
     disc = b * b - a * c
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (-b - np.sqrt(np.maximum(disc, 0.0))) / a
