@@ -210,6 +210,10 @@ def differences(agent_name: str, config: Any) -> list[str]:
             out.append(f"SB3 acts uniformly at random for its first learning_starts = "
                        f"{max(c.learning_starts, c.random_steps)} steps; the built-in td3 for "
                        f"random_steps = {c.random_steps}")
+    sched = _schedule(c.update_ratio)
+    if sched["gradient_steps"] / sched["train_freq"] != c.update_ratio:
+        out.append(f"the built-in update_ratio {c.update_ratio:g} becomes SB3's "
+                   f"{sched['gradient_steps']} step(s) every {sched['train_freq']} env step(s)")
     if c.l2 > 0 or getattr(c, "actor_l2", 0.0) > 0:
         out.append("the built-in L2 penalty on the dense kernels has no SB3 equivalent (SB3: none)")
     return out

@@ -136,6 +136,8 @@ def test_sb3_mirrors_the_default_preset_of_the_env_family(discrete_env, continuo
     assert "dueling" in diffs and "Double DQN" in diffs and "L2" not in diffs
     # nav rows; --hp overrides reach both sides
     assert hsb3.sb3_dqn(discrete_env, seed=0, hyperparams={"update_ratio": 2.0}).gradient_steps == 2
+    assert "update_ratio 1.5" in " ".join(hsb3.differences("dqn", make_agent(
+        "dqn", discrete_env, update_ratio=1.5).config))
     td3 = hsb3.sb3_td3(continuous_env, seed=0)
     c = make_agent("td3", continuous_env).config
     assert td3.learning_starts == max(c.learning_starts, c.random_steps) == 32

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import math
+import operator
 from typing import Any
 
 import numpy as np
@@ -179,8 +180,6 @@ class ViewMaker:
 def discrete_action(action: Any, names: tuple[str, ...]) -> int:
     """``action`` as an index into ``names`` (the env's discrete actions), or ValueError
     saying what a ``Discrete(len(names))`` action space expects. Shared by the environments."""
-    import operator
-
     n = len(names)
     if isinstance(action, (bool, np.bool_)):
         raise ValueError(f"invalid action {action!r} for Discrete({n}): expected an integer")
