@@ -169,7 +169,27 @@ def test_rerun_without_resume_and_changed_suite_are_refused(tmp_path, capsys):
     assert "already holds results" in capsys.readouterr().err
     path.write_text(TOY.replace("plans: 20", "plans: 21"))
     assert main(["run", str(path), "--out", str(out), "--resume", "--quiet"]) == 2
-    assert "suite file or --scale changed" in capsys.readouterr().err
+    assert "suite file, --scale or --seeds changed" in capsys.readouterr().err
+
+
+def test_seeds_option_replaces_the_suites_seeds_and_subsets_merge(tmp_path, capsys):
+    path = _suite(tmp_path)
+    whole, part = tmp_path / "whole", tmp_path / "part"
+    assert main(["run", str(path), "--out", str(whole), "--jobs", "1", "--quiet", "--seeds", "0-2"]) == 0
+    assert sorted(pd.read_csv(whole / "leaderboard.csv")["seed"].unique()) == [0, 1, 2]
+    # a subset run gives the same cell folders, with the same results
+    assert main(["run", str(path), "--out", str(part), "--jobs", "1", "--quiet", "--seeds", "2"]) == 0
+    for cell in (part / "cells").iterdir():
+        ours = json.loads((cell / "result.json").read_text())["evaluation"]
+        assert ours == json.loads((whole / "cells" / cell.name / "result.json").read_text())["evaluation"]
+    # the seed list is part of the fingerprint that --resume checks
+    capsys.readouterr()
+    assert main(["run", str(path), "--out", str(part), "--resume", "--quiet", "--seeds", "3"]) == 2
+    assert "--seeds changed" in capsys.readouterr().err
+    for bad in ["4-1", "a", "0,0", "1,,2"]:
+        assert main(["run", str(path), "--out", str(tmp_path / "x"), "--seeds", bad]) == 2
+        assert "--seeds" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
 
 
 def test_bad_suite_is_refused_before_anything_runs(tmp_path, capsys):

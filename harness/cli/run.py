@@ -23,6 +23,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--ray-address", default=None, help="address of an existing Ray cluster")
     p.add_argument("--scale", type=float, default=None,
                    help="multiply the suite's training and evaluation budgets (e.g. 0.1 for a try-out)")
+    p.add_argument("--seeds", default=None, metavar="LIST",
+                   help="run these seeds instead of the suite's (e.g. 0-4 or 0,2,5); "
+                        "part of the fingerprint that --resume checks")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=run)
@@ -77,9 +80,13 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--jobs must be at least 1")
     if args.scale is not None and not args.scale > 0:
         raise ConfigError("--scale must be a positive number")
+    from harness.runner.engine import parse_seeds
+
+    seeds = parse_seeds(args.seeds) if args.seeds is not None else None
     summary = run_suite(args.suite, out_dir=args.out, resume=args.resume, jobs=args.jobs,
                         executor=args.executor, ray_address=args.ray_address,
-                        progress=not args.quiet, scale=args.scale, threads=args.threads)
+                        progress=not args.quiet, scale=args.scale, threads=args.threads,
+                        seeds=seeds)
     board, _ = write_tables(summary.out_dir)
     if not args.no_plots and not board.empty:
         from harness.runner.plots import write_figures

@@ -7,6 +7,7 @@ import contextlib
 import hashlib
 import json
 import os
+import re
 import sys
 import time
 from collections.abc import Callable, Iterable
@@ -92,7 +93,7 @@ def _check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
             old = None  # damaged suite.json: rewritten below
         has_results = any((out_dir / "cells").glob("*/result.json"))
         if resume and old not in (None, fp):
-            raise ConfigError(f"the suite file or --scale changed since the first run into {out_dir} "
+            raise ConfigError(f"the suite file, --scale or --seeds changed since the first run into {out_dir} "
                               "(fingerprint differs); restore them, or run into a new --out DIR")
         if not resume and has_results:
             raise ConfigError(f"{out_dir} already holds results; use --resume to finish the "
@@ -333,10 +334,26 @@ def scale_suite(suite: Suite, scale: float) -> Suite:
                                     "agents": agents})
 
 
+def parse_seeds(text: str) -> list[int]:
+    """``--seeds`` syntax: comma-separated seeds and inclusive ranges, e.g. ``0-4`` or ``0,2,7-9``."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
+        if not m or (m[2] is not None and int(m[2]) < int(m[1])):
+            raise ConfigError(f"--seeds {text!r}: {part!r} is not a seed or a range like 0-4; "
+                              "give non-negative integers, e.g. --seeds 0-4 or --seeds 0,3,5")
+        for seed in range(int(m[1]), int(m[2] or m[1]) + 1):
+            if seed in seeds:
+                raise ConfigError(f"--seeds {text!r} lists seed {seed} twice")
+            seeds.append(seed)
+    return seeds
+
+
 def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool = False,
               jobs: int | None = None, executor: str = "local", ray_address: str | None = None,
               progress: bool = True, scale: float | None = None,
-              threads: int | None = None) -> RunSummary:
+              threads: int | None = None, seeds: list[int] | None = None) -> RunSummary:
     """Run every cell of a suite file (only missing / failed ones with ``resume``).
 
     ``threads``: torch intra-op threads per training process (default ``HARNESS_THREADS``,
@@ -346,8 +363,16 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
 
     ``scale`` multiplies the budgets (batches, plans, test plans, evaluation plans; each at
     least 1) for a try-out; it is part of the fingerprint that ``resume`` checks.
+
+    ``seeds`` replaces the suite's seed list (e.g. five seeds of a one-seed try-out suite);
+    cell folders do not depend on the list, so runs over seed subsets merge.
     """
     suite, text = load_suite(path)
+    if seeds is not None:
+        if not seeds:
+            raise ConfigError("--seeds needs at least one seed, e.g. --seeds 0-4")
+        suite = suite.model_copy(update={"seeds": list(seeds)})
+        text += f"\n# --seeds {','.join(map(str, seeds))}\n"
     if scale is not None and scale != 1:
         suite = scale_suite(suite, scale)
         text += f"\n# --scale {scale}\n"
