@@ -26,6 +26,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seeds", default=None, metavar="LIST",
                    help="run these seeds instead of the suite's (e.g. 0-4 or 0,2,5); "
                         "part of the fingerprint that --resume checks")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print the cells, the environment steps and updates they imply and an "
+                        "estimated wall time from a short calibration; run and write nothing")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=run)
@@ -83,6 +86,13 @@ def run(args: argparse.Namespace) -> int:
     from harness.runner.engine import parse_seeds
 
     seeds = parse_seeds(args.seeds) if args.seeds is not None else None
+    if args.dry_run:
+        from harness.runner.estimate import dry_run
+
+        say = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+        print(dry_run(args.suite, jobs=args.jobs, threads=args.threads, scale=args.scale,
+                      seeds=seeds, progress=say))
+        return 0
     summary = run_suite(args.suite, out_dir=args.out, resume=args.resume, jobs=args.jobs,
                         executor=args.executor, ray_address=args.ray_address,
                         progress=not args.quiet, scale=args.scale, threads=args.threads,

@@ -350,6 +350,28 @@ def parse_seeds(text: str) -> list[int]:
     return seeds
 
 
+def prepare_suite(path: str | Path, scale: float | None = None,
+                  seeds: list[int] | None = None) -> tuple[Suite, list[Cell], str]:
+    """The suite file loaded and checked, ``--seeds``/``--scale`` applied, its cells and the
+    text that fingerprints the run."""
+    suite, text = load_suite(path)
+    if seeds is not None:
+        if not seeds:
+            raise ConfigError("--seeds needs at least one seed, e.g. --seeds 0-4")
+        suite = suite.model_copy(update={"seeds": list(seeds)})
+        text += f"\n# --seeds {','.join(map(str, seeds))}\n"
+    if scale is not None and scale != 1:
+        suite = scale_suite(suite, scale)
+        text += f"\n# --scale {scale}\n"
+    cells = expand(suite)
+    from harness.suite import max_total_plans, total_plans
+
+    if total_plans(cells) > max_total_plans():
+        raise ConfigError(f"--scale {scale} makes {total_plans(cells):,} plans in all, more than "
+                          f"the limit of {max_total_plans():,} (HARNESS_MAX_PLANS raises it)")
+    return suite, cells, text
+
+
 def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool = False,
               jobs: int | None = None, executor: str = "local", ray_address: str | None = None,
               progress: bool = True, scale: float | None = None,
@@ -367,21 +389,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     ``seeds`` replaces the suite's seed list (e.g. five seeds of a one-seed try-out suite);
     cell folders do not depend on the list, so runs over seed subsets merge.
     """
-    suite, text = load_suite(path)
-    if seeds is not None:
-        if not seeds:
-            raise ConfigError("--seeds needs at least one seed, e.g. --seeds 0-4")
-        suite = suite.model_copy(update={"seeds": list(seeds)})
-        text += f"\n# --seeds {','.join(map(str, seeds))}\n"
-    if scale is not None and scale != 1:
-        suite = scale_suite(suite, scale)
-        text += f"\n# --scale {scale}\n"
-    cells = expand(suite)
-    from harness.suite import max_total_plans, total_plans
-
-    if total_plans(cells) > max_total_plans():
-        raise ConfigError(f"--scale {scale} makes {total_plans(cells):,} plans in all, more than "
-                          f"the limit of {max_total_plans():,} (HARNESS_MAX_PLANS raises it)")
+    suite, cells, text = prepare_suite(path, scale=scale, seeds=seeds)
     if executor not in ("local", "ray"):
         raise ConfigError(f"unknown executor {executor!r}; use local or ray")
     out = Path(out_dir) if out_dir else Path("results") / suite.name

@@ -1,0 +1,81 @@
+"""``harness run --dry-run``: the estimate's arithmetic, and that nothing runs or is written."""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+
+from harness.cli import main
+from harness.runner.engine import prepare_suite
+from harness.runner.estimate import LEARNER_STEPS, Calibration, CellEstimate, makespan
+
+TOY = textwrap.dedent("""\
+    name: toy-dry
+    seeds: [0, 1]
+    agents:
+      - {name: dqn, params: {net: small}}
+      - {name: greedy}
+    augmentations: [none]
+    train_maps: [toy-horizontal]
+    test_maps: [toy-horizontal, toy-vertical]
+    train: {batches: 2, plans: 30, test_plans: 5, updates_per_step: 0.5}
+    evaluate: {plans: 20}
+    """)
+
+
+def test_makespan_is_longest_first_scheduling():
+    assert makespan([], 4) == 0
+    assert makespan([5.0, 1.0], 1) == 6.0
+    assert makespan([3, 3, 2, 2, 2], 2) == 7  # LPT: {3, 2, 2} and {3, 2}
+    d = [7.0, 5.0, 4.0, 4.0, 3.0, 1.0]
+    for workers in (1, 2, 3, 10):
+        m = makespan(d, workers)
+        assert max(d) <= m <= sum(d) and m >= sum(d) / workers
+
+
+def test_cell_estimate_arithmetic(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(TOY)
+    _suite, cells, _text = prepare_suite(path)
+    dqn = next(c for c in cells if c.agent.name == "dqn")
+    cal = Calibration(greedy_steps_per_plan=4.0, step_limit=50.0, train_step_s=0.01,
+                      eval_step_s=0.001, updates_per_step=0.25, learns=True, setup_s=0.5,
+                      env_kind="grid")
+    e = CellEstimate(dqn, cal)
+    assert e.train_plans == 60 and e.other_plans == 2 * 5 + 20 * 2
+    low, mid, high = LEARNER_STEPS["grid"]
+    assert e.steps_per_plan(1) == pytest.approx(4.0 * mid)
+    assert e.train_steps(0) < e.train_steps(1) < e.train_steps(2)
+    assert e.updates(1) == pytest.approx(60 * 4.0 * mid * 0.25)
+    per_plan = 4.0 * mid
+    assert e.wall_s(1) == pytest.approx(0.5 * 3 + 60 * per_plan * 0.01 + 50 * per_plan * 0.001)
+    # the step limit caps a learner's steps; an agent that does not learn sails greedy's
+    capped = CellEstimate(dqn, Calibration(40.0, 50.0, 0.01, 0.001, 1.0, True, 0.0, "grid"))
+    assert capped.steps_per_plan(2) == 50.0
+    still = CellEstimate(dqn, Calibration(4.0, 50.0, 0.01, 0.001, 0.0, False, 0.0, "grid"))
+    assert still.steps_per_plan(2) == 4.0 and still.updates() == 0
+
+
+def test_dry_run_prints_every_cell_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    path = tmp_path / "s.yaml"
+    path.write_text(TOY)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    assert main(["run", str(path), "--dry-run", "--jobs", "1", "--threads", "1",
+                 "--seeds", "0-2", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    _suite, cells, _text = prepare_suite(path, seeds=[0, 1, 2])
+    assert len(cells) == 6
+    for cell in cells:
+        assert cell.dirname in out
+    assert "6 cell(s)" in out and "gradient updates" in out and "Ray, 8 workers" in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # no results folder
+
+
+def test_dry_run_refuses_a_bad_suite_in_one_line(tmp_path, capsys):
+    path = tmp_path / "s.yaml"
+    path.write_text(TOY.replace("{name: greedy}", "{name: gredy}"))
+    assert main(["run", str(path), "--dry-run"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "unknown agent 'gredy'" in err and len(err.splitlines()) == 1
