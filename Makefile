@@ -9,7 +9,7 @@ JOBS ?=
 SCALE ?=
 OUT ?=
 
-.PHONY: setup quick report run test lint bench bench-check bench-baseline compare-sb3 clean help
+.PHONY: setup quick report run test lint bench bench-check bench-baseline bench-device compare-sb3 clean help
 
 help:
 	@echo "make quick        set up and run the quick suite (the main job)"
@@ -20,6 +20,7 @@ help:
 	@echo "make bench        run the pytest-benchmark suite, save JSON under results/benchmarks/"
 	@echo "make bench-check  compare against the committed baseline (fails on >30 % slower medians)"
 	@echo "make bench-baseline  replace the committed baseline with a new run (this machine)"
+	@echo "make bench-device updates/s (batch 32, 256) and a training loop on the device present (GPU if any)"
 	@echo "make compare-sb3  Stable-Baselines3 vs the built-in agents (SB3_ARGS='--steps 20000')"
 
 $(STAMP): pyproject.toml constraints.txt
@@ -77,6 +78,12 @@ bench-check: $(STAMP)
 	  { echo "bench-check: no baseline $(BENCH_STORAGE)/$(BENCH_BASELINE)*.json; run make bench-baseline"; exit 2; }
 	$(BENCH_PYTEST) --benchmark-storage=file://$(BENCH_STORAGE) \
 	  --benchmark-compare='$(BENCH_BASELINE)' --benchmark-compare-fail=$(BENCH_FIELD):$(BENCH_TOLERANCE)%
+
+# Updates/s and a training loop on whatever device is present (CUDA when torch sees one);
+# DEVICE_ARGS='--device cpu --threads 2 --json out.json'. Figures: docs/benchmarks.md.
+DEVICE_ARGS ?=
+bench-device: $(STAMP)
+	$(BIN)/python scripts/bench_device.py $(DEVICE_ARGS)
 
 # Stable-Baselines3 side by side (optional [sb3] extra; figures in docs/benchmarks.md).
 SB3_ARGS ?=

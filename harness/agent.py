@@ -60,16 +60,20 @@ from harness.agent_config import (
 )
 from harness.agent_spec import DEFAULT_GOAL_VALUE, DEFAULT_PAD_VALUE, Agent, EnvSpec, action_type_of
 from harness.agent_torch import (
+    DEVICE_CHOICES,
     PRECISIONS,
     FlushDenormals,
     autocast,
+    check_device,
     configure_torch,
     cpu_flags,
     cpu_has_fast_bf16,
     denormals_flushed,
     linear_schedule,
+    resolve_device,
     resolve_precision,
     seeded_torch,
+    to_device,
 )
 from harness.augment import SampleTransform, Transition
 from harness.config import config_params
@@ -84,6 +88,7 @@ __all__ = [
     # torch settings (harness.agent_torch)
     "linear_schedule", "cpu_flags", "cpu_has_fast_bf16", "PRECISIONS", "resolve_precision",
     "autocast", "configure_torch", "denormals_flushed", "FlushDenormals", "seeded_torch",
+    "DEVICE_CHOICES", "check_device", "resolve_device", "to_device",
     # base class and checkpoints (harness.agent_base)
     "BaseAgent", "save_checkpoint", "load_checkpoint", "CHECKPOINT_FORMAT",
     "CHECKPOINT_VERSION",

@@ -1,16 +1,18 @@
-"""Torch settings for CPU agents: threads, precision (bf16 autocast), denormals, seeding.
+"""Torch settings for agents: device, threads, precision (bf16 autocast), denormals, seeding.
 
 :func:`configure_torch` sets process-wide options (intra-op threads, flush-to-zero);
 :func:`denormals_flushed` / :class:`FlushDenormals` flush denormal floats only inside an
 agent's own calls; :func:`autocast` / :func:`resolve_precision` choose bf16 where the CPU
 has it; :func:`seeded_torch` seeds network construction; :func:`linear_schedule` drives
-epsilon and similar schedules. Import these from :mod:`harness.agent`.
+epsilon and similar schedules; :func:`resolve_device` / :func:`to_device` place networks
+and minibatches (``device: auto | cpu | cuda[:N]``). Import these from :mod:`harness.agent`.
 """
 
 from __future__ import annotations
 
 import contextlib
 import functools
+import re
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -57,13 +59,61 @@ def resolve_precision(precision: str) -> str:
     return precision
 
 
-def autocast(precision: str) -> contextlib.AbstractContextManager:
-    """bf16 autocast on the CPU for ``"bf16"``, nothing for ``"fp32"``."""
+def autocast(precision: str, device_type: str = "cpu") -> contextlib.AbstractContextManager:
+    """bf16 autocast on ``device_type`` (``"cpu"`` or ``"cuda"``) for ``"bf16"``, nothing for
+    ``"fp32"``."""
     import torch
 
     if precision == "bf16":
-        return torch.autocast("cpu", dtype=torch.bfloat16)
+        return torch.autocast(device_type, dtype=torch.bfloat16)
     return contextlib.nullcontext()
+
+
+# -- devices ---------------------------------------------------------------------------------
+
+DEVICE_CHOICES = "'auto' (CUDA when torch sees a GPU, else the CPU), 'cpu', 'cuda' or 'cuda:N'"
+_DEVICE_RE = re.compile(r"auto|cpu|cuda(?::\d+)?")
+
+
+def check_device(owner: str, spec: Any) -> None:
+    """The ``device`` hyper-parameter is well formed (availability is checked when the agent
+    is built, :func:`resolve_device`)."""
+    if not isinstance(spec, str) or not _DEVICE_RE.fullmatch(spec.strip().lower()):
+        raise ConfigError(f"{owner}: device must be {DEVICE_CHOICES}, got {spec!r}")
+
+
+def resolve_device(spec: str, owner: str = "agent") -> Any:
+    """The ``torch.device`` for ``spec``; a CUDA device torch cannot see is a one-line error."""
+    import torch
+
+    check_device(owner, spec)
+    s = spec.strip().lower()
+    if s == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if s == "cpu":
+        return torch.device("cpu")
+    if not torch.cuda.is_available():
+        raise ConfigError(f"{owner}: device {spec!r} asks for CUDA but torch {torch.__version__} sees "
+                          "no CUDA device (a CPU build, or no GPU); use device: auto or cpu")
+    index = int(s.partition(":")[2] or 0)
+    if index >= torch.cuda.device_count():
+        raise ConfigError(f"{owner}: device {spec!r}: torch sees {torch.cuda.device_count()} CUDA "
+                          f"device(s), numbered from 0; use cuda:0 .. cuda:{torch.cuda.device_count() - 1}")
+    return torch.device(f"cuda:{index}")
+
+
+def to_device(array: Any, device: Any) -> Any:
+    """A numpy array as a tensor on ``device``: no copy on the CPU; through pinned memory and
+    an asynchronous copy on CUDA (the replay stays uint8 in host memory)."""
+    import numpy as np
+    import torch
+
+    tensor = torch.from_numpy(np.asarray(array))
+    if device.type == "cpu":
+        return tensor
+    if device.type == "cuda":
+        tensor = tensor.pin_memory()
+    return tensor.to(device, non_blocking=True)
 
 
 #: set by :func:`configure_torch` when denormals are flushed for the whole process

@@ -28,11 +28,14 @@ from harness.agent import (
     HyperparameterTable,
     autocast,
     check_choice,
+    check_device,
     check_range,
     hp,
     linear_schedule,
+    resolve_device,
     resolve_precision,
     seeded_torch,
+    to_device,
     view_centre,
 )
 from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
@@ -85,6 +88,7 @@ class DQNConfig(AgentConfig):
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
     flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast; fast on AMX/AVX512-BF16 CPUs) or 'auto'")
+    device: str = hp("auto", "where the networks train: 'auto' (CUDA when torch sees a GPU, else the CPU), 'cpu', 'cuda' or 'cuda:N'; the replay stays uint8 in host memory, minibatches move through pinned memory")
 
     def __post_init__(self) -> None:
         o = "agent 'dqn'"
@@ -92,6 +96,7 @@ class DQNConfig(AgentConfig):
         check_choice(o, "loss", self.loss, ("mse", "huber"))
         check_choice(o, "optimizer", self.optimizer, ("rmsprop", "adam"))
         check_choice(o, "precision", self.precision, PRECISIONS)
+        check_device(o, self.device)
         check_range(o, "gamma", self.gamma, 0.0, 1.0)
         check_range(o, "lr", self.lr, 0.0, lo_open=True)
         check_range(o, "batch_size", self.batch_size, 1)
@@ -117,10 +122,13 @@ class DQN(FlushDenormals, BaseAgent):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: DQNConfig = self.config
         self.precision = resolve_precision(c.precision)
+        self.device = resolve_device(c.device, self.owner)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
-        with seeded_torch(self.seed):
+        with seeded_torch(self.seed):  # built on the CPU: the same initial weights on any device
             self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)
             self.q_target = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)
+        self.q.to(self.device)
+        self.q_target.to(self.device)
         hard_update(self.q_target, self.q)
         self.q_target.requires_grad_(False)
         groups = param_groups(self.q, c.l2)
@@ -140,8 +148,8 @@ class DQN(FlushDenormals, BaseAgent):
     def _act(self, obs: np.ndarray, explore: bool = False) -> int:
         if explore and self.rng.random() < self.epsilon:
             return int(self.rng.integers(self.n_actions))
-        with torch.inference_mode(), autocast(self.precision):
-            q = self.q(torch.from_numpy(np.asarray(obs))[None])
+        with torch.inference_mode(), autocast(self.precision, self.device.type):
+            q = self.q(to_device(np.asarray(obs)[None], self.device))
         return int(q.argmax(1).item())
 
     def observe(self, transitions) -> None:
@@ -158,14 +166,13 @@ class DQN(FlushDenormals, BaseAgent):
         b = self.replay.sample(c.batch_size)
         if self.sample_transform is not None:
             b = self.sample_transform(b, self.replay.rng)
-        obs = torch.from_numpy(b.obs)
-        next_obs = torch.from_numpy(b.next_obs)
-        actions = torch.from_numpy(b.actions)
-        rewards = torch.from_numpy(b.rewards)
-        not_done = 1.0 - torch.from_numpy(b.terminated)
-        discount = c.gamma if b.discounts is None else torch.from_numpy(b.discounts)
+        dev = self.device
+        obs, next_obs = to_device(b.obs, dev), to_device(b.next_obs, dev)
+        actions, rewards = to_device(b.actions, dev), to_device(b.rewards, dev)
+        not_done = 1.0 - to_device(b.terminated, dev)
+        discount = c.gamma if b.discounts is None else to_device(b.discounts, dev)
 
-        with autocast(self.precision):
+        with autocast(self.precision, dev.type):
             with torch.no_grad():
                 next_q = self.q_target(next_obs).float()
                 if c.double_dqn:

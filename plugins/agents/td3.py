@@ -36,10 +36,13 @@ from harness.agent import (
     HyperparameterTable,
     autocast,
     check_choice,
+    check_device,
     check_range,
     hp,
+    resolve_device,
     resolve_precision,
     seeded_torch,
+    to_device,
     view_centre,
 )
 from harness.nets import NET_CHOICES, Actor, Critic, adam, hard_update, param_groups, soft_update
@@ -95,6 +98,7 @@ class TD3Config(AgentConfig):
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
     flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
+    device: str = hp("auto", "where the networks train: 'auto' (CUDA when torch sees a GPU, else the CPU), 'cpu', 'cuda' or 'cuda:N'; the replay stays uint8 in host memory, minibatches move through pinned memory")
 
     def __post_init__(self) -> None:
         o = f"agent {self._agent!r}"
@@ -102,6 +106,7 @@ class TD3Config(AgentConfig):
         check_choice(o, "target_update", self.target_update, ("hard", "soft"))
         check_choice(o, "noise", self.noise, ("gaussian", "ou"))
         check_choice(o, "precision", self.precision, PRECISIONS)
+        check_device(o, self.device)
         check_range(o, "gamma", self.gamma, 0.0, 1.0)
         check_range(o, "actor_lr", self.actor_lr, 0.0, lo_open=True)
         check_range(o, "critic_lr", self.critic_lr, 0.0, lo_open=True)
@@ -154,11 +159,14 @@ class TD3(FlushDenormals, BaseAgent):
         def critics() -> torch.nn.ModuleList:
             return torch.nn.ModuleList([Critic(shape, dim, c.net, centre) for _ in range(c.n_critics)])
 
-        with seeded_torch(self.seed):
+        self.device = resolve_device(c.device, self.owner)
+        with seeded_torch(self.seed):  # built on the CPU: the same initial weights on any device
             self.actor = Actor(shape, dim, c.net, centre)
             self.critics = critics()
             self.actor_target = Actor(shape, dim, c.net, centre)
             self.critics_target = critics()
+        for net in (self.actor, self.critics, self.actor_target, self.critics_target):
+            net.to(self.device)
         hard_update(self.actor_target, self.actor)
         hard_update(self.critics_target, self.critics)
         self.actor_target.requires_grad_(False)
@@ -186,8 +194,9 @@ class TD3(FlushDenormals, BaseAgent):
 
     def policy(self, obs: np.ndarray) -> np.ndarray:
         """The actor's action for one observation, without noise."""
-        with torch.inference_mode(), autocast(self.precision):
-            return self.actor(torch.from_numpy(np.asarray(obs))[None]).float()[0].numpy()
+        with torch.inference_mode(), autocast(self.precision, self.device.type):
+            out = self.actor(to_device(np.asarray(obs)[None], self.device)).float()[0]
+            return out.cpu().numpy()
 
     def _act(self, obs: np.ndarray, explore: bool = False) -> np.ndarray:
         c: TD3Config = self.config
@@ -215,7 +224,7 @@ class TD3(FlushDenormals, BaseAgent):
             next_a = self.actor_target(next_obs).float()
             if c.target_noise > 0:  # target-policy smoothing
                 noise = (torch.randn(next_a.shape, generator=self.torch_gen) * c.target_noise
-                         ).clamp(-c.target_noise_clip, c.target_noise_clip)
+                         ).clamp(-c.target_noise_clip, c.target_noise_clip).to(next_a.device)
                 next_a = (next_a + noise).clamp(-1.0, 1.0)
             next_q = self.critics_target[0](next_obs, next_a).float()
             for critic in self.critics_target[1:]:
@@ -229,12 +238,12 @@ class TD3(FlushDenormals, BaseAgent):
         b = self.replay.sample(c.batch_size)
         if self.sample_transform is not None:
             b = self.sample_transform(b, self.replay.rng)
-        obs = torch.from_numpy(b.obs)
-        actions = torch.from_numpy(b.actions)
-        not_done = 1.0 - torch.from_numpy(b.terminated)
+        dev = self.device
+        obs, actions = to_device(b.obs, dev), to_device(b.actions, dev)
+        not_done = 1.0 - to_device(b.terminated, dev)
 
-        with autocast(self.precision):
-            target = self._target(torch.from_numpy(b.next_obs), torch.from_numpy(b.rewards), not_done)
+        with autocast(self.precision, dev.type):
+            target = self._target(to_device(b.next_obs, dev), to_device(b.rewards, dev), not_done)
             qs = [critic(obs, actions).float() for critic in self.critics]
         critic_loss = sum(F.mse_loss(q, target) for q in qs)
         self.critic_opt.zero_grad(set_to_none=True)
@@ -262,7 +271,7 @@ class TD3(FlushDenormals, BaseAgent):
         it), so only its dense head is differentiated: the same gradient for less work."""
         c: TD3Config = self.config
         critic = self.critics[0]
-        with autocast(self.precision):
+        with autocast(self.precision, self.device.type):
             with torch.no_grad():
                 feats = critic.trunk(obs)
             for p in self.critic0_head:
