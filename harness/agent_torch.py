@@ -168,6 +168,15 @@ class FlushDenormals:
         with denormals_flushed(self.config.flush_denormal):
             return self._act(obs, explore)
 
+    def act_batch(self, obs: Any, explore: bool = False) -> list[Any]:
+        """Actions for a batch of observations (``harness.training_vec``): one forward pass
+        when the agent has ``_act_batch``, else ``_act`` per observation."""
+        with denormals_flushed(self.config.flush_denormal):
+            batched = getattr(self, "_act_batch", None)
+            if batched is not None:
+                return batched(obs, explore)
+            return [self._act(o, explore) for o in obs]
+
     def update(self) -> dict[str, float]:
         # ``update_ratio`` (a hyper-parameter of the built-in agents): gradient steps per
         # update() call of the training loop, fractions carried over. Below 1 some calls

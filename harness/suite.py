@@ -222,7 +222,10 @@ class Cell:
 
     def key_dict(self) -> dict[str, Any]:
         """What identifies the cell (its seed and directory derive from this, not from order)."""
-        return {"agent": self.agent.model_dump(), "augmentation": self.augmentation.model_dump(),
+        agent = self.agent.model_dump()
+        if isinstance(agent.get("train"), dict) and agent["train"].get("n_envs") is None:
+            del agent["train"]["n_envs"]  # added later: keys of suites without it stay as they were
+        return {"agent": agent, "augmentation": self.augmentation.model_dump(),
                 "planners": self.planners.model_dump(), "train_map": self.train_map.model_dump(),
                 "env": self.env, "seed": self.seed}
 
@@ -476,6 +479,9 @@ def cell_incompatibility(cell: Cell, env_kind: str) -> str | None:
     why = multi_env_problem(cell.env_params(), env_kind)
     if why:
         return why
+    if cell.train.n_envs > 1 and cell.env_params().get("kind", "single") == "multi":
+        return ("train n_envs > 1 is for the single-vessel env; the multi-vessel env already "
+                "steps every vessel together (drop n_envs)")
     if env_kind == "grid" and action_type != "discrete":
         return "the grid-world has discrete actions only; this agent is continuous"
     if action_type not in agent_types:

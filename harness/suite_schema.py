@@ -24,6 +24,7 @@ class _Strict(BaseModel):
 MAX_BATCHES = 10_000
 MAX_PLANS = 1_000_000
 MAX_UPDATES_PER_STEP = 1_000.0
+MAX_N_ENVS = 256  # as harness.training_vec.MAX_N_ENVS
 
 
 class TrainOverride(_Strict):
@@ -33,6 +34,7 @@ class TrainOverride(_Strict):
     plans: StrictInt | None = Field(None, ge=1, le=MAX_PLANS)
     test_plans: StrictInt | None = Field(None, ge=1, le=MAX_PLANS)
     updates_per_step: float | None = Field(None, gt=0, le=MAX_UPDATES_PER_STEP, allow_inf_nan=False)
+    n_envs: StrictInt | None = Field(None, ge=1, le=MAX_N_ENVS)
 
     def apply(self, base: TrainSpec) -> TrainSpec:
         return base.model_copy(update=self.model_dump(exclude_none=True))
@@ -46,6 +48,9 @@ class TrainSpec(_Strict):
                                   description="test plans after each batch (paper: 100)")
     updates_per_step: float = Field(1.0, gt=0, le=MAX_UPDATES_PER_STEP, allow_inf_nan=False,
                                     description="gradient updates per env step")
+    n_envs: StrictInt = Field(1, ge=1, le=MAX_N_ENVS,
+                              description="training envs stepped together, one batched forward "
+                                          "pass for their actions (1: the paper's one env)")
 
 
 class AgentSpec(_Strict):

@@ -140,12 +140,14 @@ def check_plans(plans: int) -> int:
     return int(plans)
 
 
-def _outcome(info: Mapping[str, Any]) -> str:
+def outcome_of(info: Mapping[str, Any]) -> str:
+    """The step's outcome (``info["outcome"]``; ``"normal"`` while the episode goes on)."""
     return str(info.get("outcome", "normal"))
 
 
-def _prepare_augmentation(augmentation: str | Augmentation | None, env: Any,
-                          params: Mapping[str, Any] | None) -> Augmentation:
+def prepare_augmentation(augmentation: str | Augmentation | None, env: Any,
+                         params: Mapping[str, Any] | None) -> Augmentation:
+    """The augmentation built, checked against ``env``'s action type and bound to it."""
     aug = make_augmentation(augmentation, **dict(params or {}))
     action_type = getattr(env.unwrapped, "action_type", None) or action_type_of(env.action_space)
     check_action_type(aug, action_type)
@@ -180,7 +182,7 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
                           f"({plan_offset + plans})")
     if updates_per_step < 0:
         raise ConfigError(f"updates_per_step must be >= 0, got {updates_per_step}")
-    aug = _prepare_augmentation(augmentation, env, augmentation_params)
+    aug = prepare_augmentation(augmentation, env, augmentation_params)
     learns = learns_from_experience(agent)
     agent.sample_transform = aug.sample_transform()
     agent.set_progress(plan_offset / total)
@@ -212,7 +214,7 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
             if terminated or truncated:
                 break
         episodes += 1
-        outcomes[_outcome(info)] += 1
+        outcomes[outcome_of(info)] += 1
         if learns:
             learner.episode_ended(episode, env)
         ended = bool(info.get("plan_ended", True))
@@ -223,7 +225,7 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
             agent.set_progress((plan_offset + done_plans) / total)
             if progress is not None:
                 progress(Progress("train", done_plans, plans, episodes, steps, learner.updates,
-                                  successes, _outcome(info), ok, perf() - t_start,
+                                  successes, outcome_of(info), ok, perf() - t_start,
                                   dict(learner.metrics)))
         if max_steps is not None and steps >= max_steps:
             break
@@ -364,20 +366,20 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
                 if terminated or truncated:
                     break
             episodes += 1
-            outcomes[_outcome(info)] += 1
+            outcomes[outcome_of(info)] += 1
             plan_ended = bool(info.get("plan_ended", True))
             if plan_ended:
                 ok = bool(info.get("plan_success", False))
                 plan_results.append(ok)
                 successes += ok
-                plan_outcomes[_outcome(info)] += 1
+                plan_outcomes[outcome_of(info)] += 1
                 end = _point(info.get("position"))
                 if len(records) < record_plans and None not in (origin, destination, end):
-                    records.append(PlanRecord(origin, destination, end, _outcome(info), ok,
+                    records.append(PlanRecord(origin, destination, end, outcome_of(info), ok,
                                               plan_steps, planned, sailed))
                 if progress is not None:
                     progress(Progress("eval", len(plan_results), plans, episodes, steps, 0,
-                                      successes, _outcome(info), ok, time.perf_counter() - t_start))
+                                      successes, outcome_of(info), ok, time.perf_counter() - t_start))
             if len(plan_results) < plans:
                 obs, info = env.reset()
                 agent.begin_episode()

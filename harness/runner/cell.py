@@ -174,9 +174,18 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
 
         return forward
 
+    if spec.n_envs > 1:  # vectorised acting: n_envs training envs, one batched forward pass
+        from functools import partial
+
+        from harness.training_vec import train_vectorised
+
+        envs = [env] + [build_env(cell, cell.train_map, action_type) for _ in range(spec.n_envs - 1)]
+        train = partial(train_vectorised, envs=envs)
+    else:
+        envs = [env]
     for batch in range(spec.batches):
-        tr = train(agent, env, plans=spec.plans, augmentation=augmentation,
-                   seed=stable_seed("train", cell.cell_seed, batch),
+        tr = train(agent, **({} if spec.n_envs > 1 else {"env": env}), plans=spec.plans,
+                   augmentation=augmentation, seed=stable_seed("train", cell.cell_seed, batch),
                    plan_offset=batch * spec.plans, total_plans=total_plans,
                    updates_per_step=spec.updates_per_step, progress=relay(f"train {batch + 1}"))
         steps += tr.steps
@@ -206,7 +215,8 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
                                  "plan_records": plan_records_json(getattr(ev, "plan_records", []))}
         if tenv is not env:
             tenv.close()
-    env.close()
+    for e in envs:
+        e.close()
     test_env.close()
     buf = io.StringIO()
     if log_rows:

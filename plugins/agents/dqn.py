@@ -152,6 +152,18 @@ class DQN(FlushDenormals, BaseAgent):
             q = self.q(to_device(np.asarray(obs)[None], self.device))
         return int(q.argmax(1).item())
 
+    def _act_batch(self, obs: np.ndarray, explore: bool = False) -> list[int]:
+        """One forward pass for all ``obs``; epsilon drawn per row in order, as ``_act`` does."""
+        with torch.inference_mode(), autocast(self.precision, self.device.type):
+            greedy = self.q(to_device(np.asarray(obs), self.device)).argmax(1).cpu().numpy()
+        out = []
+        for g in greedy:
+            if explore and self.rng.random() < self.epsilon:
+                out.append(int(self.rng.integers(self.n_actions)))
+            else:
+                out.append(int(g))
+        return out
+
     def observe(self, transitions) -> None:
         c: DQNConfig = self.config
         if c.n_step > 1:

@@ -177,6 +177,7 @@ class TD3(FlushDenormals, BaseAgent):
         self.replay = ReplayBuffer(c.buffer_size, shape, (dim,), seed=self.seed + 1)
         self.torch_gen = torch.Generator().manual_seed(self.seed + 2)
         self.ou = OUNoise(dim, c.ou_theta, c.ou_sigma, c.ou_dt, self.rng)
+        self.ou_by_env: dict[int, OUNoise] = {}  # envs 1.. of a vectorised loop (begin_episode_at)
         self.updates = 0
         self.explore_steps = 0  # exploring act() calls so far (the random warm-up counts them)
 
@@ -211,6 +212,44 @@ class TD3(FlushDenormals, BaseAgent):
             else:
                 a = a + self.noise_scale * c.exploration_noise * self.rng.standard_normal(self.action_dim)
         return np.clip(a, self.action_low, self.action_high).astype(np.float32)
+
+    def begin_episode_at(self, index: int) -> None:
+        """Env ``index`` of a vectorised loop starts an episode: its own OU noise restarts."""
+        c: TD3Config = self.config
+        if index == 0:
+            self.ou.reset()
+            return
+        noise = self.ou_by_env.get(index)
+        if noise is None:
+            noise = self.ou_by_env[index] = OUNoise(self.action_dim, c.ou_theta, c.ou_sigma,
+                                                    c.ou_dt, self.rng)
+        noise.reset()
+
+    def _act_batch(self, obs: np.ndarray, explore: bool = False) -> list[np.ndarray]:
+        """One forward pass for all ``obs``; warm-up and noise per row in order, as ``_act``."""
+        c: TD3Config = self.config
+        n = len(obs)
+        out = np.empty((n, self.action_dim), dtype=np.float32)
+        rows = []
+        for i in range(n):
+            if explore:
+                self.explore_steps += 1
+                if self.explore_steps <= c.random_steps:
+                    out[i] = self.random_action()
+                    continue
+            rows.append(i)
+        if rows:
+            with torch.inference_mode(), autocast(self.precision, self.device.type):
+                acts = self.actor(to_device(np.asarray(obs)[rows], self.device)).float().cpu().numpy()
+            for a, i in zip(acts, rows, strict=True):
+                if explore:
+                    if c.noise == "ou":
+                        a = a + (self.ou if i == 0 else self.ou_by_env[i])(self.noise_scale)
+                    else:
+                        a = a + (self.noise_scale * c.exploration_noise
+                                 * self.rng.standard_normal(self.action_dim))
+                out[i] = np.clip(a, self.action_low, self.action_high)
+        return list(out)
 
     def observe(self, transitions) -> None:
         self.replay.extend(transitions)
