@@ -1,0 +1,67 @@
+"""Environment steps/s of the training loop for n_envs x updates per step (issue #19).
+
+    .venv/bin/python scripts/bench_n_envs.py --threads 2 [--json out.json]
+
+``dqn`` with its defaults on Halifax (51 x 51 view, paper CNN): for each n_envs in {1, 8} and
+updates per step in {1, 0.25, 0.1}, a warm-up past ``learning_starts``, then ``--steps``
+environment steps timed through ``harness.training_vec.train_vectorised`` (n_envs 1 is the
+one-env loop exactly). Prints steps/s and the acting cost per environment step, so that one
+sees where the update dominates and where acting does. Run it on a quiet machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--n-envs", type=int, nargs="+", default=[1, 8])
+    ap.add_argument("--ups", type=float, nargs="+", default=[1.0, 0.25, 0.1])
+    ap.add_argument("--json")
+    args = ap.parse_args(argv)
+
+    import gymnasium
+    import torch
+
+    import harness  # noqa: F401
+    from harness.agent import make_agent
+    from harness.training_vec import train_vectorised
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    rows = []
+    for n in args.n_envs:
+        envs = [gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02) for _ in range(n)]
+        for ups in args.ups:
+            agent = make_agent("dqn", envs[0], seed=0)
+            train_vectorised(agent, envs, plans=10**6, seed=0, updates_per_step=ups, max_steps=64)
+            t0 = time.perf_counter()
+            tr = train_vectorised(agent, envs, plans=10**6, seed=1, updates_per_step=ups,
+                                  max_steps=args.steps)
+            wall = time.perf_counter() - t0
+            row = {"n_envs": n, "updates_per_step": ups, "env_steps_per_s": round(tr.steps / wall, 1),
+                   "act_ms_per_env_step": round(1000 * tr.act_s / tr.steps, 3),
+                   "env_ms_per_step": round(1000 * tr.env_s / tr.steps, 3),
+                   "update_share": round(tr.update_s / wall, 3), "steps": tr.steps}
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+        for e in envs:
+            e.close()
+    meta = {"torch": torch.__version__, "threads": torch.get_num_threads(),
+            "load": os.getloadavg()[0] if hasattr(os, "getloadavg") else None}
+    print(json.dumps(meta))
+    if args.json:
+        Path(args.json).write_text(json.dumps({"meta": meta, "rows": rows}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
