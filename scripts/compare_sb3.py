@@ -134,10 +134,12 @@ def do_eval(task: Task, agent: Any, plans: int, eval_seed: int) -> dict[str, Any
             "eval_steps_per_s": res.steps / res.wall_s if res.wall_s > 0 else float("nan")}
 
 
-def runs_for(task: Task) -> list[tuple[str, str]]:
-    """Built-in agents first, then SB3 (trained for the steps its first partner used)."""
-    builtins = [("harness", b) for _, b in task.pairs]
-    sb3s = [("sb3", s) for s, _ in task.pairs]
+def runs_for(task: Task, agents: Sequence[str] | None = None) -> list[tuple[str, str]]:
+    """Built-in agents first, then SB3 (trained for the steps its first partner used);
+    ``agents`` keeps only those built-in agents and their SB3 partners."""
+    pairs = [(s, b) for s, b in task.pairs if not agents or b in agents]
+    builtins = [("harness", b) for _, b in pairs]
+    sb3s = [("sb3", s) for s, _ in pairs]
     return list(dict.fromkeys(builtins + sb3s))
 
 
@@ -248,6 +250,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                    help="training seeds (default 0-4: one seed is never a result)")
     p.add_argument("--eval-seed", type=int, default=10_000, help="seed of the evaluation plans")
     p.add_argument("--tasks", nargs="+", choices=sorted(TASKS), default=list(TASKS))
+    p.add_argument("--agents", nargs="+", choices=["dqn", "ddpg", "td3"], default=None,
+                   help="only these built-in agents and their SB3 partners (default: all)")
     p.add_argument("--sb3-net", choices=["harness", "nature"], default="harness",
                    help="SB3 features extractor: the built-in conv trunk (default) or NatureCNN")
     p.add_argument("--threads", type=int, default=None,
@@ -307,7 +311,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         net = "builtin" if (task.grid or args.sb3_net == "harness") else "nature"
         for seed in args.seeds:
             used: dict[str, int] = {}
-            for impl, algo in runs_for(task):
+            for impl, algo in runs_for(task, args.agents):
                 load0 = loadavg()
                 if impl == "sb3":
                     # the same number of environment steps as its built-in partner took (the

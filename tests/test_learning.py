@@ -123,7 +123,10 @@ HALIFAX_EVAL = dict(plans=100, seed=12345)
 #: plans than these) dqn gave 27-68 %, ddpg 1-76 % (one run of five collapsed), td3 7-77 %
 #: (docs/agents.md); random 1-4 %. Here (seed 0, 2026-12-15): dqn 64 %, ddpg 67 %, td3 58 %,
 #: random 5 %; 112 / 52 / 185 s on a loaded 2-core machine (td3 is over the ~2-minute budget).
-HALIFAX_BUDGETS = {"dqn": (2, 100, 1.0), "ddpg": (2, 100, 1.0), "td3": (2, 100, 1.0)}
+#: ddpg and td3 train at half an update per step: their nav row's update_ratio 2 makes that
+#: one gradient step per environment step, the cost these tests had before the row got it
+#: (the suites give them 1 update per step, i.e. two gradient steps).
+HALIFAX_BUDGETS = {"dqn": (2, 100, 1.0), "ddpg": (2, 100, 0.5), "td3": (2, 100, 0.5)}
 HALIFAX_MARGIN = 20  # RATD points above random on the same plans
 
 

@@ -68,10 +68,12 @@ def test_paper_preset_is_the_config_defaults_and_unknown_presets_fail():
 
 def test_actor_critic_defaults_drop_l2_and_warm_up():
     for name in ("ddpg", "td3"):
-        c = build(name).config
+        c = build(name).config  # a 51 x 51 view: the nav row
         assert (c.l2, c.actor_l2, c.random_steps, c.preact_penalty) == (0.0, 0.0, 32, 1e-3)
+        assert c.update_ratio == 2.0  # two gradient steps per update call on real maps
         p = build(name, preset="paper").config
         assert (p.l2, p.actor_l2, p.random_steps, p.preact_penalty) == (0.001, 0.001, 0, 0.0)
+        assert p.update_ratio == 1.0
 
 
 def test_ddpg_is_td3_configured():

@@ -16,7 +16,8 @@ targets are copied every ``target_update_interval`` updates.
 
 Presets (``harness list --hyperparameters ddpg``): ``paper`` is the ``Config`` defaults
 below, the CVN paper's settings; ``default`` (what a suite gets) adds the fixes measured in
-issue #12: no L2, a 32-step uniform-random warm-up (docs/agents.md).
+issue #12: no L2, a 32-step uniform-random warm-up, a small pre-tanh penalty and, on real
+maps, two gradient steps per update call (docs/agents.md).
 """
 
 from __future__ import annotations
@@ -25,13 +26,13 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from harness.agent import HyperparameterTable, hp
-from harness_plugins.agents.td3 import ACTOR_CRITIC_FIXES, TD3, OUNoise, TD3Config
+from harness_plugins.agents.td3 import ACTOR_CRITIC_FIXES, NAV_ACTOR_CRITIC, TD3, OUNoise, TD3Config
 
 __all__ = ["DDPG", "DDPGConfig", "HYPERPARAMETERS", "OUNoise"]
 
 #: preset -> map family -> values over DDPGConfig's defaults (reviewed; see docs/agents.md)
 HYPERPARAMETERS: HyperparameterTable = {
-    "default": {"nav": dict(ACTOR_CRITIC_FIXES), "grid": dict(ACTOR_CRITIC_FIXES)},
+    "default": {"nav": dict(NAV_ACTOR_CRITIC), "grid": dict(ACTOR_CRITIC_FIXES)},
     "paper": {},  # the Config defaults: the paper's CVN
 }
 

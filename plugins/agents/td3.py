@@ -56,12 +56,17 @@ from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
 #: one constant action), the others learned (71-72 %).
 ACTOR_CRITIC_FIXES: dict[str, Any] = {"l2": 0.0, "actor_l2": 0.0, "random_steps": 32,
                                       "preact_penalty": 1e-3}
+#: the nav row (real maps) adds two gradient steps per update call (SB3's gradient_steps=2):
+#: on defaults-halifax's budget (2 x 100 plans, 1 update per step), 5 seeds, Halifax RATD
+#: ddpg 76/79/75/78/83 % (IQM 77.7) against 76/72/29/1/70 % at one step; td3 70/76/50/76/85 %
+#: (IQM 74.0) against 62/38/77/27/7 % (unpaired cells; docs/agents.md, "More gradient steps")
+NAV_ACTOR_CRITIC: dict[str, Any] = {**ACTOR_CRITIC_FIXES, "update_ratio": 2.0}
 
 #: preset -> map family -> values over TD3Config's defaults. Reviewed table: change it only
 #: with a measurement over seeds (docs/agents.md). GridWorld has discrete actions only, so
 #: td3 runs on the ``nav`` family (a VesselNav view smaller than 26 px would be ``grid``).
 HYPERPARAMETERS: HyperparameterTable = {
-    "default": {"nav": dict(ACTOR_CRITIC_FIXES), "grid": dict(ACTOR_CRITIC_FIXES)},
+    "default": {"nav": dict(NAV_ACTOR_CRITIC), "grid": dict(ACTOR_CRITIC_FIXES)},
     "paper": {},  # the Config defaults: the CVN paper's settings carried over to TD3
 }
 
