@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import textwrap
@@ -87,7 +88,7 @@ def test_threads_option_sets_and_restores_torch_threads(tmp_path, monkeypatch, c
                "--quiet", "--no-plots"])
     assert rc == 0, capsys.readouterr().err
     assert seen and set(seen) == {1} and torch.get_num_threads() == before
-    assert resolve_threads(2) == max(1, (os.cpu_count() or 1) // 2)
+    assert resolve_threads(2) == resolve_threads(1) == 1  # never from jobs or cores
     monkeypatch.setenv("HARNESS_THREADS", "3")
     assert resolve_threads(1) == 3 and resolve_threads(1, 2) == 2
     monkeypatch.setenv("HARNESS_THREADS", "many")
@@ -159,6 +160,26 @@ def test_resume_reruns_only_missing_cells_and_keeps_finished(tmp_path):
         if p != victim:
             assert p.stat().st_mtime_ns == mtime and p.read_text() == text
     assert json.loads(victim.read_text())["status"] == "ok"
+
+
+def test_results_do_not_depend_on_jobs_and_record_the_thread_count(tmp_path):
+    """A learning agent's cells give the same leaderboard in this process (--jobs 1) and in
+    worker processes (--jobs 2): the thread count is 1 either way unless given."""
+    import torch
+
+    suite = TOY.replace("{name: random}", "{name: dqn, params: {net: small, learning_starts: 16}}")
+    path = _suite(tmp_path, suite)
+    one, two = tmp_path / "one", tmp_path / "two"
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)  # what torch picks by itself on a 2-core machine
+    try:
+        run_suite(path, out_dir=one, jobs=1, progress=False)
+    finally:
+        torch.set_num_threads(before)
+    run_suite(path, out_dir=two, jobs=2, progress=False)
+    pd.testing.assert_frame_equal(_board(one), _board(two))
+    res = json.loads(next((one / "cells").glob("dqn*/result.json")).read_text())
+    assert res["torch_threads"] == 1
 
 
 def test_rerun_without_resume_and_changed_suite_are_refused(tmp_path, capsys):
@@ -239,3 +260,100 @@ def test_resume_after_a_really_killed_run(tmp_path):
     for p, (mtime, text) in before.items():
         assert p.stat().st_mtime_ns == mtime and p.read_text() == text
     assert len(pd.read_csv(out / "leaderboard.csv")) == 8
+
+
+RAY_SUITE = textwrap.dedent("""\
+    name: ray-recipe
+    seeds: [0, 1]
+    agents:
+      - {name: dqn, params: {net: small, learning_starts: 16}}
+      - {name: random}
+    augmentations: [none]
+    train_maps: [toy-horizontal]
+    test_maps: [toy-horizontal, toy-vertical]
+    train: {batches: 2, plans: 30, test_plans: 5}
+    evaluate: {plans: 20}
+    """)
+
+
+@pytest.mark.skipif(os.environ.get("HARNESS_SKIP_RAY") == "1", reason="HARNESS_SKIP_RAY=1")
+def test_ray_recipe_survives_a_killed_worker_and_a_killed_driver(tmp_path):
+    """docs/benchmarks.md's Ray recipe on a local multi-process cluster: a Ray worker killed in
+    the middle of a cell, then the driver and its cluster; ``--resume`` finishes, and the
+    leaderboard is the local run's."""
+    pytest.importorskip("ray")
+    import signal
+    import subprocess
+    import sys
+    import time
+    import uuid
+
+    tag = f"HARNESS_RAY_TEST_TAG={uuid.uuid4().hex}"  # HARNESS_* variables reach the workers
+
+    def tagged(pattern: str = "") -> list[int]:
+        """Processes of this test's Ray run (driver, raylet, workers), by their environment."""
+        pids = []
+        for proc_dir in Path("/proc").glob("[0-9]*"):
+            try:
+                env = (proc_dir / "environ").read_bytes().split(b"\0")
+                cmd = (proc_dir / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            except OSError:
+                continue
+            if tag.encode() in env and pattern in cmd:
+                pids.append(int(proc_dir.name))
+        return pids
+
+    if not Path("/proc/self/environ").exists():
+        pytest.skip("needs /proc to find the Ray processes")
+    path = _suite(tmp_path, RAY_SUITE)
+    local, out = tmp_path / "local", tmp_path / "ray"
+    run_suite(path, out_dir=local, jobs=1, progress=False)
+    cmd = [sys.executable, "-m", "harness.cli", "run", str(path), "--out", str(out), "--jobs", "2",
+           "--executor", "ray", "--quiet", "--no-plots"]
+    env = {**os.environ, tag.split("=")[0]: tag.split("=")[1]}
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
+                            start_new_session=True)
+    killed_worker = False
+    deadline = time.monotonic() + 300
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            workers = tagged("ray::run_cell")
+            if workers and not killed_worker:
+                os.kill(workers[0], signal.SIGKILL)  # a worker dies mid-cell: Ray retries it
+                killed_worker = True
+            if killed_worker and list(out.glob("cells/*/result.json")):
+                break
+            time.sleep(0.1)
+        assert killed_worker, "no Ray worker was seen running a cell"
+    finally:
+        for pid in [proc.pid, *tagged()]:  # the driver dies, and its local cluster with it
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        proc.wait()
+    deadline = time.monotonic() + 30
+    while tagged() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    summary = run_suite(path, out_dir=out, resume=True, jobs=2, executor="ray", progress=False)
+    assert summary.failed == [] and len(summary.ran) + len(summary.skipped) == 4
+    pd.testing.assert_frame_equal(_board(local), _board(out))
+
+
+def test_a_failing_worker_never_overwrites_a_finished_cell(tmp_path, monkeypatch):
+    """An orphaned worker of a killed run fails late (its temp files were cleaned up): the
+    cell that the resumed run finished meanwhile keeps its result."""
+    from harness.runner import cell as cell_mod
+    from harness.runner.engine import prepare_suite
+
+    _suite_obj, cells, _text = prepare_suite(_suite(tmp_path))
+    cell = cells[0]
+    good = cell_mod.run_cell(cell, tmp_path / "out")
+    assert good["status"] == "ok"
+    path = tmp_path / "out" / "cells" / cell.dirname / "result.json"
+    text = path.read_text()
+
+    def boom(*_a, **_k):
+        raise FileNotFoundError("the temp file was removed")
+
+    monkeypatch.setattr(cell_mod, "_train_and_evaluate", boom)
+    assert cell_mod.run_cell(cell, tmp_path / "out")["status"] == "ok"
+    assert path.read_text() == text

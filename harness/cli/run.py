@@ -17,8 +17,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="keep finished cells, run only missing or failed ones")
     p.add_argument("--jobs", type=int, default=None, help="parallel cells (default: one per core)")
     p.add_argument("--threads", type=int, default=None,
-                   help="torch threads per training process (default: HARNESS_THREADS, else "
-                        "cores / jobs); results do not depend on it")
+                   help="torch threads per cell (default: HARNESS_THREADS, else 1); a seed's "
+                        "results are bit-identical only at the same thread count")
     p.add_argument("--executor", choices=["local", "ray"], default="local")
     p.add_argument("--ray-address", default=None, help="address of an existing Ray cluster")
     p.add_argument("--scale", type=float, default=None,

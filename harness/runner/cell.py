@@ -265,9 +265,11 @@ def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict
     cell_dir = out_dir / "cells" / cell.dirname
     cell_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
+    import torch
+
     base = {"cell": cell.key, "dirname": cell.dirname, "version": __version__,
             "git_commit": git_commit(), "python": platform.python_version(),
-            "packages": package_versions()}
+            "packages": package_versions(), "torch_threads": torch.get_num_threads()}
     try:
         base["config"] = _config(cell, cell.env_kind)
         base["plugins"] = plugin_versions(cell)
@@ -276,5 +278,19 @@ def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict
         result = {**base, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
                   "traceback": traceback.format_exc()}
     result["wall_s"] = time.perf_counter() - t0
-    atomic_write_text(cell_dir / "result.json", json.dumps(result, indent=2, default=str))
+    path = cell_dir / "result.json"
+    if result["status"] != "ok":
+        kept = _finished_elsewhere(path)
+        if kept is not None:  # e.g. an orphaned worker of a killed run: never undo a finished cell
+            return kept
+    atomic_write_text(path, json.dumps(result, indent=2, default=str))
     return result
+
+
+def _finished_elsewhere(path: Path) -> dict[str, Any] | None:
+    """The ``ok`` result another process wrote for this cell meanwhile, if any."""
+    try:
+        res = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return res if isinstance(res, dict) and res.get("status") == "ok" else None

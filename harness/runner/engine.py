@@ -146,9 +146,17 @@ def _progress_printer(total: int) -> Callable[[str, dict[str, Any]], None]:
     return report
 
 
+#: torch threads per cell when neither --threads nor HARNESS_THREADS says: one, whatever the
+#: jobs, cores or executor. torch's CPU kernels sum in a thread-count-dependent order, so a
+#: seed reproduces its results bit for bit only at the same thread count (measured: dqn on the
+#: grid, 60 plans, 1572 steps at 1 thread, 1692 at 2); a fixed default keeps `--jobs 1`,
+#: `--jobs 2` and Ray on the same leaderboard.
+DEFAULT_THREADS = 1
+
+
 def resolve_threads(jobs: int, threads: int | None = None) -> int:
     """Torch intra-op threads per training process: ``threads``, else ``HARNESS_THREADS``,
-    else the cores shared out between the ``jobs`` (at least 1)."""
+    else :data:`DEFAULT_THREADS` (``jobs`` is not used: results must not depend on it)."""
     if threads is None and os.environ.get("HARNESS_THREADS", "").strip():
         raw = os.environ["HARNESS_THREADS"].strip()
         try:
@@ -159,7 +167,7 @@ def resolve_threads(jobs: int, threads: int | None = None) -> int:
         if threads < 1:
             raise ConfigError(f"--threads (HARNESS_THREADS) must be at least 1, got {threads}")
         return int(threads)
-    return max(1, (os.cpu_count() or 1) // max(1, jobs))
+    return DEFAULT_THREADS
 
 
 def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
@@ -249,14 +257,21 @@ def _init_worker(threads: int, environ: dict[str, str], events: Any = None,
     configure_torch(num_threads=threads, flush_denormal=True)
 
 
-def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None
-             ) -> Iterable[tuple[Cell, dict[str, Any]]]:
+def _ray_cell(cell: Cell, out_dir: str, threads: int) -> dict[str, Any]:
+    """A cell in a Ray worker, at the run's torch thread count."""
+    from harness.agent import configure_torch
+    from harness.runner.cell import run_cell
+
+    configure_torch(num_threads=threads)
+    return run_cell(cell, out_dir)
+
+
+def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None,
+             threads: int = DEFAULT_THREADS) -> Iterable[tuple[Cell, dict[str, Any]]]:
     try:
         import ray
     except ImportError:
         raise ConfigError("--executor ray needs Ray: pip install 'vessel-harness[ray]'") from None
-    from harness.runner.cell import run_cell
-
     started = False
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": max(1, jobs)}
@@ -265,8 +280,8 @@ def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None
                                            if k.startswith("HARNESS_")}}, **kwargs)
         started = True
     try:
-        remote = ray.remote(num_cpus=1)(run_cell)
-        refs = {remote.remote(c, str(out_dir)): c for c in cells}
+        remote = ray.remote(num_cpus=threads)(_ray_cell)
+        refs = {remote.remote(c, str(out_dir), threads): c for c in cells}
         pending = list(refs)
         while pending:
             ready, pending = ray.wait(pending, num_returns=1)
@@ -378,10 +393,11 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
               threads: int | None = None, seeds: list[int] | None = None) -> RunSummary:
     """Run every cell of a suite file (only missing / failed ones with ``resume``).
 
-    ``threads``: torch intra-op threads per training process (default ``HARNESS_THREADS``,
-    else the cores divided by ``jobs``; with one job in this process, torch's own setting
-    unless given). Results do not depend on it; speed does: on a shared machine, give each
-    process one thread per core it may use.
+    ``threads``: torch intra-op threads per cell (default ``HARNESS_THREADS``, else 1, for
+    every executor and number of jobs). A seed's results are bit-identical only at the same
+    thread count (float sums in another order): parallelise with ``jobs`` (cells are
+    independent); more threads per cell speed up one cell and change its numbers, not their
+    statistics. ``result.json`` records the count.
 
     ``scale`` multiplies the budgets (batches, plans, test plans, evaluation plans; each at
     least 1) for a try-out; it is part of the fingerprint that ``resume`` checks.
@@ -396,8 +412,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     if (out / REFERENCE_MARKER).exists():
         raise ConfigError(f"{out} holds committed reference results ({REFERENCE_MARKER}) and is "
                           "never written; run into another folder with --out DIR")
-    if threads is not None or os.environ.get("HARNESS_THREADS", "").strip():
-        threads = resolve_threads(jobs or min(len(cells), os.cpu_count() or 1), threads)
+    threads = resolve_threads(jobs or min(len(cells), os.cpu_count() or 1), threads)
     prepare_out_dir(out)
     jobs = jobs or min(len(cells), os.cpu_count() or 1)
     summary = RunSummary(out)
@@ -413,7 +428,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
                 todo.append(cell)
         report = _progress_printer(len(todo)) if progress else (lambda e, d: None)
         runner = (_run_local(todo, out, jobs, report, threads) if executor == "local"
-                  else _run_ray(todo, out, jobs, ray_address))
+                  else _run_ray(todo, out, jobs, ray_address, threads))
         try:
             for cell, res in runner:
                 status = res.get("status", "failed")
