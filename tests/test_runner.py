@@ -317,7 +317,7 @@ def test_ray_recipe_survives_a_killed_worker_and_a_killed_driver(tmp_path):
     deadline = time.monotonic() + 300
     try:
         while time.monotonic() < deadline and proc.poll() is None:
-            workers = tagged("ray::run_cell")
+            workers = tagged("ray::_ray_cell")
             if workers and not killed_worker:
                 os.kill(workers[0], signal.SIGKILL)  # a worker dies mid-cell: Ray retries it
                 killed_worker = True
