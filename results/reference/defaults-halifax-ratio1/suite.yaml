@@ -1,0 +1,19 @@
+# Issue #12's Halifax target: the built-in agents with their *defaults* (no `params`: the
+# `default` preset's `nav` row, `harness list --hyperparameters dqn|ddpg|td3`), 5 seeds.
+# Target: IQM RATD >= 60 % for dqn, ddpg and td3; no td3 seed below 40 %; at least 4 of 5
+# ddpg seeds above 40 %. greedy (the planner-follower) and random on the same plans.
+# Results: results/reference/defaults-halifax/ (IQM table: scripts/iqm_table.py), docs/agents.md.
+name: defaults-halifax
+seeds: [0, 1, 2, 3, 4]
+agents:
+  - {name: dqn}
+  - {name: ddpg}
+  - {name: td3}
+  - {name: greedy}
+  - {name: random}
+augmentations: [none]
+train_maps: [halifax]
+test_maps: [halifax, montreal]
+env: {d_max: 0.02, obstacles: 30}
+train: {batches: 2, plans: 100, test_plans: 50, updates_per_step: 1.0}
+evaluate: {plans: 100}
