@@ -140,6 +140,20 @@ def check_plans(plans: int) -> int:
     return int(plans)
 
 
+def check_budget(plans: int, plan_offset: int, total_plans: int | None,
+                 updates_per_step: float) -> tuple[int, int]:
+    """A training call's ``(plans, total plans of the run)``, or a one-line
+    :class:`ConfigError` for a bad count, offset or update rate (every training loop)."""
+    plans = check_plans(plans)
+    total = int(total_plans) if total_plans is not None else plan_offset + plans
+    if total < plan_offset + plans:
+        raise ConfigError(f"total_plans ({total}) is smaller than plan_offset + plans "
+                          f"({plan_offset + plans})")
+    if updates_per_step < 0:
+        raise ConfigError(f"updates_per_step must be >= 0, got {updates_per_step}")
+    return plans, total
+
+
 def outcome_of(info: Mapping[str, Any]) -> str:
     """The step's outcome (``info["outcome"]``; ``"normal"`` while the episode goes on)."""
     return str(info.get("outcome", "normal"))
@@ -175,13 +189,7 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
     the episode that reaches it. Agents whose capabilities say ``learns: False`` are run
     without storing or updating.
     """
-    plans = check_plans(plans)
-    total = int(total_plans) if total_plans is not None else plan_offset + plans
-    if total < plan_offset + plans:
-        raise ConfigError(f"total_plans ({total}) is smaller than plan_offset + plans "
-                          f"({plan_offset + plans})")
-    if updates_per_step < 0:
-        raise ConfigError(f"updates_per_step must be >= 0, got {updates_per_step}")
+    plans, total = check_budget(plans, plan_offset, total_plans, updates_per_step)
     aug = prepare_augmentation(augmentation, env, augmentation_params)
     learns = learns_from_experience(agent)
     agent.sample_transform = aug.sample_transform()

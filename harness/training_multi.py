@@ -33,6 +33,7 @@ from harness.training import (
     Progress,
     ProgressFn,
     TrainResult,
+    check_budget,
     check_plans,
     learns_from_experience,
     seeded_agent_rng,
@@ -80,14 +81,8 @@ def train_multi(agent: Agent, env: Any, plans: int, augmentation: str | Augmenta
     the ``plans``-th ego plan ended (a few more may end in the same step: ``result.plans``
     counts them all). ``steps`` counts agent-steps (one per vessel per env step).
     """
-    plans = check_plans(plans)
+    plans, total = check_budget(plans, plan_offset, total_plans, updates_per_step)
     u = _check_env(env)
-    total = int(total_plans) if total_plans is not None else plan_offset + plans
-    if total < plan_offset + plans:
-        raise ConfigError(f"total_plans ({total}) is smaller than plan_offset + plans "
-                          f"({plan_offset + plans})")
-    if updates_per_step < 0:
-        raise ConfigError(f"updates_per_step must be >= 0, got {updates_per_step}")
     aug = make_augmentation(augmentation, **dict(augmentation_params or {}))
     check_action_type(aug, u.action_type)
     aug.bind(u.agent_env())

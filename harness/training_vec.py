@@ -39,7 +39,7 @@ from harness.training import (
     Progress,
     ProgressFn,
     TrainResult,
-    check_plans,
+    check_budget,
     learns_from_experience,
     outcome_of,
     prepare_augmentation,
@@ -71,13 +71,7 @@ def train_vectorised(agent: Agent, envs: Sequence[Any], plans: int,
     envs = list(envs)
     if not 1 <= len(envs) <= MAX_N_ENVS:
         raise ConfigError(f"n_envs must be between 1 and {MAX_N_ENVS}, got {len(envs)}")
-    plans = check_plans(plans)
-    total = int(total_plans) if total_plans is not None else plan_offset + plans
-    if total < plan_offset + plans:
-        raise ConfigError(f"total_plans ({total}) is smaller than plan_offset + plans "
-                          f"({plan_offset + plans})")
-    if updates_per_step < 0:
-        raise ConfigError(f"updates_per_step must be >= 0, got {updates_per_step}")
+    plans, total = check_budget(plans, plan_offset, total_plans, updates_per_step)
     aug = prepare_augmentation(augmentation, envs[0], augmentation_params)
     learns = learns_from_experience(agent)
     agent.sample_transform = aug.sample_transform()
