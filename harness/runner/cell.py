@@ -174,20 +174,20 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
 
         return forward
 
+    envs = [env] + [build_env(cell, cell.train_map, action_type) for _ in range(spec.n_envs - 1)]
     if spec.n_envs > 1:  # vectorised acting: n_envs training envs, one batched forward pass
-        from functools import partial
-
         from harness.training_vec import train_vectorised
 
-        envs = [env] + [build_env(cell, cell.train_map, action_type) for _ in range(spec.n_envs - 1)]
-        train = partial(train_vectorised, envs=envs)
+        def train_batch(**kw: Any) -> Any:
+            return train_vectorised(agent, envs, **kw)
     else:
-        envs = [env]
+        def train_batch(**kw: Any) -> Any:
+            return train(agent, env, **kw)
     for batch in range(spec.batches):
-        tr = train(agent, **({} if spec.n_envs > 1 else {"env": env}), plans=spec.plans,
-                   augmentation=augmentation, seed=stable_seed("train", cell.cell_seed, batch),
-                   plan_offset=batch * spec.plans, total_plans=total_plans,
-                   updates_per_step=spec.updates_per_step, progress=relay(f"train {batch + 1}"))
+        tr = train_batch(plans=spec.plans, augmentation=augmentation,
+                         seed=stable_seed("train", cell.cell_seed, batch),
+                         plan_offset=batch * spec.plans, total_plans=total_plans,
+                         updates_per_step=spec.updates_per_step, progress=relay(f"train {batch + 1}"))
         steps += tr.steps
         te = evaluate(agent, test_env, plans=spec.test_plans, seed=test_seed, progress=relay("test"))
         curve.append({"batch": batch + 1, "train_plans": (batch + 1) * spec.plans,
