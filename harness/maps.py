@@ -185,6 +185,11 @@ class MapSource:
         """What determines the raster (source, version, parameters); ``None``: no cache."""
         return None
 
+    def components(self) -> list[tuple[str, dict[str, Any]]] | None:
+        """A composite map's parts as ``(map name, parameters)`` (the ``mix`` map); ``None``
+        for a map with a raster of its own (every other map)."""
+        return None
+
     def load(self) -> GeoMap:
         """The map, from the cache when a valid entry exists, else built (and cached)."""
         key = self.cache_key()
@@ -203,6 +208,16 @@ class MapSource:
         cache.save_arrays(path, meta=key, land=geomap.land, bbox=np.asarray(geomap.bbox),
                           resolution=np.asarray(geomap.resolution))
         return geomap
+
+
+def map_components(name: str, params: dict[str, Any]) -> list[tuple[str, dict[str, Any]]] | None:
+    """The parts of a composite map plugin (``mix``), or ``None`` for an ordinary map."""
+    from harness.registry import get_registry
+
+    reg = get_registry()
+    if not reg.info("map", name).capabilities.get("composite"):
+        return None
+    return reg.create("map", name, **params).components()
 
 
 def load_map(name: str, **params: Any) -> GeoMap:

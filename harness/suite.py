@@ -24,18 +24,21 @@ from harness.suite_schema import (
     MAX_UPDATES_PER_STEP,
     AgentSpec,
     EvaluateSpec,
+    MapRef,
     PlannerPair,
     PluginRef,
     Suite,
     TrainOverride,
     TrainSpec,
+    as_map_ref,
     as_ref,
 )
 
 __all__ = [
     "ENV_MODES", "MAX_BATCHES", "MAX_CELLS", "MAX_PLANS", "MAX_SUITE_BYTES", "MAX_TOTAL_PLANS",
     "MAX_UPDATES_PER_STEP", "MAX_YAML_DEPTH", "MAX_YAML_NODES", "AgentSpec", "Cell",
-    "EvaluateSpec", "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec", "as_ref",
+    "EvaluateSpec", "MapRef", "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec",
+    "as_map_ref", "as_ref",
     "cell_action_type", "cell_incompatibility", "check_suite_plugins", "count_cells", "env_settings",
     "expand", "load_suite", "max_cells", "max_total_plans", "multi_env_problem", "parse_suite",
     "total_plans", "validate_settings",
@@ -184,7 +187,7 @@ def parse_suite(text: str, filename: str = "<suite>", check_plugins: bool = True
         suite = Suite.model_validate(data)
     except ValidationError as exc:
         err = exc.errors()[0]
-        loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p in ("str", "PluginRef")))
+        loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p in ("str", "PluginRef", "MapRef")))
         line = _node_line(node, loc)
         where = ".".join(str(p) for p in loc) or "(top level)"
         more = f" (+{len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
@@ -213,10 +216,10 @@ class Cell:
     agent: AgentSpec
     augmentation: PluginRef
     planners: PlannerPair
-    train_map: PluginRef
+    train_map: MapRef
     env: dict[str, Any]
     seed: int
-    test_maps: tuple[PluginRef, ...]
+    test_maps: tuple[MapRef, ...]
     train: TrainSpec
     evaluate: EvaluateSpec
 
@@ -226,7 +229,7 @@ class Cell:
         if isinstance(agent.get("train"), dict) and agent["train"].get("n_envs") is None:
             del agent["train"]["n_envs"]  # added later: keys of suites without it stay as they were
         return {"agent": agent, "augmentation": self.augmentation.model_dump(),
-                "planners": self.planners.model_dump(), "train_map": self.train_map.model_dump(),
+                "planners": self.planners.model_dump(), "train_map": self.train_map.key_dump(),
                 "env": self.env, "seed": self.seed}
 
     @property
@@ -242,7 +245,7 @@ class Cell:
     @property
     def dirname(self) -> str:
         aug = self.augmentation.name.replace("+", "-")
-        return f"{self.agent.display}__{aug}__{self.train_map.name}__s{self.seed}__{self.key}"
+        return f"{self.agent.display}__{aug}__{self.train_map.display}__s{self.seed}__{self.key}"
 
     @property
     def env_kind(self) -> str:
@@ -272,12 +275,12 @@ def expand(suite: Suite) -> list[Cell]:
     """All cells. A cell is tested on the suite's test maps of its train map's kind (a
     grid-world cell on the toy maps, a real-map cell on the real maps)."""
     cells = []
-    test_maps = [as_ref(m) for m in suite.test_maps]
+    test_maps = [as_map_ref(m) for m in suite.test_maps]
     for agent, aug, pair, tmap, setting, seed in itertools.product(
             suite.agents, suite.augmentations, suite.planners, suite.train_maps,
             env_settings(suite.env), suite.seeds):
-        aug, tmap = as_ref(aug), as_ref(tmap)
-        if agent.train_maps is not None and tmap.name not in agent.train_maps:
+        aug, tmap = as_ref(aug), as_map_ref(tmap)
+        if agent.train_maps is not None and tmap.display not in agent.train_maps:
             continue
         if agent.augmentations is not None and aug.name not in agent.augmentations:
             continue
@@ -320,7 +323,8 @@ def check_suite_plugins(suite: Suite) -> list[str]:
         return problems
     for agent in suite.agents:
         for field_name, pool in (("train_maps", suite.train_maps), ("augmentations", suite.augmentations)):
-            names = {as_ref(x).name for x in pool}
+            names = {(as_map_ref(x).display if field_name == "train_maps" else as_ref(x).name)
+                     for x in pool}
             extra = sorted(set(getattr(agent, field_name) or []) - names)
             if extra:
                 problems.append(f"agent {agent.display!r}: {field_name} {extra} are not in the "
@@ -329,7 +333,7 @@ def check_suite_plugins(suite: Suite) -> list[str]:
     for m in suite.train_maps:
         if kinds[as_ref(m).name] not in test_kinds:
             kind = "grid-world (toy-*)" if kinds[as_ref(m).name] == "grid" else "real"
-            problems.append(f"train map {as_ref(m).name!r} is a {kind} map but no test map is; "
+            problems.append(f"train map {as_map_ref(m).display!r} is a {kind} map but no test map is; "
                             "add a test map of the same kind")
     if problems:
         return problems
@@ -350,7 +354,7 @@ def check_suite_plugins(suite: Suite) -> list[str]:
     for cell in cells:
         why = cell_incompatibility(cell, kinds[cell.train_map.name])
         if why:
-            refused.append(f"{cell.agent.display}+{cell.augmentation.name} on {cell.train_map.name}: {why}")
+            refused.append(f"{cell.agent.display}+{cell.augmentation.name} on {cell.train_map.display}: {why}")
     if refused:
         problems.append("combinations that cannot work: " + "; ".join(sorted(set(refused))))
     return problems
@@ -384,7 +388,7 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
     from harness.config import config_fields, validate_params
     from harness.envs.grid_world import GridSettings, GridWorldEnv
     from harness.envs.vessel_nav import VesselNavEnv
-    from harness.maps import load_map
+    from harness.maps import load_map, map_components
     from harness.registry import get_registry
 
     reg = get_registry()
@@ -412,7 +416,11 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
                 continue
             try:
                 validate_params("map", ref.name, ref.params)
-                load_map(ref.name, **ref.params).require_water()
+                parts = map_components(ref.name, ref.params) or [(ref.name, ref.params)]
+                for name, params in parts:
+                    if name != ref.name:
+                        validate_params("map", name, params)
+                    load_map(name, **params).require_water()
             except HarnessError as exc:
                 problems.append(((field_name, i), named(f"map {ref.name!r}", exc)))
     for i, pair in enumerate(suite.planners):

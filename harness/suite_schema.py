@@ -12,7 +12,8 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, field_validator
 
 __all__ = ["MAX_BATCHES", "MAX_PLANS", "MAX_UPDATES_PER_STEP", "AgentSpec", "EvaluateSpec",
-           "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec", "as_ref"]
+           "MapRef", "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec", "as_map_ref",
+           "as_ref"]
 
 
 class _Strict(BaseModel):
@@ -60,7 +61,8 @@ class AgentSpec(_Strict):
     label: str | None = None
     params: dict[str, Any] = Field(default_factory=dict)
     env: dict[str, Any] = Field(default_factory=dict)
-    #: restrict this agent to some of the suite's train maps / augmentations (default: all)
+    #: restrict this agent to some of the suite's train maps (by label, or name when the map
+    #: has no label) / augmentations (default: all)
     train_maps: list[str] | None = None
     augmentations: list[str] | None = None
     #: this agent's training budget, over the suite's ``train`` (e.g. more plans for the grid world)
@@ -74,6 +76,29 @@ class AgentSpec(_Strict):
 class PluginRef(_Strict):
     name: str
     params: dict[str, Any] = Field(default_factory=dict)
+
+
+#: what a map label may be: it names result folders and leaderboard rows
+MAP_LABEL_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$"
+
+
+class MapRef(PluginRef):
+    """A map entry: a registry name, parameters and an optional label (what leaderboards,
+    summaries, figures and the report call the map; default: the name)."""
+
+    label: str | None = Field(None, pattern=MAP_LABEL_PATTERN, max_length=64)
+
+    @property
+    def display(self) -> str:
+        return self.label or self.name
+
+    def key_dump(self) -> dict[str, Any]:
+        """The entry as it enters cell keys and plan seeds: without an unset label (keys of
+        suites without map labels stay what they were)."""
+        out = self.model_dump()
+        if out.get("label") is None:
+            out.pop("label", None)
+        return out
 
 
 class PlannerPair(_Strict):
@@ -96,8 +121,8 @@ class Suite(_Strict):
     agents: list[AgentSpec] = Field(min_length=1)
     augmentations: list[str | PluginRef] = Field(default_factory=lambda: ["none"], min_length=1)
     planners: list[PlannerPair] = Field(default_factory=lambda: [PlannerPair()], min_length=1)
-    train_maps: list[str | PluginRef] = Field(min_length=1)
-    test_maps: list[str | PluginRef] = Field(min_length=1)
+    train_maps: list[str | MapRef] = Field(min_length=1)
+    test_maps: list[str | MapRef] = Field(min_length=1)
     env: dict[str, Any] = Field(default_factory=dict)
     train: TrainSpec = Field(default_factory=TrainSpec)
     evaluate: EvaluateSpec = Field(default_factory=EvaluateSpec)
@@ -115,6 +140,26 @@ class Suite(_Strict):
             seen.append(key)
         return items
 
+    @field_validator("train_maps", "test_maps")
+    @classmethod
+    def _one_map_per_label(cls, items: list[Any], info: Any) -> list[Any]:
+        """A label (or a bare name) stands for one map: two different entries that would show
+        under one name are refused, within a list and between train_maps and test_maps."""
+        seen: dict[str, dict[str, Any]] = {}
+        if info.field_name == "test_maps":
+            for item in info.data.get("train_maps") or []:
+                ref = as_map_ref(item)
+                seen.setdefault(ref.display, ref.key_dump())
+        for item in items:
+            ref = as_map_ref(item)
+            other = seen.setdefault(ref.display, ref.key_dump())
+            if other != ref.key_dump():
+                raise ValueError(
+                    f"two different maps are called {ref.display!r} ({_brief(other)} and "
+                    f"{_brief(ref.key_dump())}); give each a distinct `label`, e.g. "
+                    f"{{name: {ref.name}, label: {ref.name}-2, params: ...}}")
+        return items
+
     @field_validator("agents")
     @classmethod
     def _unique_labels(cls, agents: list[AgentSpec]) -> list[AgentSpec]:
@@ -124,6 +169,19 @@ class Suite(_Strict):
             raise ValueError(f"agent labels must be unique, repeated: {', '.join(dupes)} "
                              "(give each entry a distinct `label`)")
         return agents
+
+
+def _brief(dump: dict[str, Any]) -> str:
+    return json.dumps(dump, sort_keys=True, default=str)
+
+
+def as_map_ref(item: str | PluginRef) -> MapRef:
+    """A map entry as a :class:`MapRef` (a bare name has no parameters and no label)."""
+    if isinstance(item, MapRef):
+        return item
+    if isinstance(item, str):
+        return MapRef(name=item)
+    return MapRef(name=item.name, params=item.params)
 
 
 def as_ref(item: str | PluginRef) -> PluginRef:

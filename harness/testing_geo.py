@@ -31,7 +31,9 @@ def check_map(map_plugin: Any, *, expect_land: Iterable[tuple[float, float]] = (
     :class:`harness.maps.MapSource`; returns the loaded map.
 
     ``expect_land`` / ``expect_water``: lon/lat points known to be land / water, to check
-    orientation against the real world (row 0 must be north, column 0 west).
+    orientation against the real world (row 0 must be north, column 0 west). A composite map
+    (``capabilities["composite"]``, :meth:`~harness.maps.MapSource.components`) has every part
+    checked and returns the first part's map.
     """
     obj = resolve_plugin("map", map_plugin)
     fail = Failer("map", plugin_name(obj))
@@ -39,6 +41,13 @@ def check_map(map_plugin: Any, *, expect_land: Iterable[tuple[float, float]] = (
     source = instantiate("map", obj, params, fail)
     fail.check(callable(getattr(source, "load", None)), "protocol",
                "load() is missing; subclass harness.maps.MapSource")
+    parts = source.components() if callable(getattr(source, "components", None)) else None
+    if parts is not None:  # a composite (``mix``): no raster of its own; check every part
+        fail.check(caps.get("composite") is True, "metadata",
+                   "components() returned parts but capabilities lack composite=True")
+        fail.check(len(parts) >= 1, "components", "components() returned no maps")
+        maps = [check_map(name, seed=seed, **p) for name, p in parts]
+        return maps[0]
     m = source.load()
     fail.check(isinstance(m, GeoMap), "load", f"load() returned {type(m).__name__}, not a GeoMap")
     land = m.land

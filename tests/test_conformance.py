@@ -40,6 +40,10 @@ _KNOWN = {
                  "expect_land": [(-73.75, 45.47)]},  # Montreal island
     "gshhs": {"bbox": "-63.69,-63.49,44.58,44.73", "resolution": 0.001,
               "expect_water": [(-63.64, 44.70)], "expect_land": [(-63.58, 44.647)]},
+    "mix": {"maps": ["halifax", "montreal"]},  # a composite: each part is checked
+    # catalogue harbours: a point of water and of land each (checked on the charts)
+    "boston": {"expect_water": [(-70.98, 42.33)], "expect_land": [(-71.05, 42.39)]},
+    "sydney": {"expect_water": [(151.25, -33.85)], "expect_land": [(151.20, -33.875)]},
 }
 #: a land quadrant in the north-west of _BOX for the file-based maps
 _NW_LAND = {"expect_land": [(-63.59, 44.69)], "expect_water": [(-63.51, 44.61), (-63.59, 44.61),

@@ -87,10 +87,12 @@ def map_params(name: str, tmp_path: Path) -> dict:
 
 
 MAP_NAMES = get_registry().names("map")
+#: maps with a raster of their own (a composite such as ``mix`` is checked part by part)
+RASTER_MAPS = [n for n in MAP_NAMES if not get_registry().info("map", n).capabilities.get("composite")]
 
 
 # -- generic checks over every registered map ------------------------------------------
-@pytest.mark.parametrize("name", MAP_NAMES)
+@pytest.mark.parametrize("name", RASTER_MAPS)
 def test_every_map_builds_a_valid_raster(name: str, tmp_path: Path) -> None:
     m = load_map(name, **map_params(name, tmp_path))
     assert isinstance(m, GeoMap)

@@ -1,4 +1,5 @@
-"""``harness map export|show``: write a map plugin's raster to ``.npz`` or draw it to ``.png``."""
+"""``harness map export|show|list``: write a map plugin's raster to ``.npz``, draw it to
+``.png``, or list every map plugin with its box and description."""
 
 from __future__ import annotations
 
@@ -36,6 +37,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         if action == "show":
             a.add_argument("--dpi", type=int, default=150, help="image resolution (default 150)")
         a.set_defaults(func=export if action == "export" else show)
+    ls = actions.add_parser("list", help="every map plugin: kind, fixed box, distribution, description",
+                            description="Every map plugin the registry found (the harbour catalogue "
+                                        "included): its kind, its fixed box if it has one, the "
+                                        "distribution it came from and its description.")
+    ls.add_argument("--json", action="store_true", help="one JSON object per map")
+    ls.set_defaults(func=list_maps)
 
 
 def _load(args: argparse.Namespace) -> GeoMap:
@@ -112,6 +119,31 @@ def render(geomap: GeoMap, grid: bool = False, dpi: int = 150) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()
+
+
+def list_maps(args: argparse.Namespace) -> int:
+    import json
+
+    from harness.registry import get_registry
+
+    reg = get_registry()
+    rows = []
+    for name in reg.names("map"):
+        info = reg.info("map", name)
+        box = getattr(info.obj, "default_bbox", None)
+        rows.append({"name": name, "kind": info.capabilities.get("env_kind", ""),
+                     "bbox": list(box) if box is not None else None,
+                     "distribution": f"{info.distribution} {info.version}".strip(),
+                     "description": info.description})
+    if args.json:
+        for row in rows:
+            print(json.dumps(row))
+        return 0
+    width = max(len(r["name"]) for r in rows)
+    for r in rows:
+        box = ",".join(f"{v:g}" for v in r["bbox"]) if r["bbox"] else "-"
+        print(f"{r['name']:<{width}}  {r['kind']:<4}  {box:<28}  {r['description']}")
+    return 0
 
 
 def show(args: argparse.Namespace) -> int:

@@ -43,9 +43,17 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
     import gymnasium
 
     import harness  # noqa: F401  (registers the env ids)
+    from harness.maps import map_components
     from harness.registry import get_registry
 
     env_kind = get_registry().info("map", map_ref.name).capabilities["env_kind"]
+    parts = map_components(map_ref.name, map_ref.params)
+    if parts is not None:  # a mix: one env per map, plans handed out in turn
+        from harness.envs.mixed import MixedMapEnv
+        from harness.suite import MapRef
+
+        envs = [make_env(cell, MapRef(name=n, params=p), action_type, **overrides) for n, p in parts]
+        return MixedMapEnv(envs, [n for n, _ in parts])
     params = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
     if env_kind == "grid":
         # a suite's real-map settings (d_max, obstacles, ...) do not apply to the grid-world;
@@ -130,7 +138,8 @@ def package_versions() -> dict[str, str]:
 def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
     """Plans for testing/evaluation depend on the seed, map and env setting — never on the agent,
     so every cell with the same seed is evaluated on the same plans."""
-    return stable_seed(phase, cell.seed, map_ref.model_dump(), cell.env)
+    # name and parameters only: a label does not change the plans
+    return stable_seed(phase, cell.seed, {"name": map_ref.name, "params": map_ref.params}, cell.env)
 
 
 def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[str, Any]:
@@ -208,8 +217,8 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
     for tmap in cell.test_maps:
         tenv = env if tmap == cell.train_map else build_env(cell, tmap, action_type)
         ev = evaluate(agent, tenv, plans=cell.evaluate.plans, seed=eval_seed(cell, tmap, "evaluate"),
-                      progress=relay(f"eval {tmap.name}"))
-        evaluation[tmap.name] = {"plans": ev.plans, "successes": ev.successes, "ratd": ev.ratd,
+                      progress=relay(f"eval {tmap.display}"))
+        evaluation[tmap.display] = {"plans": ev.plans, "successes": ev.successes, "ratd": ev.ratd,
                                  "outcomes": dict(ev.plan_outcomes),
                                  "episode_outcomes": dict(ev.outcomes), "steps": ev.steps,
                                  "plan_records": plan_records_json(getattr(ev, "plan_records", []))}

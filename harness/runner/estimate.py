@@ -151,7 +151,7 @@ def calibrate(cells: Sequence[Cell], progress: Callable[[str], None] | None = No
         if ckey not in calibrations:
             if progress is not None:
                 progress(f"calibrating {cell.agent.display} / {cell.augmentation.name} on "
-                         f"{cell.train_map.name}")
+                         f"{cell.train_map.display}")
             agent = make_agent(cell.agent.name, env.agent_env() if multi else env, seed=0,
                                **cell.agent.params)
             learns = learns_from_experience(agent)

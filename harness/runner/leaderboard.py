@@ -79,7 +79,8 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
             rows.append({
                 "suite": cfg["suite"], "agent": cfg["agent"]["name"], "label": cfg["agent"]["display"],
                 "augmentation": cfg["augmentation"]["name"], "planner": cfg["planners"]["planner"],
-                "simplifier": cfg["planners"]["simplifier"], "train_map": cfg["train_map"]["name"],
+                "simplifier": cfg["planners"]["simplifier"],
+                "train_map": cfg["train_map"].get("label") or cfg["train_map"]["name"],
                 "test_map": test_map, "env_kind": cfg.get("env_kind", "nav"),
                 "d_max": env.get("d_max"), "velocity": env.get("velocity"),
                 "obstacles": env.get("obstacles"), **_env_mode(env), "seed": cfg["seed"], "plans": n,

@@ -210,11 +210,12 @@ def _group_key(res: dict[str, Any]) -> tuple[str, ...]:
             f"{cfg['planners']['planner']}+{cfg['planners']['simplifier']}", setting)
 
 
-def _test_map_params(results: Iterable[dict[str, Any]]) -> dict[str, dict[str, Any]]:
-    out: dict[str, dict[str, Any]] = {}
+def _test_map_refs(results: Iterable[dict[str, Any]]) -> dict[str, tuple[str, dict[str, Any]]]:
+    """Shown map name (label or name) -> (plugin name, parameters)."""
+    out: dict[str, tuple[str, dict[str, Any]]] = {}
     for res in results:
         for ref in res["config"].get("test_maps", []):
-            out.setdefault(ref["name"], ref.get("params") or {})
+            out.setdefault(ref.get("label") or ref["name"], (ref["name"], ref.get("params") or {}))
     return out
 
 
@@ -255,7 +256,7 @@ def failure_map_panels(results: list[dict[str, Any]]) -> tuple[list[tuple[str, b
     if without:
         notes.append(f"{without} cell x map evaluation(s) hold no per-plan records (results written "
                      "before harness 0.x recorded them, or the multi-vessel env): not drawn")
-    map_params = _test_map_params(results)
+    map_refs = _test_map_refs(results)
     maps: dict[str, Any] = {}
     panels = []
     for i, ((key, tmap), recs) in enumerate(sorted(groups.items())):
@@ -265,7 +266,8 @@ def failure_map_panels(results: list[dict[str, Any]]) -> tuple[list[tuple[str, b
             break
         if tmap not in maps:
             try:
-                maps[tmap] = load_map(tmap, **map_params.get(tmap, {}))
+                name, params = map_refs.get(tmap, (tmap, {}))
+                maps[tmap] = load_map(name, **params)
             except Exception as exc:  # a map plugin that is gone or broken: say so
                 maps[tmap] = None
                 notes.append(f"map {tmap!r} could not be loaded ({exc}); its failure maps are not drawn")
@@ -352,7 +354,7 @@ def render_episode(cell: Any, res: dict[str, Any], map_name: str,
     reg = get_registry()
     info = reg.info("agent", cell.agent.name)
     action_type = cell_action_type(cell, set(info.capabilities["action_types"]))
-    tmap = next(m for m in cell.test_maps if m.name == map_name)
+    tmap = next(m for m in cell.test_maps if m.display == map_name)
     env = make_env(cell, tmap, action_type, render_mode="rgb_array")
     try:
         agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)

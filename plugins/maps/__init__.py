@@ -1,6 +1,8 @@
 """Built-in map plugins (import name ``harness_plugins.maps``).
 
-``halifax`` / ``montreal`` / ``gshhs`` (GSHHG shorelines), ``shapefile`` (ESRI shapefile or
+``halifax`` / ``montreal`` / ``gshhs`` (GSHHG shorelines), the harbour catalogue
+(``boston``, ``new-york``, ... :mod:`harness_plugins.maps.harbours`), ``mix`` (several
+maps as one, plans in turn), ``shapefile`` (ESRI shapefile or
 GeoJSON land polygons), ``image`` (PNG / ``.npy`` land mask) and the 10 x 10 grid maps
 ``toy-horizontal`` / ``toy-vertical`` / ``toy-diagonal``. See docs/maps.md.
 """
@@ -11,9 +13,11 @@ from harness import hookimpl
 @hookimpl
 def register_maps() -> list[type]:
     from harness_plugins.maps.gshhs import Gshhs, Halifax, Montreal
+    from harness_plugins.maps.harbours import harbour_maps
     from harness_plugins.maps.image import ImageMap
+    from harness_plugins.maps.mix import MixMap
     from harness_plugins.maps.shapefile import ShapefileMap
     from harness_plugins.maps.toy import ToyDiagonal, ToyHorizontal, ToyVertical
 
-    return [Halifax, Montreal, Gshhs, ShapefileMap, ImageMap,
-            ToyHorizontal, ToyVertical, ToyDiagonal]
+    return [Halifax, Montreal, Gshhs, MixMap, ShapefileMap, ImageMap,
+            ToyHorizontal, ToyVertical, ToyDiagonal, *harbour_maps()]

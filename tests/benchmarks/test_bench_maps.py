@@ -1,6 +1,7 @@
 """Map build times (no cache): ``pytest tests/benchmarks/test_bench_maps.py --benchmark-only``.
 
-Target: Halifax at 0.0002 deg/px (1000 x 750 px) in under 1 s.
+Target: Halifax at 0.0002 deg/px (1000 x 750 px) in under 1 s, and every map of the harbour
+catalogue (``harness_plugins.maps.harbours``) at its default resolution in under 1 s.
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ import pytest
 
 from harness.registry import get_registry
 from harness_plugins.maps import gshhs
+from harness_plugins.maps.harbours import HARBOURS
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -16,7 +18,7 @@ def _warm_index() -> None:
     gshhs.gshhs_data()  # the polygon index is read once per process
 
 
-@pytest.mark.parametrize("name", ["halifax", "montreal"])
+@pytest.mark.parametrize("name", ["halifax", "montreal", *(h.name for h in HARBOURS)])
 def test_bench_build_gshhs_map(benchmark, name: str) -> None:
     source = get_registry().create("map", name, resolution=0.0002)
     geomap = benchmark(source.build)
