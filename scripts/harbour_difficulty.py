@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         for label in ("greedy", "random"):
             if (label, name) in ratd:
                 point, lo, hi, n = ratd[(label, name)]
-                row[f"{label}_iqm"] = point
+                row[f"{label}_iqm"] = round(point, 1)
                 row[f"{label}_ci"] = f"[{lo:.1f}, {hi:.1f}]"
                 row["seeds"] = n
         rows.append(row)

@@ -3,7 +3,8 @@
 ``harness figures vesselnav --out results/figures/vesselnav-frame.png`` (a VesselNav-v0 frame
 on Halifax: the global map with vessel, obstacles, path and goal beside the local view) and
 ``harness figures multivessel --out results/figures/multivessel-frame.png`` (MultiVesselNav-v0
-egos among synthetic traffic).
+egos among synthetic traffic) and ``harness figures harbours`` (the harbour catalogue, one
+panel per map, ``results/figures/harbours.png``).
 """
 
 from __future__ import annotations
@@ -17,9 +18,10 @@ import numpy as np
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("figures", help="write the README's environment figures (PNG)")
-    p.add_argument("which", choices=["vesselnav", "multivessel"], help="which figure")
+    p.add_argument("which", choices=["vesselnav", "multivessel", "harbours"], help="which figure")
     p.add_argument("--out", default=None,
-                   help="PNG to write (default results/figures/<which>-frame.png)")
+                   help="PNG to write (default results/figures/<which>-frame.png; "
+                        "harbours: results/figures/harbours.png)")
     p.add_argument("--map", default="halifax")
     p.add_argument("--seed", type=int, default=None, help="reset seed (default: the README's)")
     p.add_argument("--steps", type=int, default=None, help="steps before the frame")
@@ -86,7 +88,46 @@ def write_multi_frame(out: str, *, seed: int = 4, steps: int = 60, min_seen: int
     return _save(frame, out)
 
 
+def write_harbour_sheet(out: str, names: list[str] | None = None, dpi: int = 110) -> str:
+    """One panel per catalogue harbour (and halifax, montreal): water and land, drawn with a
+    cos(latitude) aspect, titled with the name and the water share."""
+    import math
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.colors import ListedColormap
+    from matplotlib.figure import Figure
+
+    from harness.cli.maps import LAND_COLOUR, WATER_COLOUR
+    from harness.maps import load_map
+    from harness_plugins.maps.harbours import HARBOURS
+
+    names = names or ["halifax", "montreal", *(h.name for h in HARBOURS)]
+    cols = 5
+    rows = math.ceil(len(names) / cols)
+    fig = Figure(figsize=(3.2 * cols, 2.6 * rows))
+    for i, name in enumerate(names):
+        m = load_map(name)
+        lon_min, lon_max, lat_min, lat_max = m.bbox
+        ax = fig.add_subplot(rows, cols, i + 1)
+        aspect = 1.0 / max(math.cos(math.radians((lat_min + lat_max) / 2)), 0.05)
+        ax.imshow(m.land.astype(np.uint8), cmap=ListedColormap([WATER_COLOUR, LAND_COLOUR]),
+                  vmin=0, vmax=1, extent=(lon_min, lon_max, lat_min, lat_max), origin="upper",
+                  interpolation="nearest", aspect=aspect)
+        ax.set_title(f"{name} ({100 * m.water_fraction:.0f} % water)", fontsize=9)
+        ax.tick_params(labelsize=6)
+        ax.ticklabel_format(useOffset=False, style="plain")
+    fig.tight_layout()
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=dpi)
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.which == "harbours":
+        print(write_harbour_sheet(args.out or "results/figures/harbours.png"))
+        return 0
     out = args.out or f"results/figures/{args.which}-frame.png"
     if args.which == "vesselnav":
         print(write_vessel_frame(out, seed=172 if args.seed is None else args.seed,
