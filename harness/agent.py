@@ -73,6 +73,7 @@ from harness.agent_torch import (
     resolve_device,
     resolve_precision,
     seeded_torch,
+    store_target_in,
     to_device,
 )
 from harness.augment import SampleTransform, Transition
@@ -87,7 +88,8 @@ __all__ = [
     "HyperparameterTable", "env_family", "preset_names", "preset_values",
     # torch settings (harness.agent_torch)
     "linear_schedule", "cpu_flags", "cpu_has_fast_bf16", "PRECISIONS", "resolve_precision",
-    "autocast", "configure_torch", "denormals_flushed", "FlushDenormals", "seeded_torch",
+    "autocast", "store_target_in", "configure_torch", "denormals_flushed", "FlushDenormals",
+    "seeded_torch",
     "DEVICE_CHOICES", "check_device", "resolve_device", "to_device",
     # base class and checkpoints (harness.agent_base)
     "BaseAgent", "save_checkpoint", "load_checkpoint", "CHECKPOINT_FORMAT",

@@ -113,3 +113,29 @@ def test_bench_device_script_runs(tmp_path):
     assert row["device"] == ("cuda:0" if CUDA else "cpu")
     assert row["updates_per_s_b32"] > 0 and row["updates_per_s_b256"] > 0
     assert row["loop_env_steps_per_s"] > 0
+
+
+@pytest.mark.parametrize("name", ["dqn", "ddpg", "td3"])
+def test_bf16_keeps_hard_copied_targets_in_bf16(name, tmp_path):
+    """precision bf16: hard-copied targets live in bf16 (no per-forward weight casts), soft
+    (Polyak) targets stay fp32; updates run and checkpoints round-trip into fp32 agents."""
+    env = _env(name)
+    agent = make_agent(name, env, seed=0, precision="bf16", batch_size=8, learning_starts=8)
+    targets = [agent.q_target] if name == "dqn" else [agent.actor_target, agent.critics_target]
+    soft = name != "dqn" and agent.config.target_update == "soft"
+    want = torch.float32 if soft else torch.bfloat16
+    assert all(p.dtype == want for t in targets for p in t.parameters())
+    online = agent.q if name == "dqn" else agent.actor
+    assert all(p.dtype == torch.float32 for p in online.parameters())
+    from harness.training import train
+
+    train(agent, env, plans=3, seed=0)
+    assert agent.updates > 0
+    assert all(p.dtype == want for t in targets for p in t.parameters())
+    agent.save(tmp_path / "a.pt")
+    fp32 = make_agent(name, env, seed=1, precision="fp32")
+    fp32.load(tmp_path / "a.pt")
+    restored = [fp32.q_target] if name == "dqn" else [fp32.actor_target, fp32.critics_target]
+    for t_bf, t_fp in zip(targets, restored):
+        for a, b in zip(t_bf.parameters(), t_fp.parameters()):
+            assert b.dtype == torch.float32 and torch.equal(a.float(), b)

@@ -35,6 +35,7 @@ from harness.agent import (
     resolve_device,
     resolve_precision,
     seeded_torch,
+    store_target_in,
     to_device,
     view_centre,
 )
@@ -131,6 +132,7 @@ class DQN(FlushDenormals, BaseAgent):
         self.q_target.to(self.device)
         hard_update(self.q_target, self.q)
         self.q_target.requires_grad_(False)
+        store_target_in(self.precision, self.q_target)
         groups = param_groups(self.q, c.l2)
         if c.optimizer == "adam":
             self.optimizer = adam(groups, c.lr)

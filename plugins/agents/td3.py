@@ -42,6 +42,7 @@ from harness.agent import (
     resolve_device,
     resolve_precision,
     seeded_torch,
+    store_target_in,
     to_device,
     view_centre,
 )
@@ -176,6 +177,8 @@ class TD3(FlushDenormals, BaseAgent):
         hard_update(self.critics_target, self.critics)
         self.actor_target.requires_grad_(False)
         self.critics_target.requires_grad_(False)
+        if c.target_update == "hard":
+            store_target_in(self.precision, self.actor_target, self.critics_target)
         self.actor_opt = adam(param_groups(self.actor, c.actor_l2), c.actor_lr)
         self.critic_opt = adam(param_groups(self.critics, c.l2), c.critic_lr)
         self.critic0_head = list(self.critics[0].head.parameters())
