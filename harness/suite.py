@@ -492,6 +492,10 @@ def cell_incompatibility(cell: Cell, env_kind: str) -> str | None:
                 "steps every vessel together (drop n_envs)")
     if env_kind == "grid" and action_type != "discrete":
         return "the grid-world has discrete actions only; this agent is continuous"
+    kinds = reg.info("agent", cell.agent.name).capabilities.get("env_kinds")
+    if kinds is not None and env_kind not in kinds:
+        return (f"agent {cell.agent.name!r} runs on {' and '.join(sorted(kinds))} maps only "
+                f"(capabilities env_kinds), not on this {env_kind} map")
     if action_type not in agent_types:
         return f"agent supports {sorted(agent_types)} actions, env asks for {action_type!r}"
     for part in cell.augmentation.name.split("+"):

@@ -421,3 +421,30 @@ def test_denormals_flushed_only_inside_agent_calls_and_never_undo_a_process_sett
         assert _flushed()
     finally:
         torch.set_flush_denormal(False)
+
+
+@pytest.mark.parametrize("action_type", ["discrete", "continuous"])
+def test_avoid_beats_greedy_where_greedy_hits_what_it_sees(action_type):
+    """The classical avoider: the look-ahead drops headings that run into land or an obstacle
+    in view; on Halifax's evaluation plans of a fixed seed it arrives clearly more often."""
+    import gymnasium
+
+    from harness.training import evaluate
+
+    env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02, obstacles=30,
+                         action_type=action_type)
+    greedy = evaluate(make_agent("greedy", env, seed=0), env, 100, seed=11)
+    avoid = evaluate(make_agent("avoid", env, seed=0), env, 100, seed=11)
+    assert avoid.ratd >= greedy.ratd + 5, (avoid.ratd, greedy.ratd)
+    hits = lambda r: r.plan_outcomes.get("hit_land", 0) + r.plan_outcomes.get("hit_obstacle", 0)  # noqa: E731
+    assert hits(avoid) < hits(greedy)
+
+
+def test_avoid_on_the_grid_world_is_refused_up_front():
+    from harness.errors import ConfigError
+    from harness.suite import parse_suite
+
+    text = ("name: g\nagents: [{name: avoid}]\ntrain_maps: [toy-horizontal]\n"
+            "test_maps: [toy-horizontal]\n")
+    with pytest.raises(ConfigError, match="runs on nav maps only"):
+        parse_suite(text, "g.yaml")

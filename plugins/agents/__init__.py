@@ -5,10 +5,11 @@ from harness import hookimpl
 
 @hookimpl
 def register_agents():
+    from harness_plugins.agents.avoid import Avoid
     from harness_plugins.agents.ddpg import DDPG
     from harness_plugins.agents.dqn import DQN
     from harness_plugins.agents.greedy import Greedy
     from harness_plugins.agents.random_agent import RandomAgent
     from harness_plugins.agents.td3 import TD3
 
-    return [DQN, DDPG, TD3, RandomAgent, Greedy]
+    return [DQN, DDPG, TD3, RandomAgent, Greedy, Avoid]
