@@ -10,6 +10,7 @@ agents:
   - {name: ddpg}
   - {name: td3}
   - {name: greedy}
+  - {name: avoid}    # the classical look-ahead avoider (issue #17): a stronger non-learning reference
   - {name: random}
 augmentations: [none]
 train_maps: [halifax]

@@ -11,6 +11,7 @@ seeds: [0, 1, 2, 3, 4]
 agents:
   - {name: ddpg}
   - {name: greedy}
+  - {name: avoid}    # the classical look-ahead avoider (issue #17): a stronger non-learning reference
 augmentations: [none]
 train_maps: [halifax]
 test_maps: [halifax, montreal]
