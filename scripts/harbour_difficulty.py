@@ -1,4 +1,4 @@
-"""How hard is each harbour? Plan geometry per map, joined with greedy/random RATD.
+"""How hard is each harbour? Plan geometry per map, joined with greedy/avoid/random RATD.
 
     .venv/bin/python scripts/harbour_difficulty.py [--plans 200] [--near-px 5]
         [--results results/reference/harbours] [--markdown] [--out FILE.csv]
@@ -8,8 +8,8 @@ plans with the environment's defaults (d_max 0.02, 30 obstacles, Floyd + RDP, se
 reports, per map: the raster size and water share, the planned path length (km, on the
 planner's path), its tortuosity (planned length / straight-line distance), and the share of
 plans whose planned path passes within ``--near-px`` pixels of land. With ``--results`` (a
-results folder of ``suites/harbours.yaml``: ``greedy`` and ``random`` on every harbour,
-5 seeds) it adds their RATD IQM and 95 % stratified-bootstrap interval over seeds from that
+results folder of ``suites/harbours.yaml``: ``greedy``, ``avoid`` and ``random`` on every
+harbour, 5 seeds) it adds their RATD IQM and 95 % stratified-bootstrap interval over seeds from that
 folder's ``summary.csv``.
 """
 
@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name in args.maps or catalogue():
         row = geometry(name, args.plans, args.near_px)
-        for label in ("greedy", "random"):
+        for label in ("greedy", "avoid", "random"):
             if (label, name) in ratd:
                 point, lo, hi, n = ratd[(label, name)]
                 row[f"{label}_iqm"] = round(point, 1)

@@ -1,4 +1,5 @@
-# Issue #22, "difficulty per harbour": the planner-follower `greedy` and `random` on every map
+# Issue #22, "difficulty per harbour": the planner-follower `greedy`, the look-ahead avoider
+# `avoid` (issue #17) and `random` on every map
 # of the harbour catalogue (`harness map list`) and the paper's two, 5 seeds x 100 plans per
 # map, the defaults-halifax setting (d_max 0.02, 30 obstacles, Floyd + RDP). Neither agent
 # learns, so the train map only names the cells. With scripts/harbour_difficulty.py
@@ -9,6 +10,7 @@ name: harbours
 seeds: [0, 1, 2, 3, 4]
 agents:
   - {name: greedy}
+  - {name: avoid}
   - {name: random}
 augmentations: [none]
 train_maps: [halifax]
