@@ -11,11 +11,10 @@ seeds: [0, 1, 2, 3, 4]
 agents:
   - {name: ddpg}
   - {name: greedy}
+  - {name: avoid}    # the classical look-ahead avoider (issue #17): a stronger non-learning reference
 augmentations: [none]
 train_maps: [halifax]
 test_maps: [halifax, montreal]
 env: {d_max: 0.02, obstacles: 30}
 train: {batches: 4, plans: 100, test_plans: 50, updates_per_step: 1.0}
 evaluate: {plans: 100}
-
-# --seeds 0,1,2,3
