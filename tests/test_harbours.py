@@ -185,3 +185,25 @@ def test_map_list_shows_the_catalogue(capsys: pytest.CaptureFixture) -> None:
     for h in HARBOURS:
         assert rows[h.name]["bbox"] == list(h.bbox) and rows[h.name]["kind"] == "nav"
     assert rows["mix"]["bbox"] is None
+
+
+def test_difficulty_script_joins_plan_geometry_and_ratd(tmp_path: Path) -> None:
+    import csv
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("harbour_difficulty",
+                                                  ROOT / "scripts" / "harbour_difficulty.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    ref = ROOT / "results" / "reference" / "harbours"
+    args = ["--maps", "halifax", "boston", "--plans", "5", "--out", str(tmp_path / "d.csv")]
+    if (ref / "summary.csv").is_file():
+        args += ["--results", str(ref)]
+    assert mod.main(args) == 0
+    rows = {r["map"]: r for r in csv.DictReader((tmp_path / "d.csv").open())}
+    assert set(rows) == {"halifax", "boston"}
+    for r in rows.values():
+        assert float(r["tortuosity_mean"]) >= 1.0 and 0.0 <= float(r["near_land_5px"]) <= 1.0
+        assert 0.5 < float(r["path_km_median"]) < 3.0  # d_max 0.02 deg is ~2.2 km
+        if "--results" in args:
+            assert 0.0 <= float(r["random_iqm"]) < float(r["greedy_iqm"]) <= float(r["avoid_iqm"])
