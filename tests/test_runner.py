@@ -162,6 +162,19 @@ def test_resume_reruns_only_missing_cells_and_keeps_finished(tmp_path):
     assert json.loads(victim.read_text())["status"] == "ok"
 
 
+def test_resume_keeps_results_written_before_n_envs_existed(tmp_path):
+    """Cells finished before the train budget had ``n_envs`` (one env) are kept by --resume."""
+    out = tmp_path / "out"
+    path = _suite(tmp_path)
+    run_suite(path, out_dir=out, jobs=1, progress=False)
+    for p in (out / "cells").glob("*/result.json"):
+        res = json.loads(p.read_text())
+        del res["config"]["train"]["n_envs"]
+        p.write_text(json.dumps(res))
+    summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False)
+    assert summary.ran == [] and len(summary.skipped) == 4
+
+
 def test_results_do_not_depend_on_jobs_and_record_the_thread_count(tmp_path):
     """A learning agent's cells give the same leaderboard in this process (--jobs 1) and in
     worker processes (--jobs 2): the thread count is 1 either way unless given."""

@@ -53,7 +53,10 @@ def cell_status(out_dir: Path, cell: Cell) -> str | None:
     if not valid_result(res) or res.get("cell") != cell.key:
         return None  # damaged: --resume reruns the cell (and replaces the file)
     cfg = res.get("config", {})
-    if res.get("status") == "ok" and (cfg.get("train") != cell.train.model_dump()
+    train = cell.train.model_dump()
+    if isinstance(cfg.get("train"), dict) and "n_envs" not in cfg["train"] and train["n_envs"] == 1:
+        del train["n_envs"]  # written before n_envs existed: one env, the same budget
+    if res.get("status") == "ok" and (cfg.get("train") != train
                                       or cfg.get("evaluate") != cell.evaluate.model_dump()):
         return None  # written with other budgets (another --scale): not this run's result
     return res.get("status")
