@@ -3,8 +3,9 @@
 #  1. The paper's motivating experiment in miniature: DQN with and without SAR, trained on
 #     horizontal 10 x 10 grid maps only, tested on horizontal, vertical and diagonal maps.
 #  2. Halifax -> Montreal: VNPLV (DQN) and CVN (DDPG), with and without SAR, trained on
-#     Halifax and tested on Halifax and the unseen Montreal, next to `random` (the floor)
-#     and `greedy` (steers at the planner's goal: what the planner alone gives).
+#     Halifax and tested on Halifax and the unseen Montreal, next to `random` (the floor),
+#     `greedy` (steers at the planner's goal: what the planner alone gives) and `avoid`
+#     (greedy that refuses headings running into what it sees: the classical avoider).
 #
 # Budgets, chosen knowingly: the paper CNN costs ~1.7 GFLOP per update at batch 32, so the
 # gradient updates, not the simulator, bound the run. `updates_per_step: 0.25` quarters them
@@ -26,6 +27,8 @@ agents:
   - {name: ddpg, label: CVN, train_maps: [halifax], params: {precision: auto},
      train: {plans: 100, updates_per_step: 1.0}}
   - {name: greedy, label: planner-only, augmentations: [none]}
+  # the classical look-ahead avoider (issue #17): the non-learning bar on real maps
+  - {name: avoid, label: avoid, augmentations: [none], train_maps: [halifax]}
   - {name: random, label: random, augmentations: [none]}
 augmentations: [none, sar]
 planners:
