@@ -1,4 +1,5 @@
-# What the quick suite can show (one seed: every claim stays undecided until more seeds run).
+# What the quick suite can show. One seed (the main job) leaves every claim undecided; the
+# committed results/reference/quick/ ran it with --seeds 0-4.
 # Each claim says "B is better than A".
 claims:
   - id: sar-grid-vertical

@@ -3,8 +3,9 @@
 #  1. The paper's motivating experiment in miniature: DQN with and without SAR, trained on
 #     horizontal 10 x 10 grid maps only, tested on horizontal, vertical and diagonal maps.
 #  2. Halifax -> Montreal: VNPLV (DQN) and CVN (DDPG), with and without SAR, trained on
-#     Halifax and tested on Halifax and the unseen Montreal, next to `random` (the floor)
-#     and `greedy` (steers at the planner's goal: what the planner alone gives).
+#     Halifax and tested on Halifax and the unseen Montreal, next to `random` (the floor),
+#     `greedy` (steers at the planner's goal: what the planner alone gives) and `avoid`
+#     (greedy that refuses headings running into what it sees: the classical avoider).
 #
 # Budgets, chosen knowingly: the paper CNN costs ~1.7 GFLOP per update at batch 32, so the
 # gradient updates, not the simulator, bound the run. `updates_per_step: 0.25` quarters them
@@ -13,20 +14,21 @@
 name: quick
 seeds: [0]
 agents:
-  # the grid world: DQN with the grid-world settings of docs/agents.md (the vessel defaults
-  # learn a 10 x 10 grid far too slowly), more plans at half an update per step
+  # the grid world: DQN with its defaults (the `default` preset's grid row, `harness list
+  # --hyperparameters dqn`: its update_ratio 0.5 makes one update per step half an update),
+  # more plans than on Halifax
   - name: dqn
     label: DQN
     train_maps: [toy-horizontal]
-    params: {optimizer: adam, lr: 0.002, l2: 0.0, batch_size: 64, dueling: true, double_dqn: true,
-             target_update_interval: 50, eps_fraction: 0.2, eps_end: 0.05}
-    train: {batches: 2, plans: 600, updates_per_step: 0.5}
+    train: {batches: 2, plans: 600, updates_per_step: 1.0}
   - {name: dqn, label: VNPLV, train_maps: [halifax], params: {precision: auto}}
   # CVN needs the paper's one update per step (at 0.25 it had not left random after 400
   # plans, docs/agents.md): fewer plans, more updates
   - {name: ddpg, label: CVN, train_maps: [halifax], params: {precision: auto},
      train: {plans: 100, updates_per_step: 1.0}}
   - {name: greedy, label: planner-only, augmentations: [none]}
+  # the classical look-ahead avoider (issue #17): the non-learning bar on real maps
+  - {name: avoid, label: avoid, augmentations: [none], train_maps: [halifax]}
   - {name: random, label: random, augmentations: [none]}
 augmentations: [none, sar]
 planners:
@@ -36,3 +38,5 @@ test_maps: [toy-horizontal, toy-vertical, toy-diagonal, halifax, montreal]
 env: {d_max: 0.02, obstacles: 30}
 train: {batches: 2, plans: 150, test_plans: 30, updates_per_step: 0.25}
 evaluate: {plans: 100}
+
+# --seeds 0,1,2,3,4
