@@ -72,7 +72,7 @@ def autocast(precision: str, device_type: str = "cpu") -> contextlib.AbstractCon
 def store_target_in(precision: str, *nets: Any) -> None:
     """Keep hard-copied target networks in bf16 under ``precision="bf16"``: autocast would
     otherwise cast their fp32 weights to bf16 in every forward pass (frozen weights are not in
-    autocast's cast cache), ~15 % of a DQN update (docs/benchmarks.md). Their outputs are bf16
+    autocast's cast cache): +8 – 10 % DQN updates/s at 2 threads (docs/benchmarks.md). Their outputs are bf16
     either way; :func:`harness.nets.hard_update` copies fp32 weights in (rounding to bf16).
     Not for soft (Polyak) targets: tau-sized steps vanish in bf16's 8-bit mantissa."""
     import torch

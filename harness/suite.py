@@ -416,10 +416,10 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
                 continue
             try:
                 validate_params("map", ref.name, ref.params)
-                parts = map_components(ref.name, ref.params) or [(ref.name, ref.params)]
-                for name, params in parts:
-                    if name != ref.name:
-                        validate_params("map", name, params)
+                parts = map_components(ref.name, ref.params)
+                for name, params in parts or []:  # a mix: each of its maps, as a map entry
+                    validate_params("map", name, params)
+                for name, params in parts or [(ref.name, ref.params)]:
                     load_map(name, **params).require_water()
             except HarnessError as exc:
                 problems.append(((field_name, i), named(f"map {ref.name!r}", exc)))

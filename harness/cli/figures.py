@@ -96,10 +96,9 @@ def write_harbour_sheet(out: str, names: list[str] | None = None, dpi: int = 110
     import matplotlib
 
     matplotlib.use("Agg")
-    from matplotlib.colors import ListedColormap
     from matplotlib.figure import Figure
 
-    from harness.cli.maps import LAND_COLOUR, WATER_COLOUR
+    from harness.cli.maps import draw_map
     from harness.maps import load_map
     from harness_plugins.maps.harbours import HARBOURS
 
@@ -109,12 +108,8 @@ def write_harbour_sheet(out: str, names: list[str] | None = None, dpi: int = 110
     fig = Figure(figsize=(3.2 * cols, 2.6 * rows))
     for i, name in enumerate(names):
         m = load_map(name)
-        lon_min, lon_max, lat_min, lat_max = m.bbox
         ax = fig.add_subplot(rows, cols, i + 1)
-        aspect = 1.0 / max(math.cos(math.radians((lat_min + lat_max) / 2)), 0.05)
-        ax.imshow(m.land.astype(np.uint8), cmap=ListedColormap([WATER_COLOUR, LAND_COLOUR]),
-                  vmin=0, vmax=1, extent=(lon_min, lon_max, lat_min, lat_max), origin="upper",
-                  interpolation="nearest", aspect=aspect)
+        draw_map(ax, m)
         ax.set_title(f"{name} ({100 * m.water_fraction:.0f} % water)", fontsize=9)
         ax.tick_params(labelsize=6)
         ax.ticklabel_format(useOffset=False, style="plain")

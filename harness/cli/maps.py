@@ -8,6 +8,7 @@ import io
 import math
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -76,28 +77,40 @@ def export(args: argparse.Namespace) -> int:
     return 0
 
 
+def map_aspect(geomap: GeoMap, grid: bool = False) -> float:
+    """Height / width of a degree on the ground: a degree of longitude is cos(latitude) times a
+    degree of latitude (1 for grid maps)."""
+    if grid:
+        return 1.0
+    lat_min, lat_max = geomap.bbox[2:]
+    return 1.0 / max(math.cos(math.radians((lat_min + lat_max) / 2)), 0.05)
+
+
+def draw_map(ax: Any, geomap: GeoMap, grid: bool = False) -> None:
+    """Water and land of ``geomap`` on a matplotlib axis, in degrees, row 0 north."""
+    from matplotlib.colors import ListedColormap
+
+    lon_min, lon_max, lat_min, lat_max = geomap.bbox
+    ax.imshow(geomap.land.astype(np.uint8), cmap=ListedColormap([WATER_COLOUR, LAND_COLOUR]),
+              vmin=0, vmax=1, extent=(lon_min, lon_max, lat_min, lat_max), origin="upper",
+              interpolation="nearest", aspect=map_aspect(geomap, grid))
+
+
 def render(geomap: GeoMap, grid: bool = False, dpi: int = 150) -> bytes:
     """PNG bytes of the map: water and land, axes in degrees (geographic aspect unless ``grid``)."""
     import matplotlib
 
     matplotlib.use("Agg")
-    from matplotlib.colors import ListedColormap
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
     lon_min, lon_max, lat_min, lat_max = geomap.bbox
     width_in = 8.0
-    if grid:
-        aspect = 1.0
-    else:
-        # a degree of longitude is cos(lat) times a degree of latitude on the ground
-        aspect = 1.0 / max(math.cos(math.radians((lat_min + lat_max) / 2)), 0.05)
+    aspect = map_aspect(geomap, grid)
     height_in = min(max(width_in * geomap.height * aspect / geomap.width, 2.5), 16.0) + 0.8
     fig = Figure(figsize=(width_in, height_in))
     ax = fig.add_subplot()
-    ax.imshow(geomap.land.astype(np.uint8), cmap=ListedColormap([WATER_COLOUR, LAND_COLOUR]),
-              vmin=0, vmax=1, extent=(lon_min, lon_max, lat_min, lat_max), origin="upper",
-              interpolation="nearest", aspect=aspect)
+    draw_map(ax, geomap, grid)
     if grid:
         ax.set_xticks(np.arange(lon_min, lon_max + 1e-9, geomap.resolution))
         ax.set_yticks(np.arange(lat_min, lat_max + 1e-9, geomap.resolution))

@@ -16,10 +16,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError
+
 from harness.cache import atomic_write_text
 from harness.errors import ConfigError, HarnessError
 from harness.runner.results import valid_result
-from harness.suite import Cell, Suite, expand, load_suite
+from harness.suite import Cell, EvaluateSpec, Suite, TrainSpec, expand, load_suite
 
 LOCK_NAME = ".harness.lock"
 #: a file of this name marks a folder of committed reference results: no command writes there
@@ -53,13 +55,19 @@ def cell_status(out_dir: Path, cell: Cell) -> str | None:
     if not valid_result(res) or res.get("cell") != cell.key:
         return None  # damaged: --resume reruns the cell (and replaces the file)
     cfg = res.get("config", {})
-    train = cell.train.model_dump()
-    if isinstance(cfg.get("train"), dict) and "n_envs" not in cfg["train"] and train["n_envs"] == 1:
-        del train["n_envs"]  # written before n_envs existed: one env, the same budget
-    if res.get("status") == "ok" and (cfg.get("train") != train
-                                      or cfg.get("evaluate") != cell.evaluate.model_dump()):
+    if res.get("status") == "ok" and (_budget(TrainSpec, cfg.get("train")) != cell.train
+                                      or _budget(EvaluateSpec, cfg.get("evaluate")) != cell.evaluate):
         return None  # written with other budgets (another --scale): not this run's result
     return res.get("status")
+
+
+def _budget(model: type, stored: Any) -> Any:
+    """A stored budget read through its model, so that a field added later takes its default
+    (results written before ``n_envs`` existed ran one env); ``None`` when it does not parse."""
+    try:
+        return model.model_validate(stored)
+    except ValidationError:
+        return None
 
 
 class _Lock:

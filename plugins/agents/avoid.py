@@ -102,12 +102,14 @@ class Avoid(Greedy):
         first = np.where(hit.any(1), hit.argmax(1), -1)
         return np.where(first >= 0, self.ray_steps[np.maximum(first, 0)], np.inf)
 
-    def force(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    def force(self, mask: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """The steering vector: towards the goal, plus the hazards' repulsion (``gain > 0``)."""
         c: AvoidConfig = self.config
         attract = goal / np.linalg.norm(goal)
-        mask = self.hazards(obs)
+        if c.gain == 0:
+            return attract
         rows, cols = np.nonzero(mask)
-        if not rows.size or c.gain == 0:
+        if not rows.size:
             return attract
         r0, c0 = self.centre
         away = np.column_stack([c0 - cols, rows - r0]).astype(float)  # (east, north) from hazard
@@ -124,8 +126,9 @@ class Avoid(Greedy):
 
     def choose(self, obs: np.ndarray, goal: np.ndarray) -> int:
         """Index into ``candidates`` of the heading to take."""
-        f = self.force(obs, goal)
-        free = self._free_length(self.hazards(obs))
+        mask = self.hazards(obs)
+        f = self.force(mask, goal)
+        free = self._free_length(mask)
         score = self.candidates @ (f / (np.linalg.norm(f) or 1.0))
         ok = np.isinf(free)
         if ok.any():
