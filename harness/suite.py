@@ -515,8 +515,8 @@ def multi_env_problem(params: dict[str, Any], env_kind: str) -> str | None:
     if kind not in ENV_MODES:
         return f"env kind must be 'single' or 'multi', got {kind!r}"
     if kind != "multi":
-        extra = sorted(k for k in ("ego", "traffic", "traffic_vessels", "traffic_agents")
-                       if k in params)
+        # moving traffic (traffic, traffic_vessels, ...) is a VesselNav-v0 setting too
+        extra = sorted(k for k in ("ego", "traffic_agents") if k in params)
         if extra:
             return f"env keys {extra} need kind: multi"
         return None

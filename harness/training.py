@@ -93,6 +93,8 @@ class PlanRecord(NamedTuple):
     steps: int
     planned: float = float("nan")  # length of the planner's path (grid: shortest path), env units
     sailed: float = float("nan")  # length of the track actually sailed, env units
+    #: collision-risk metrics with moving traffic (``env.plan_risk()``), else None
+    risk: dict[str, Any] | None = None
 
     @property
     def spl(self) -> float:
@@ -125,12 +127,33 @@ class EvalResult:
     #: where the first ``record_plans`` plans started, were headed and ended, and how
     #: (:func:`evaluate`); positions as the env reports them (lon/lat, or grid row/col)
     plan_records: list[PlanRecord] = field(default_factory=list)
+    #: with moving traffic: the collision-risk metrics over every plan (:func:`risk_summary`)
+    risk: dict[str, Any] | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        return {"ratd": self.ratd, "plans": self.plans, "successes": self.successes,
-                "outcomes": dict(self.outcomes), "plan_outcomes": dict(self.plan_outcomes),
-                "episodes": self.episodes, "steps": self.steps, "seed": self.seed,
-                "wall_s": self.wall_s}
+        out = {"ratd": self.ratd, "plans": self.plans, "successes": self.successes,
+               "outcomes": dict(self.outcomes), "plan_outcomes": dict(self.plan_outcomes),
+               "episodes": self.episodes, "steps": self.steps, "seed": self.seed,
+               "wall_s": self.wall_s}
+        if self.risk is not None:
+            out["risk"] = self.risk
+        return out
+
+
+def risk_summary(risks: list[dict[str, Any]]) -> dict[str, Any]:
+    """The collision-risk metrics of every plan of an evaluation, summed: ``plans``,
+    ``near_miss`` (plans with a near miss), ``min_distance_m_median`` (median over plans of
+    the closest centre distance to traffic, metres), ``encounters``, ``give_way``,
+    ``compliant`` and ``kinds`` (encounters per COLREG kind)."""
+    kinds: Counter[str] = Counter()
+    for r in risks:
+        kinds.update(r.get("kinds", {}))
+    dists = [r["min_distance_m"] for r in risks if math.isfinite(r["min_distance_m"])]
+    return {"plans": len(risks), "near_miss": sum(bool(r["near_miss"]) for r in risks),
+            "min_distance_m_median": float(np.median(dists)) if dists else None,
+            "encounters": sum(int(r["encounters"]) for r in risks),
+            "give_way": sum(int(r["give_way"]) for r in risks),
+            "compliant": sum(int(r["compliant"]) for r in risks), "kinds": dict(sorted(kinds.items()))}
 
 
 def check_plans(plans: int) -> int:
@@ -356,6 +379,7 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
     plan_outcomes: Counter[str] = Counter()
     plan_results: list[bool] = []
     records: list[PlanRecord] = []
+    risks: list[dict[str, Any]] = []
     with seeded_agent_rng(agent, seed):
         obs, info = env.reset(seed=int(seed))
         agent.begin_episode()
@@ -382,9 +406,14 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
                 successes += ok
                 plan_outcomes[outcome_of(info)] += 1
                 end = _point(info.get("position"))
+                # a mix's unwrapped env is the one of the plan in progress: look it up per plan
+                risk_of = getattr(getattr(env, "unwrapped", env), "plan_risk", None)
+                risk = risk_of() if risk_of is not None else None
+                if risk is not None:
+                    risks.append(risk)
                 if len(records) < record_plans and None not in (origin, destination, end):
                     records.append(PlanRecord(origin, destination, end, outcome_of(info), ok,
-                                              plan_steps, planned, sailed))
+                                              plan_steps, planned, sailed, risk))
                 if progress is not None:
                     progress(Progress("eval", len(plan_results), plans, episodes, steps, 0,
                                       successes, outcome_of(info), ok, time.perf_counter() - t_start))
@@ -399,4 +428,4 @@ def evaluate(agent: Agent, env: Any, plans: int, seed: int, *,
     n = len(plan_results)
     return EvalResult(100.0 * successes / n, n, successes, dict(outcomes), dict(plan_outcomes),
                       episodes, steps, int(seed), time.perf_counter() - t_start, plan_results,
-                      records)
+                      records, risk_summary(risks) if risks else None)

@@ -23,9 +23,9 @@ __all__ = ["OUTCOMES", "PLAN_FAILURES", "ACTION_NAMES", "ACTION_DIRECTIONS", "EP
            "NavSettings", "check_number", "check_choice", "documented_params"]
 
 OUTCOMES = ("arrive_target", "arrive_destination", "hit_land", "hit_obstacle",
-            "vanish_target", "timeout", "normal")
-#: outcomes that end the plan as a failure
-PLAN_FAILURES = frozenset({"hit_land", "hit_obstacle", "vanish_target", "timeout"})
+            "vanish_target", "timeout", "normal", "hit_vessel")
+#: outcomes that end the plan as a failure (``hit_vessel``: a moving traffic vessel)
+PLAN_FAILURES = frozenset({"hit_land", "hit_obstacle", "hit_vessel", "vanish_target", "timeout"})
 
 #: discrete actions: (east, north) compass directions, clockwise from north; a diagonal
 #: move changes longitude and latitude by ``velocity`` each (as in the original)

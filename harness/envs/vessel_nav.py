@@ -28,7 +28,14 @@ import gymnasium as gym
 import numpy as np
 
 from harness.envs import geometry
-from harness.envs.nav_core import GOAL_PAINT, NavCore, layers, resolve_map, rotate_vectors
+from harness.envs.nav_core import (
+    GOAL_PAINT,
+    NavCore,
+    layers,
+    layers_batch,
+    resolve_map,
+    rotate_vectors,
+)
 from harness.envs.nav_plans import Plan, PlanSampler, first_waypoint
 from harness.envs.nav_settings import (
     ACTION_DIRECTIONS,
@@ -39,7 +46,9 @@ from harness.envs.nav_settings import (
     OUTCOMES,
     PLAN_FAILURES,
     NavSettings,
+    check_number,
 )
+from harness.envs.nav_traffic import PlanTraffic, TrafficSettings, plan_risk
 from harness.envs.render import render_vessel_frame
 from harness.envs.views import GOAL, LAND, OBSTACLE, WATER
 from harness.errors import ConfigError
@@ -57,6 +66,10 @@ _SETTING_ATTRS = ("action_type", "episode_mode", "view_channels", "render_mode",
                   "goal_draw_scale", "plan_attempts")
 _NOT_SETTINGS = ("self", "map", "map_params", "planner", "planner_params", "simplifier",
                  "simplifier_params", "ais")
+#: the moving-traffic settings (checked by :class:`TrafficSettings`)
+_TRAFFIC_PARAMS = ("traffic", "traffic_ais", "traffic_vessels", "traffic_duration",
+                   "traffic_speed", "traffic_seed", "time_step", "frames", "near_miss",
+                   "risk_domain", "risk_horizon")
 
 
 class VesselNavEnv(gym.Env):
@@ -70,19 +83,22 @@ class VesselNavEnv(gym.Env):
     Observation
         ``Box(0, 255, (1, view_size, view_size), uint8)``: the local view centred on the
         vessel, water 0, land 128, obstacle vessels 77, the goal 255 (``view_channels=
-        "layers"``: three 0/255 channels land, obstacles, goal).
+        "layers"``: three 0/255 channels land, obstacles, goal); ``frames`` copies of it with
+        moving traffic drawn as it was 0, 1, ... steps ago.
     Action
         ``Discrete(8)`` compass moves of ``velocity`` degrees per axis, or (``action_type=
         "continuous"``) ``Box(-1, 1, (2,), float32)`` scaled by ``velocity``; a NaN action is
         refused.
     Reward
         ``reward_arrive`` on reaching the goal or destination; ``reward_land``,
-        ``reward_obstacle``, ``reward_vanish`` on those outcomes; otherwise shaping
+        ``reward_obstacle``, ``reward_vanish`` on those outcomes (``hit_vessel``, a moving
+        traffic vessel: ``reward_obstacle``); otherwise shaping
         ``reward_goal_coef`` x (goal distance before - after) - ``reward_land_coef`` x (land
         distance before - after) + ``reward_step``.
     Episode end
         ``episode="goal"``: terminated on reaching the intermediate goal (the next reset goes on
-        with the plan) or on hit_land / hit_obstacle / vanish_target / arrive_destination;
+        with the plan) or on hit_land / hit_obstacle / hit_vessel / vanish_target /
+        arrive_destination;
         truncated after ``max_steps`` steps (timeout). ``episode="plan"``: one episode per plan.
         ``info["plan_ended"]`` / ``info["plan_success"]`` say how the plan ended.
 
@@ -150,6 +166,30 @@ class VesselNavEnv(gym.Env):
         added to every non-terminal step
     ``plan_attempts`` (default ``1000``)
         origin/destination pairs tried per plan before giving up (MapError)
+    ``traffic`` (default ``None``)
+        moving traffic: "none" (the default: the paper's static obstacles only), "synthetic"
+        or "ais" (the default when traffic_ais is given); docs/environments.md "Moving traffic"
+    ``traffic_ais`` (default ``None``)
+        AIS tracks for traffic="ais": a CSV/NMEA path, an AISData or resampled Tracks
+    ``traffic_vessels`` (default ``None``)
+        synthetic: vessels generated (default 20; 0: no moving traffic); AIS: at most this
+        many tracks (default all)
+    ``traffic_duration`` (default ``7200.0``)
+        seconds of synthetic traffic generated
+    ``traffic_speed`` (default ``(5.0, 15.0)``)
+        synthetic vessels' speed range, knots
+    ``traffic_seed`` (default ``0``)
+        seed of the synthetic traffic record
+    ``time_step`` (default ``20.0``)
+        seconds per env step (the traffic is resampled to it)
+    ``frames`` (default ``1``)
+        observation copies per step; copy j shows the traffic as it was j steps ago
+    ``near_miss`` (default ``100.0``)
+        metres between centres below which a pass is a near miss (plan_risk)
+    ``risk_domain`` (default ``500.0``)
+        metres: a DCPA below this (0 <= TCPA <= risk_horizon) is a risk of collision
+    ``risk_horizon`` (default ``600.0``)
+        seconds: the largest TCPA that makes an encounter
     ``render_mode`` (default ``None``)
         None or "rgb_array"
     ``seed`` (default ``None``)
@@ -189,8 +229,10 @@ class VesselNavEnv(gym.Env):
                                      f"; settings: {', '.join(known)}"))
         bound = sig.bind_partial(None, **settings)
         bound.apply_defaults()
-        return NavSettings.check(**{k: v for k, v in bound.arguments.items()
-                                    if k not in _NOT_SETTINGS})
+        args = bound.arguments
+        TrafficSettings.check(**{k: args[k] for k in _TRAFFIC_PARAMS})
+        return NavSettings.check(**{k: v for k, v in args.items()
+                                    if k not in _NOT_SETTINGS and k not in _TRAFFIC_PARAMS})
 
     def __init__(
         self,
@@ -224,6 +266,17 @@ class VesselNavEnv(gym.Env):
         reward_land_coef: float = 20.0,
         reward_step: float = -0.01,
         plan_attempts: int = 1000,
+        traffic: str | None = None,
+        traffic_ais: Any = None,
+        traffic_vessels: int | None = None,
+        traffic_duration: float = 7200.0,
+        traffic_speed: tuple[float, float] | list[float] = (5.0, 15.0),
+        traffic_seed: int = 0,
+        time_step: float = 20.0,
+        frames: int = 1,
+        near_miss: float = 100.0,
+        risk_domain: float = 500.0,
+        risk_horizon: float = 600.0,
         render_mode: str | None = None,
         seed: int | None = None,
     ):
@@ -243,6 +296,13 @@ class VesselNavEnv(gym.Env):
             setattr(self, name, getattr(settings, name))
         self.rewards = dict(settings.rewards)
         self._default_seed = settings.default_seed
+        tset = TrafficSettings.check(
+            traffic=traffic, traffic_ais=traffic_ais, traffic_vessels=traffic_vessels,
+            traffic_duration=traffic_duration, traffic_speed=traffic_speed,
+            traffic_seed=traffic_seed, time_step=time_step, frames=frames, near_miss=near_miss,
+            risk_domain=risk_domain, risk_horizon=risk_horizon)
+        self.traffic_settings = tset
+        self.traffic_kind, self.frames, self.time_step = tset.kind, tset.frames, tset.time_step
 
         # -- map, planner, simplifier, obstacle source, spaces: the navigation core -------
         self.core = core = NavCore(settings, map=map, map_params=map_params, planner=planner,
@@ -253,6 +313,9 @@ class VesselNavEnv(gym.Env):
         self.planner, self.simplifier, self.ais = core.planner, core.simplifier, core.ais
         self.resolution, self.pad = core.resolution, core.pad
         self.observation_space = core.observation_space
+        if self.frames > 1:
+            c, n = core.observation_space.shape[0], self.view_size
+            self.observation_space = gym.spaces.Box(0, 255, (c * self.frames, n, n), np.uint8)
         self.action_space = core.action_space
         self.action_directions = core.action_directions
         # the step's hot path reads these directly
@@ -271,6 +334,13 @@ class VesselNavEnv(gym.Env):
         self._obs_patch = self._near_patch = self._goal_patch = np.zeros(0, np.intp)
         self._obs_y = np.zeros(0)
         self._obs_x = np.zeros(0)
+
+        # -- moving traffic (none by default: the paper's static obstacles only) -----------
+        moving = tset.kind != "none" and not (tset.kind == "synthetic" and tset.vessels == 0)
+        self.traffic: PlanTraffic | None = PlanTraffic(core, tset, traffic_ais) if moving else None
+        self._t = 0  # steps since the plan started (the traffic clock)
+        self._track: list[tuple[float, float]] = []  # the plan's positions, per step
+        self._pos_step: dict[tuple[float, float], int] = {}  # position -> its step (relabelling)
 
         # -- state -----------------------------------------------------------------------
         self.plan: Plan | None = None
@@ -348,7 +418,7 @@ class VesselNavEnv(gym.Env):
         self._episode_in_plan += 1
         self._step_in_episode = 0
 
-    def _start_plan(self) -> None:
+    def _start_plan(self, traffic_start: int | None = None) -> None:
         plan, px = self.plan_sampler.make_plan(self._plan_counter)
         self._plan_counter += 1
         self.plan = plan
@@ -360,6 +430,17 @@ class VesselNavEnv(gym.Env):
         self._episode_in_plan = 0
         self._plan_alive = True
         self._trajectory = [self._pos]
+        if self.traffic is not None:
+            if traffic_start is None:
+                rng = np.random.default_rng(np.random.SeedSequence(
+                    self.plan_sampler.plan_seed, spawn_key=(plan.plan_id, 7)))
+                self.traffic.start_plan(rng, plan.origin)
+            else:
+                self.traffic.s0 = int(check_number("traffic_start", traffic_start, low=0,
+                                                   strict=False, integer=True))
+            self._t = 0
+            self._track = [self._pos]
+            self._pos_step = {self._pos: 0}
 
     # ==================================================================================
     # Gymnasium API
@@ -369,7 +450,9 @@ class VesselNavEnv(gym.Env):
         the plan in progress, or a new plan when it ended; in ``episode="plan"`` mode a new
         plan. ``seed`` restarts the plan sequence (plan ids from 0). ``options``:
         ``new_plan=True`` abandons the plan in progress; ``plan={...}`` starts the given plan
-        (keys of :meth:`set_plan`). A reset before the episode ended abandons its plan."""
+        (keys of :meth:`set_plan`); ``traffic_start=s`` starts a new plan's moving traffic at
+        record step ``s`` instead of a drawn one. A reset before the episode ended abandons
+        its plan."""
         if seed is None and self._default_seed is not None and not self._seeded:
             seed = self._default_seed
         super().reset(seed=seed)
@@ -385,7 +468,7 @@ class VesselNavEnv(gym.Env):
             self.set_plan(p.pop("origin"), p.pop("destination"), **p)
         if (not self._plan_alive or self.episode_mode == "plan" or not self._episode_over
                 or options.get("new_plan") or self.plan_sampler.pending is not None):
-            self._start_plan()
+            self._start_plan(options.get("traffic_start"))
         self._next_goal()
         self._episode_over = False
         assert self.plan is not None
@@ -400,7 +483,13 @@ class VesselNavEnv(gym.Env):
         prev = self._pos
         pos = (prev[0] + dlon, prev[1] + dlat)
         goal = self._goal
-        reward, outcome = self._evaluate(prev, pos, goal)
+        if self.traffic is None:
+            reward, outcome = self._evaluate(prev, pos, goal)
+        else:
+            reward, outcome = self._evaluate(prev, pos, goal, self._t)
+            self._t += 1
+            self._track.append(pos)
+            self._pos_step[pos] = self._t
         self._pos = pos
         self._step_in_episode += 1
         terminated = truncated = plan_ended = success = False
@@ -421,7 +510,7 @@ class VesselNavEnv(gym.Env):
                 self._next_goal()
         elif outcome == "arrive_destination":
             terminated = plan_ended = success = True
-        else:  # hit_land, hit_obstacle, vanish_target
+        else:  # hit_land, hit_obstacle, hit_vessel, vanish_target
             terminated = plan_ended = True
         if plan_ended:
             self._plan_alive = False
@@ -441,18 +530,32 @@ class VesselNavEnv(gym.Env):
         r, c = int(y), int(x)  # padded coordinates are positive: int() is floor()
         h = self.half
         view = self._ep_raster[r - h:r + h + 1, c - h:c + h + 1]
+        if self.traffic is None and self.frames == 1:
+            if self.view_channels == "single":
+                return view[None].copy()
+            return layers(view)
+        return self._with_traffic(view, r - h, c - h, self._t)
+
+    def _with_traffic(self, view: np.ndarray, r0: int, c0: int, t: int) -> np.ndarray:
+        """``frames`` copies of ``view`` (top-left padded pixel ``(r0, c0)``), copy ``j`` with
+        the traffic of ``j`` steps before plan step ``t`` drawn, in the view's channels."""
+        views = view[None].copy() if self.frames == 1 else np.repeat(view[None], self.frames, axis=0)
+        if self.traffic is not None:
+            s = self.traffic.s0 + t
+            self.traffic.paint(views, r0, c0, [s - j for j in range(self.frames)])
         if self.view_channels == "single":
-            return view[None].copy()
-        return layers(view)
+            return views
+        return layers_batch(views).reshape((3 * self.frames,) + view.shape)
 
     # ==================================================================================
     # transition evaluation (also for goal relabelling)
     # ==================================================================================
     def _evaluate(self, prev: tuple[float, float], pos: tuple[float, float],
-                  goal: tuple[float, float]) -> tuple[float, str]:
-        """Reward and outcome of the move ``prev -> pos`` towards ``goal`` (no step limit).
+                  goal: tuple[float, float], t_traffic: int | None = None) -> tuple[float, str]:
+        """Reward and outcome of the move ``prev -> pos`` towards ``goal`` (no step limit),
+        with the traffic's moves of plan step ``t_traffic`` (``None``: no traffic check).
 
-        The earliest event along the swept segment wins (ties: land, obstacle,
+        The earliest event along the swept segment wins (ties: land, obstacle, vessel,
         destination, goal); without one, a goal outside the new view is ``vanish_target``.
         """
         inv, pad, lon0, lat1 = self._inv_res, self.pad, self._lon_min, self._lat_max
@@ -474,6 +577,11 @@ class VesselNavEnv(gym.Env):
                                              self._r_obs_contact)
                 if t is not None and t < best_t:
                     best_t, best = t, "hit_obstacle"
+        if t_traffic is not None:
+            assert self.traffic is not None
+            tv = self.traffic.contact(t_traffic, y0, x0, y1, x1)
+            if tv is not None and tv < best_t:
+                best_t, best = tv, "hit_vessel"
         dest = self._dest
         dy, dx = (lat1 - dest[1]) * inv + pad, (dest[0] - lon0) * inv + pad
         t = geometry.circle_contact(y0, x0, y1, x1, dy, dx, self._r_goal_contact)
@@ -490,7 +598,7 @@ class VesselNavEnv(gym.Env):
         if best:
             if best == "hit_land":
                 return rw["reward_land"], best
-            if best == "hit_obstacle":
+            if best == "hit_obstacle" or best == "hit_vessel":
                 return rw["reward_obstacle"], best
             return rw["reward_arrive"], best
         h = self.half
@@ -512,21 +620,24 @@ class VesselNavEnv(gym.Env):
 
         The step limit is not applied (``timeout`` is never returned). ``terminated``
         follows the episode mode: with ``episode="plan"`` reaching an intermediate goal is
-        not terminal.
+        not terminal. With moving traffic the move is checked against the traffic of the step
+        at which the plan was at ``prev_position`` (none when it never was).
         """
         prev = (float(prev_position[0]), float(prev_position[1]))
         pos = (float(position[0]), float(position[1]))
         g = (float(goal[0]), float(goal[1]))
         self.core.check_in_raster(prev, "prev_position")
         self.core.check_in_raster(pos, "position")
-        reward, outcome = self._evaluate(prev, pos, g)
+        t = None if self.traffic is None else self._pos_step.get(prev)
+        reward, outcome = self._evaluate(prev, pos, g, t)
         terminated = outcome != "normal" and not (outcome == "arrive_target"
                                                   and self.episode_mode == "plan")
         return reward, terminated, outcome
 
     def local_view(self, position: tuple[float, float], goal: tuple[float, float]) -> np.ndarray:
         """The observation with the vessel at ``position`` and the goal at ``goal``, with the
-        current plan's obstacles (for goal relabelling; call it before the next reset)."""
+        current plan's obstacles (for goal relabelling; call it before the next reset) and
+        the traffic of the step at which the plan was there (the current step otherwise)."""
         pos = (float(position[0]), float(position[1]))
         y, x = self.core.check_in_raster(pos, "position")
         r, c = int(y), int(x)
@@ -538,7 +649,22 @@ class VesselNavEnv(gym.Env):
         keep = (gr >= 0) & (gr < n) & (gc >= 0) & (gc < n)
         gr, gc = gr[keep], gc[keep]
         view[gr, gc] = GOAL_PAINT[view[gr, gc]]
+        if self.traffic is not None or self.frames > 1:
+            return self._with_traffic(view, r - h, c - h, self._pos_step.get(pos, self._t))
         return view[None] if self.view_channels == "single" else layers(view)
+
+    def plan_risk(self) -> dict[str, Any] | None:
+        """The collision-risk metrics of the plan in progress or just ended
+        (:func:`harness.envs.nav_traffic.plan_risk`); ``None`` without moving traffic."""
+        if self.traffic is None or not self._track:
+            return None
+        return plan_risk(np.asarray(self._track), self.traffic)
+
+    def traffic_positions(self) -> np.ndarray:
+        """``(n, 2)`` lon/lat of the traffic vessels now (empty without moving traffic)."""
+        if self.traffic is None:
+            return np.zeros((0, 2))
+        return self.traffic.lonlat_at(self.traffic.s0 + self._t)[1].copy()
 
     def goal_in_view(self, position: tuple[float, float], goal: tuple[float, float]) -> bool:
         """Whether ``goal``'s pixel lies inside the view centred on ``position``."""

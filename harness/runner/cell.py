@@ -222,6 +222,8 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
                                  "outcomes": dict(ev.plan_outcomes),
                                  "episode_outcomes": dict(ev.outcomes), "steps": ev.steps,
                                  "plan_records": plan_records_json(getattr(ev, "plan_records", []))}
+        if getattr(ev, "risk", None) is not None:
+            evaluation[tmap.display]["risk"] = ev.risk
         if tenv is not env:
             tenv.close()
     for e in envs:
@@ -256,10 +258,16 @@ def plan_records_json(records: list[Any]) -> dict[str, Any]:
     def pts(name: str) -> list[list[float]]:
         return [[round(float(v), 6) for v in getattr(r, name)] for r in records]
 
-    return {"origin": pts("origin"), "destination": pts("destination"), "end": pts("end"),
-            "outcome": [r.outcome for r in records], "success": [bool(r.success) for r in records],
-            "steps": [int(r.steps) for r in records],
-            "planned": [_num(r.planned) for r in records], "sailed": [_num(r.sailed) for r in records]}
+    out = {"origin": pts("origin"), "destination": pts("destination"), "end": pts("end"),
+           "outcome": [r.outcome for r in records], "success": [bool(r.success) for r in records],
+           "steps": [int(r.steps) for r in records],
+           "planned": [_num(r.planned) for r in records], "sailed": [_num(r.sailed) for r in records]}
+    if records and all(getattr(r, "risk", None) is not None for r in records):
+        # with moving traffic: the per-plan collision-risk metrics (harness.envs.nav_traffic)
+        out["min_distance_m"] = [_num(r.risk["min_distance_m"]) for r in records]
+        for key in ("near_miss", "encounters", "give_way", "compliant"):
+            out[key] = [int(r.risk[key]) for r in records]
+    return out
 
 
 def _num(value: float) -> float | None:

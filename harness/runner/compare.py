@@ -33,6 +33,7 @@ from harness.runner.stats import (
 METRICS: dict[str, tuple[str, float, bool]] = {
     "ratd": ("ratd", 1.0, True), "spl": ("spl", 100.0, True),
     "collision": ("collision", 100.0, False), "timeout": ("timeout", 100.0, False),
+    "near_miss": ("near_miss", 100.0, False),
 }
 FILTER_KEYS = [c for c in GROUP_COLUMNS if c not in ("suite", "test_map")] + ["agent"]
 REPS = 2000

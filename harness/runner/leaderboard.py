@@ -21,11 +21,13 @@ LEADERBOARD_COLUMNS = [
     "suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map", "test_map",
     "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic", "seed", "plans", "ratd",
     "ratd_low", "ratd_high", "hit_land", "hit_obstacle", "hit_vessel", "vanish", "timeout",
-    "collision", "spl", "train_steps", "wall_s", "cell",
+    "collision", "spl", "near_miss", "min_distance_m", "compliance", "train_steps", "wall_s",
+    "cell",
 ]
 #: metrics summarised over seeds (all in %): RATD, collisions (land, obstacle, vessel),
-#: timeouts, SPL (success weighted by planned / sailed length)
-METRICS = {"ratd": "ratd", "collision": "collision", "timeout": "timeout", "spl": "spl"}
+#: timeouts, SPL (success weighted by planned / sailed length), near misses (moving traffic)
+METRICS = {"ratd": "ratd", "collision": "collision", "timeout": "timeout", "spl": "spl",
+           "near_miss": "near_miss"}
 #: fewer seeds than this is flagged in summaries (one seed is never a result)
 MIN_SEEDS = 5
 GROUP_COLUMNS = ["suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map",
@@ -34,9 +36,15 @@ GROUP_COLUMNS = ["suite", "agent", "label", "augmentation", "planner", "simplifi
 
 def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
     """``env`` "single" (VesselNav / GridWorld) or "multi" (MultiVesselNav, with its number
-    of ego vessels and kind of traffic)."""
+    of ego vessels and kind of traffic). A single vessel's moving traffic is named with its
+    density, e.g. ``synthetic:50`` (no moving traffic: None)."""
     if env.get("kind") != "multi":
-        return {"env": "single", "ego": None, "traffic": None}
+        kind = env.get("traffic") or ("ais" if env.get("traffic_ais") else "none")
+        if kind == "none":
+            return {"env": "single", "ego": None, "traffic": None}
+        n = env.get("traffic_vessels")
+        count = n if n is not None else (20 if kind == "synthetic" else "all")
+        return {"env": "single", "ego": None, "traffic": f"{kind}:{count}"}
     traffic = env.get("traffic") or ("ais" if env.get("ais") else "synthetic")
     return {"env": "multi", "ego": env.get("ego", 4), "traffic": traffic}
 
@@ -89,11 +97,24 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 "hit_vessel": counts.get("hit_vessel", 0) / n,
                 "vanish": counts.get("vanish_target", 0) / n, "timeout": counts.get("timeout", 0) / n,
                 "collision": sum(counts.get(k, 0) for k in ("hit_land", "hit_obstacle", "hit_vessel")) / n,
-                "spl": _spl(ev.get("plan_records")),
+                "spl": _spl(ev.get("plan_records")), **_risk(ev.get("risk")),
                 "train_steps": res.get("train_steps", 0), "wall_s": round(res.get("wall_s", 0.0), 2),
                 "cell": res["cell"],
             })
     return rows
+
+
+def _risk(risk: dict[str, Any] | None) -> dict[str, Any]:
+    """Near-miss share of plans, median closest distance (m) and give-way compliance share
+    of a moving-traffic evaluation (NaN without traffic or give-way encounters)."""
+    nan = float("nan")
+    if not risk or not risk.get("plans"):
+        return {"near_miss": nan, "min_distance_m": nan, "compliance": nan}
+    dist = risk.get("min_distance_m_median")
+    gw = int(risk.get("give_way", 0))
+    return {"near_miss": risk["near_miss"] / risk["plans"],
+            "min_distance_m": nan if dist is None else float(dist),
+            "compliance": risk.get("compliant", 0) / gw if gw else nan}
 
 
 def _spl(records: dict[str, Any] | None) -> float:
@@ -122,7 +143,7 @@ def board_from_results(results: list[dict[str, Any]]) -> pd.DataFrame:
     return df
 
 
-SUMMARY_METRIC_COLUMNS = [f"{m}_{s}" for m in ("collision", "timeout", "spl")
+SUMMARY_METRIC_COLUMNS = [f"{m}_{s}" for m in ("collision", "timeout", "spl", "near_miss")
                           for s in ("iqm", "iqm_low", "iqm_high")]
 
 
@@ -130,7 +151,7 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
     """Per agent x augmentation x planner x test map (x setting), over seeds: the number of
     seeds (``few_seeds`` below :data:`MIN_SEEDS`), mean RATD with a bootstrap 95 % CI, median,
     IQM with rliable's stratified-bootstrap 95 % CI, the same IQM/CI for collision and timeout
-    rates and SPL (all in %), and the generalisation gap."""
+    rates, SPL and (moving traffic) the near-miss rate (all in %), and the generalisation gap."""
     cols = GROUP_COLUMNS + ["seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high",
                             "ratd_median", "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high",
                             *SUMMARY_METRIC_COLUMNS, "train_map_ratd", "generalisation_gap"]
@@ -145,7 +166,8 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
         row = {**dict(zip(keys, group)), "seeds": len(part), "few_seeds": len(part) < MIN_SEEDS,
                "ratd_mean": mean, "ratd_ci_low": lo, "ratd_ci_high": hi,
                "ratd_median": float(np.median(ratd))}
-        for metric, scale in (("ratd", 1.0), ("collision", 100.0), ("timeout", 100.0), ("spl", 100.0)):
+        for metric, scale in (("ratd", 1.0), ("collision", 100.0), ("timeout", 100.0), ("spl", 100.0),
+                              ("near_miss", 100.0)):
             vals = part[metric].to_numpy(dtype=float) * scale
             if np.isfinite(vals).all():
                 point, ilo, ihi = stratified_bootstrap_ci(vals, aggregate_iqm, reps=reps)
@@ -178,14 +200,16 @@ def format_board(board: pd.DataFrame, max_rows: int = 40) -> str:
     if board.empty:
         return "(no finished cells)"
     multi = bool((board["env"] == "multi").any())
+    moving = multi or bool(board["traffic"].notna().any())
     cols = ["label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
-            *(["env", "traffic"] if multi else []), "seed", "plans", "ratd", "ratd_low",
-            "ratd_high", "hit_land", "hit_obstacle", *(["hit_vessel"] if multi else []), "vanish",
-            "timeout"]
+            *(["env"] if multi else []), *(["traffic"] if moving else []), "seed", "plans", "ratd",
+            "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
+            *(["hit_vessel"] if moving else []), "vanish", "timeout",
+            *(["near_miss"] if moving and not multi else [])]
     view = board[cols].head(max_rows).copy()
     for c in ("ratd", "ratd_low", "ratd_high"):
         view[c] = view[c].map(lambda v: f"{v:.1f}")
-    for c in ("hit_land", "hit_obstacle", "hit_vessel", "vanish", "timeout"):
+    for c in ("hit_land", "hit_obstacle", "hit_vessel", "vanish", "timeout", "near_miss"):
         if c not in view:
             continue
         view[c] = view[c].map(lambda v: f"{v:.2f}")

@@ -2,8 +2,8 @@
 
 Targets (issue "Environments"): VesselNav-v0 with random discrete actions on Halifax, 30
 obstacles, plans re-planned as they end, >= 20,000 steps/s on one core (unwrapped; the
-Gymnasium-wrapped figure is reported beside it); the batched local-view cutter >= 200,000
-views/s. ``extra_info`` of each benchmark carries the rate computed from the fastest round.
+Gymnasium-wrapped figure is reported beside it); with 50 moving vessels >= 10,000 steps/s
+(issue "traffic that moves"); the batched local-view cutter >= 200,000 views/s. ``extra_info`` of each benchmark carries the rate computed from the fastest round.
 """
 
 from __future__ import annotations
@@ -85,6 +85,17 @@ def test_bench_vesselnav_steps_only(benchmark, halifax):
 
     benchmark.pedantic(run, rounds=5, iterations=1, warmup_rounds=1)
     _rate(benchmark, 2000, "steps_per_s")
+
+
+@pytest.mark.parametrize("frames", [1, 2, 4])
+def test_bench_vesselnav_moving_traffic(benchmark, halifax, frames):
+    """50 moving synthetic vessels (issue "traffic that moves": >= 10,000 random-action
+    steps/s on one core), with 1, 2 and 4 stacked frames (what seeing motion costs)."""
+    env = _vessel_env(halifax, False, traffic="synthetic", traffic_vessels=50, frames=frames)
+    actions = np.random.default_rng(0).integers(0, 8, STEPS).tolist()
+    benchmark.pedantic(_run, args=(env, actions), rounds=5, iterations=1, warmup_rounds=1)
+    _rate(benchmark, STEPS, "steps_per_s")
+    benchmark.extra_info["plans_ended"] = env.plans_ended
 
 
 def test_bench_plan_generation(benchmark, halifax):
