@@ -240,3 +240,38 @@ def test_ais_file_off_the_map(lake, tmp_path):
                  "1,2020-01-01T00:01:00Z,10.01,50.0,5,90\n")
     with pytest.raises(ConfigError, match="far.csv"):
         make_env(lake, traffic="ais", traffic_ais=str(p))
+
+
+# -- the committed results and what docs/results.md says about them ------------------------------------
+def test_results_doc_traffic_table_matches_the_committed_results():
+    import re
+    from pathlib import Path
+
+    import pandas as pd
+
+    repo = Path(__file__).resolve().parents[1]
+    folder = repo / "results" / "reference" / "halifax-traffic-small"
+    summary = pd.read_csv(folder / "summary.csv")
+    board = pd.read_csv(folder / "leaderboard.csv")
+    text = (repo / "docs" / "results.md").read_text()
+    part = text[text.index("## Moving traffic on Halifax"):]
+    rows = [ln for ln in part.splitlines() if re.match(r"\| \d+ ", ln)][:3]
+    assert len(rows) == 3
+
+    def nums(cell):
+        return [float(x) for x in re.findall(r"[\d.]+", cell)]
+
+    checked = 0
+    for ln in rows:
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        traffic = f"synthetic:{int(nums(cells[0])[0])}"
+        for k, label in ((1, "greedy"), (2, "avoid")):
+            r = summary[(summary["label"] == label) & (summary["traffic"] == traffic)].iloc[0]
+            assert nums(cells[k]) == pytest.approx([r.ratd_iqm, r.ratd_iqm_low, r.ratd_iqm_high], abs=0.051)
+            hits = board[(board["label"] == label) & (board["traffic"] == traffic)]["hit_vessel"].mean()
+            assert nums(cells[k + 2])[0] == pytest.approx(100 * hits, abs=0.051)
+            if cells[k + 4] != "—":
+                assert nums(cells[k + 4]) == pytest.approx(
+                    [r.near_miss_iqm, r.near_miss_iqm_low, r.near_miss_iqm_high], abs=0.051)
+            checked += 1
+    assert checked == 6
