@@ -4,8 +4,8 @@
 # planner paths between random water points at 5 - 15 kn, 20 s per step (docs/environments.md,
 # "Moving traffic"); the classical look-ahead avoider, the planner-follower and the learned
 # agents with and without SAR, trained and tested on the same traffic record (plans start at
-# different times in it). frames: 1 (today's observation); frames: 2 or 3 lets an agent see
-# motion (a copy of the view per past step). 5 seeds; the long-halifax budget.
+# different times in it). frames: 2 (the view now and one step ago) lets an agent see motion;
+# `avoid` extrapolates it (frames: 1 is today's observation). 5 seeds; the long-halifax budget.
 # Small copy: suites/halifax-traffic-small.yaml. Estimate: `harness run SUITE --dry-run`.
 name: halifax-traffic
 seeds: [0, 1, 2, 3, 4]
@@ -18,6 +18,6 @@ agents:
 augmentations: [none, sar]
 train_maps: [halifax]
 test_maps: [halifax, montreal]
-env: {d_max: 0.02, obstacles: 30, traffic: synthetic, traffic_vessels: [0, 50, 200]}
+env: {d_max: 0.02, obstacles: 30, traffic: synthetic, traffic_vessels: [0, 50, 200], frames: 2}
 train: {batches: 10, plans: 200, test_plans: 100, updates_per_step: 1.0}
 evaluate: {plans: 500}

@@ -448,3 +448,25 @@ def test_avoid_on_the_grid_world_is_refused_up_front():
             "test_maps: [toy-horizontal]\n")
     with pytest.raises(ConfigError, match="runs on nav maps only"):
         parse_suite(text, "g.yaml")
+
+
+@pytest.mark.parametrize("motion_steps, blocked", [(2, True), (0, False)])
+def test_avoid_steers_clear_of_where_a_moving_vessel_is_going(motion_steps, blocked):
+    """Two stacked frames: a vessel 4 px north of the vessel's eastward ray, coming south 3 px
+    per step. With its motion extrapolated the ray east is blocked (the vessel will cross it);
+    without, east is free and taken."""
+    from gymnasium import spaces
+
+    from harness.agent import EnvSpec
+    from harness.envs.nav_settings import ACTION_DIRECTIONS
+    from plugins.agents.avoid import Avoid
+
+    n = 21
+    obs = np.zeros((2, n, n), np.uint8)
+    obs[:, 10, 19] = 255  # the goal, due east
+    obs[0, 5:7, 13:15] = 77  # the vessel now (rows 5-6)
+    obs[1, 2:4, 13:15] = 77  # and one step ago (rows 2-3)
+    agent = Avoid(spaces.Box(0, 255, (2, n, n), np.uint8), spaces.Discrete(8),
+                  env_spec=EnvSpec("discrete", ACTION_DIRECTIONS), motion_steps=motion_steps)
+    east = 2
+    assert (agent.act(obs) != east) == blocked

@@ -264,7 +264,7 @@ def test_results_doc_traffic_table_matches_the_committed_results():
     checked = 0
     for ln in rows:
         cells = [c.strip() for c in ln.strip("|").split("|")]
-        traffic = f"synthetic:{int(nums(cells[0])[0])}"
+        traffic = f"synthetic:{int(nums(cells[0])[0])}/f2"
         for k, label in ((1, "greedy"), (2, "avoid")):
             r = summary[(summary["label"] == label) & (summary["traffic"] == traffic)].iloc[0]
             assert nums(cells[k]) == pytest.approx([r.ratd_iqm, r.ratd_iqm_low, r.ratd_iqm_high], abs=0.051)

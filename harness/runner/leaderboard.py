@@ -37,14 +37,16 @@ GROUP_COLUMNS = ["suite", "agent", "label", "augmentation", "planner", "simplifi
 def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
     """``env`` "single" (VesselNav / GridWorld) or "multi" (MultiVesselNav, with its number
     of ego vessels and kind of traffic). A single vessel's moving traffic is named with its
-    density, e.g. ``synthetic:50`` (no moving traffic: None)."""
+    density, e.g. ``synthetic:50``, and ``/f2`` when the view stacks 2 frames (neither: None)."""
     if env.get("kind") != "multi":
         kind = env.get("traffic") or ("ais" if env.get("traffic_ais") else "none")
+        frames = int(env.get("frames") or 1)
+        seen = f"/f{frames}" if frames > 1 else ""  # stacked frames: another observation
         if kind == "none":
-            return {"env": "single", "ego": None, "traffic": None}
+            return {"env": "single", "ego": None, "traffic": f"none{seen}" if seen else None}
         n = env.get("traffic_vessels")
         count = n if n is not None else (20 if kind == "synthetic" else "all")
-        return {"env": "single", "ego": None, "traffic": f"{kind}:{count}"}
+        return {"env": "single", "ego": None, "traffic": f"{kind}:{count}{seen}"}
     traffic = env.get("traffic") or ("ais" if env.get("ais") else "synthetic")
     return {"env": "multi", "ego": env.get("ego", 4), "traffic": traffic}
 

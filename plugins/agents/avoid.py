@@ -23,6 +23,12 @@ pushes the vessel off the plan until the goal leaves the view, or into loops). W
 obstacles it is ``greedy`` that does not sail into what it can see; once traffic moves (the
 vessels drawn where they are at each step) it reacts the same way. It knows no rules of the
 road.
+
+* **Moving vessels** (velocity obstacles on the view): with stacked frames (VesselNav's
+  ``frames >= 2``, single-channel views) each vessel's displacement since the previous
+  frame is its velocity, and the pixels it will sweep over the next ``motion_steps`` steps
+  are hazards too (a time-free velocity obstacle over that horizon: conservative). With one
+  frame it sees only where vessels are.
 """
 
 from __future__ import annotations
@@ -45,6 +51,8 @@ class AvoidConfig(GreedyConfig):
     lookahead: float = hp(7.0, "pixels a heading must be free of hazards ahead of the vessel")
     headings: int = hp(32, "continuous actions: candidate headings (evenly spaced)")
     water_value: int = hp(0, "pixel value of water in the view")
+    motion_steps: int = hp(1, "with stacked frames (env frames >= 2): vessels count as hazards where their observed motion takes them in this many steps (0: where they are now)")
+    obstacle_value: int = hp(77, "pixel value of vessels in the view (for their motion)")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -54,6 +62,8 @@ class AvoidConfig(GreedyConfig):
         check_range(who, "lookahead", self.lookahead, 0.0, 1000.0)
         check_range(who, "headings", self.headings, 4, 720)
         check_range(who, "water_value", self.water_value, 0, 255)
+        check_range(who, "motion_steps", self.motion_steps, 0, 50)
+        check_range(who, "obstacle_value", self.obstacle_value, 0, 255)
 
 
 class Avoid(Greedy):
@@ -84,8 +94,44 @@ class Avoid(Greedy):
         self.ray_steps = steps[steps <= c.lookahead] if c.lookahead > 0 else np.zeros(0)
 
     def hazards(self, obs: np.ndarray) -> np.ndarray:
-        img = np.asarray(obs)[0]
-        return (img != self.config.water_value) & (img != self.goal_value)
+        obs = np.asarray(obs)
+        img = obs[0]
+        mask = (img != self.config.water_value) & (img != self.goal_value)
+        if obs.shape[0] >= 2 and self.env_spec.goal_channel == 0 and self.config.motion_steps:
+            mask |= self.predicted(obs[0] == self.config.obstacle_value,
+                                   obs[1] == self.config.obstacle_value)
+        return mask
+
+    def predicted(self, now: np.ndarray, before: np.ndarray) -> np.ndarray:
+        """Pixels that the vessels of ``now`` sweep over the next ``motion_steps`` steps,
+        each moving on by its displacement since ``before`` (the previous frame: components
+        matched by nearest centroid within 12 px; a static obstacle has no displacement)."""
+        import cv2
+
+        out = np.zeros_like(now)
+        n0, lab0, _, cen0 = cv2.connectedComponentsWithStats(now.astype(np.uint8), connectivity=8)
+        if n0 <= 1:
+            return out
+        n1, _, _, cen1 = cv2.connectedComponentsWithStats(before.astype(np.uint8), connectivity=8)
+        if n1 <= 1:
+            return out
+        cen1 = cen1[1:]
+        h, w = now.shape
+        for k in range(1, n0):
+            d = cen1 - cen0[k]
+            j = int(np.argmin((d * d).sum(1)))
+            v = cen0[k] - cen1[j]  # (x, y) px per step
+            if (v * v).sum() > 144 or (v * v).sum() < 0.25:
+                continue  # no match, or standing still
+            ys, xs = np.nonzero(lab0 == k)
+            m = self.config.motion_steps
+            # sub-steps of at most a pixel, so that the swept band has no gaps
+            for t in np.linspace(0.0, m, m * int(np.ceil(np.sqrt((v * v).sum()))) + 1)[1:]:
+                yy = np.rint(ys + t * v[1]).astype(int)
+                xx = np.rint(xs + t * v[0]).astype(int)
+                ok = (yy >= 0) & (yy < h) & (xx >= 0) & (xx < w)
+                out[yy[ok], xx[ok]] = True
+        return out
 
     def _free_length(self, mask: np.ndarray) -> np.ndarray:
         """Per candidate: how far (pixels) its ray runs before a hazard (inf when free)."""
