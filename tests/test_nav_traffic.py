@@ -275,3 +275,22 @@ def test_results_doc_traffic_table_matches_the_committed_results():
                     [r.near_miss_iqm, r.near_miss_iqm_low, r.near_miss_iqm_high], abs=0.051)
             checked += 1
     assert checked == 6
+
+
+@pytest.mark.reference
+def test_the_authors_ferry_track_is_replayed(reference_data):
+    """The real AIS track of ../shared/reference-data (a Halifax ferry) as moving traffic: each
+    plan starts at a drawn time of the track, the ferry moves, plan_risk measures the pass."""
+    env = gymnasium.make("harness/VesselNav-v0", map="halifax", traffic="ais", obstacles=0,
+                         traffic_ais=str(reference_data / "ais" / "ais_ferry_simple.csv")).unwrapped
+    assert env.traffic.tracks.report.rows == 50
+    env.reset(seed=0)
+    q0 = env.traffic_positions()
+    assert len(q0) == 1
+    for _ in range(3):
+        _, _, term, trunc, _ = env.step(0)
+        if term or trunc:
+            break
+    assert not np.array_equal(env.traffic_positions(), q0)  # the ferry moved
+    risk = env.plan_risk()
+    assert risk["min_distance_m"] > 0 and math.isfinite(risk["min_distance_m"])
