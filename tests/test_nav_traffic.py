@@ -294,3 +294,13 @@ def test_the_authors_ferry_track_is_replayed(reference_data):
     assert not np.array_equal(env.traffic_positions(), q0)  # the ferry moved
     risk = env.plan_risk()
     assert risk["min_distance_m"] > 0 and math.isfinite(risk["min_distance_m"])
+
+
+def test_render_draws_the_moving_traffic(lake):
+    env = traffic_env(lake, [line(55, 60, 0, -1, 40)], frames=2, render_mode="rgb_array")
+    start_at(env, lake, (55, 40), (55, 95))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3
+    from harness.envs.render import C_MOVING
+
+    assert (frame == np.array(C_MOVING, np.uint8)).all(-1).any()

@@ -24,6 +24,7 @@ C_PATH = (31, 70, 180)
 C_DEST = (120, 40, 160)
 C_TRACK = (160, 20, 20)
 C_BOX = (60, 60, 60)
+C_MOVING = (227, 119, 194)  # VesselNav's moving traffic on the map panels
 C_BG = (250, 250, 250)
 
 _VIEW_COLOURS = {WATER: C_WATER, LAND: C_LAND, OBSTACLE: C_OBSTACLE, GOAL: C_GOAL}
@@ -90,6 +91,9 @@ def _map_panel(env: Any, region: tuple[int, int, int, int], height: int) -> np.n
         cv2.circle(img, pt(p), 2 + thick, C_PATH, -1, cv2.LINE_AA)
     for p in px(plan.obstacles[:, 0], plan.obstacles[:, 1]):
         cv2.circle(img, pt(p), rad(env.obstacle_radius, 3), C_OBSTACLE, -1, cv2.LINE_AA)
+    moving = env.traffic_positions() if callable(getattr(env, "traffic_positions", None)) else []
+    for p in (px(moving[:, 0], moving[:, 1]) if len(moving) else []):
+        cv2.circle(img, pt(p), rad(env.obstacle_radius, 3), C_MOVING, -1, cv2.LINE_AA)
     cv2.circle(img, pt(px(*plan.destination)), rad(env.goal_radius, 4), C_DEST, thick, cv2.LINE_AA)
     track = env.trajectory
     if len(track) >= 2:
@@ -129,6 +133,7 @@ def render_vessel_frame(env: Any, height: int = 480) -> np.ndarray:
         panels.append(_map_panel(env, _plan_region(env), height))
         titles.append("plan")
         view = env.local_view(env.position, env.goal)
+        view = view[:3 if getattr(env, "view_channels", "single") == "layers" else 1]  # frame 0
     else:
         view = np.full((1, env.view_size, env.view_size), LAND, np.uint8)
     v = view_to_rgb(view)
