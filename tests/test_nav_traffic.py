@@ -304,3 +304,13 @@ def test_render_draws_the_moving_traffic(lake):
     from harness.envs.render import C_MOVING
 
     assert (frame == np.array(C_MOVING, np.uint8)).all(-1).any()
+
+
+def test_report_shows_the_risk_metrics_of_a_traffic_suite():
+    from pathlib import Path
+
+    from harness.runner.report import build_report
+
+    folder = Path(__file__).resolve().parents[1] / "results" / "reference" / "halifax-traffic-small"
+    html, _ = build_report(folder, episodes=0)
+    assert "near_miss_iqm" in html and "min_distance_m" in html and "synthetic:200/f2" in html

@@ -506,17 +506,23 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
                         "differences between agents are not established by this run.</p>")
         body.append("<h2>Summary over seeds</h2><p class='note'>Mean RATD (%) over seeds with a "
                     "95 % bootstrap interval; gap = RATD on the test map minus on the train map.</p>")
+        moving = bool(board["traffic"].notna().any())  # moving traffic: its risk metrics
         body.append('<div class="scroll">' + _table(summary, "summary", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
+            *(["traffic"] if moving else []),
             "seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "ratd_median",
             "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high", "collision_iqm", "timeout_iqm", "spl_iqm",
+            *(["near_miss_iqm", "near_miss_iqm_low", "near_miss_iqm_high"] if moving else []),
             "generalisation_gap"]) + "</div>")
         body.append("<h2>Leaderboard</h2><p class='note'>One row per cell and test map; "
                     "95 % Wilson interval over plans; outcome shares of all plans.</p>")
         body.append('<div class="scroll">' + _table(board, "leaderboard", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
+            *(["traffic"] if moving else []),
             "seed", "plans", "ratd", "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
-            "hit_vessel", "vanish", "timeout", "train_steps", "wall_s"]) + "</div>")
+            "hit_vessel", "vanish", "timeout",
+            *(["near_miss", "min_distance_m", "compliance"] if moving else []),
+            "train_steps", "wall_s"]) + "</div>")
         body.append("<h2>Figures</h2>")
         body += [_img(png, name) for name, png in _figures(folder)]
         curves = learning_curves_png(folder.ok)
