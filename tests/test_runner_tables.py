@@ -66,6 +66,10 @@ def test_leaderboard_and_summary_from_results(tmp_path):
     a1_m = summary[(summary.label == "A1") & (summary.test_map == "montreal")].iloc[0]
     assert a1_m.seeds == 2 and a1_m.ratd_mean == 40
     assert a1_m.generalisation_gap == pytest.approx(40 - 70)
+    # paired by seed: both seeds lose exactly 30 points, so the interval is a point
+    assert a1_m.gap_seeds == 2 and a1_m.gap_ci_low == pytest.approx(-30) == a1_m.gap_ci_high
+    a2_m = summary[(summary.label == "A2") & (summary.test_map == "montreal")].iloc[0]
+    assert a2_m.gap_seeds == 1 and a2_m.generalisation_gap == pytest.approx(-5)
     on_disk = pd.read_csv(tmp_path / "leaderboard.csv")
     assert len(on_disk) == 6 and (tmp_path / "summary.csv").exists()
 

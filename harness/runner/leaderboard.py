@@ -153,10 +153,13 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
     """Per agent x augmentation x planner x test map (x setting), over seeds: the number of
     seeds (``few_seeds`` below :data:`MIN_SEEDS`), mean RATD with a bootstrap 95 % CI, median,
     IQM with rliable's stratified-bootstrap 95 % CI, the same IQM/CI for collision and timeout
-    rates, SPL and (moving traffic) the near-miss rate (all in %), and the generalisation gap."""
+    rates, SPL and (moving traffic) the near-miss rate (all in %), and the generalisation gap
+    (test-map minus train-map mean RATD) with a 95 % bootstrap CI paired by seed
+    (``gap_seeds``: the seeds with both)."""
     cols = GROUP_COLUMNS + ["seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high",
                             "ratd_median", "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high",
-                            *SUMMARY_METRIC_COLUMNS, "train_map_ratd", "generalisation_gap"]
+                            *SUMMARY_METRIC_COLUMNS, "train_map_ratd", "generalisation_gap",
+                            "gap_ci_low", "gap_ci_high", "gap_seeds"]
     if board.empty:
         return pd.DataFrame(columns=cols)
     keys = [c for c in GROUP_COLUMNS]
@@ -183,6 +186,21 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
     ref = own[ref_keys + ["ratd_mean"]].rename(columns={"ratd_mean": "train_map_ratd"})
     summary = summary.merge(ref, on=ref_keys, how="left")
     summary["generalisation_gap"] = summary["ratd_mean"] - summary["train_map_ratd"]
+    # its 95 % bootstrap CI over seeds, paired: each seed's test-map RATD minus the same seed's
+    # (same agent, same training run) train-map RATD
+    per_seed = filled[ref_keys + ["test_map", "seed", "ratd"]]
+    own_seed = per_seed[per_seed["test_map"] == per_seed["train_map"]].drop(columns="test_map")
+    paired = per_seed.merge(own_seed, on=ref_keys + ["seed"], suffixes=("", "_train"))
+    gaps: dict[tuple[Any, ...], tuple[float, float, int]] = {}
+    for key, part in paired.groupby(ref_keys + ["test_map"], sort=False, dropna=False):
+        diff = part["ratd"].to_numpy(float) - part["ratd_train"].to_numpy(float)
+        _, lo, hi = bootstrap_mean_ci(diff, n_boot=reps)
+        gaps[tuple(key)] = (lo, hi, len(diff))
+    keyed = summary[ref_keys + ["test_map"]].astype(object).fillna("")
+    found = [gaps.get(tuple(r), (float("nan"), float("nan"), 0)) for r in keyed.itertuples(index=False)]
+    summary["gap_ci_low"] = [g[0] for g in found]
+    summary["gap_ci_high"] = [g[1] for g in found]
+    summary["gap_seeds"] = [g[2] for g in found]
     summary = summary.sort_values(["ratd_mean", "label", "test_map"], ascending=[False, True, True],
                                   kind="mergesort").reset_index(drop=True)
     return summary[cols]
