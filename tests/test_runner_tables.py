@@ -93,3 +93,28 @@ def test_lock_refuses_second_run(tmp_path):
         pass
     with _Lock(tmp_path):  # released after the first
         pass
+
+
+def test_generalisation_gap_script_pairs_seeds_and_mixes(tmp_path):
+    """scripts/generalisation_gap.py: train-set minus test RATD per seed; a mix's training
+    set is the mean over its component maps."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "generalisation_gap", Path(__file__).resolve().parents[1] / "scripts" / "generalisation_gap.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    _write(tmp_path, _result("h0", "A", "none", 0, {"halifax": (100, 90), "boston": (100, 70)}))
+    _write(tmp_path, _result("h1", "A", "none", 1, {"halifax": (100, 80), "boston": (100, 70)}))
+    mix = _result("m0", "A", "none", 0, {"halifax": (100, 50), "boston": (100, 70),
+                                         "sydney": (100, 90)})
+    mix["config"]["train_map"] = {"name": "mix", "label": "mix2",
+                                  "params": {"maps": ["boston", "sydney"]}}
+    _write(tmp_path, mix)
+    df = mod.gaps(tmp_path)
+    h = df[(df.train_map == "halifax") & (df.test_map == "boston")].iloc[0]
+    assert h.seeds == 2 and h.gap == pytest.approx(15) and h.train_ratd == pytest.approx(85)
+    m = df[(df.train_map == "mix2") & (df.test_map == "halifax")].iloc[0]
+    assert m.training_set == "boston+sydney" and m.gap == pytest.approx(80 - 50)
+    assert bool(df[(df.train_map == "mix2") & (df.test_map == "sydney")].iloc[0].in_training_set)
+    assert "| boston |" in mod.markdown(df, "halifax")
