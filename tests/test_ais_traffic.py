@@ -338,3 +338,51 @@ def test_cli_synth_show_check(tmp_path, capsys):
     assert main(["ais", "synth", "--map", "halifax", "--speed", "fast", "--out", str(out)]) == 2
     assert main(["ais", "check", str(out), "--map", "toy-horizontal"]) == 2
     assert "grid-world" in capsys.readouterr().err
+
+
+def _off_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """Distance (degrees) of each point to the polyline ``line``."""
+    a, b = line[:-1][None], line[1:][None]
+    p = points[:, None]
+    ab = b - a
+    t = np.clip(((p - a) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-30), 0, 1)
+    return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1).min(1)
+
+
+@pytest.mark.parametrize("pattern, n_lanes", [("head-on", 1), ("crossing", 2), ("lanes", 3)])
+def test_synthetic_flow_patterns_sail_fixed_lanes_both_ways(halifax, pattern, n_lanes):
+    d = synthetic_traffic(halifax, 12, 1800.0, seed=3, report_interval=20.0, pattern=pattern)
+    assert pattern in d.source and "flows on fixed planner lanes" in d.report.notes[0]
+    lanes = [np.asarray(x) for x in d.meta["lanes"]]
+    assert len(lanes) == n_lanes and len(d.vessels) == 12
+    assert not halifax.is_land(d.lon, d.lat).any()
+    diag = np.hypot(np.diff(halifax.bbox[:2])[0], np.diff(halifax.bbox[2:])[0])
+    for lane in lanes:  # a lane is at least a third of the map's diagonal end to end
+        assert np.hypot(*(lane[-1] - lane[0])) >= diag / 3 - 1e-9
+    for k, m in enumerate(d.vessels.tolist()):
+        pts = d.positions[d.mmsi == m]
+        assert _off_polyline(pts, lanes[k % n_lanes]).max() < 1e-9  # on its own lane
+        if n_lanes > 1:
+            assert _off_polyline(pts, lanes[(k + 1) % n_lanes]).max() > 1e-4  # not the other's
+    assert 5.0 <= d.sog.min() and d.sog.max() <= 15.0
+    if pattern == "head-on":  # every other vessel the other way along the one lane
+        lane = lanes[0]
+        seg = np.linalg.norm(np.diff(lane, axis=0), axis=1)
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+
+        def along(p):  # arc length of the lane's point nearest p
+            a, b = lane[:-1], lane[1:]
+            t = np.clip(((p - a) * (b - a)).sum(1) / np.maximum(seg ** 2, 1e-30), 0, 1)
+            k = int(np.argmin(np.linalg.norm(p - (a + t[:, None] * (b - a)), axis=1)))
+            return cum[k] + t[k] * seg[k]
+
+        ways = [np.sign(along(pts[1]) - along(pts[0]))
+                for pts in (d.positions[d.mmsi == m] for m in d.vessels[:6].tolist())]
+        assert ways[0::2].count(ways[0]) >= 2 and ways[1::2].count(-ways[0]) >= 2
+
+
+def test_bad_synthetic_pattern(halifax):
+    from harness.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="traffic pattern must be one of"):
+        synthetic_traffic(halifax, 2, 600.0, pattern="zigzag")

@@ -212,6 +212,8 @@ def test_evaluate_reports_risk_and_the_leaderboard_reads_it(lake):
     ({"traffic": "busy"}, "traffic must be one of"),
     ({"traffic": "synthetic", "traffic_speed": [10, 5]}, "traffic_speed"),
     ({"frames": 0}, "frames"),
+    ({"traffic": "synthetic", "traffic_pattern": "zigzag"}, "traffic_pattern must be one of"),
+    ({"traffic_pattern": "lanes"}, "needs traffic='synthetic'"),
     ({"time_step": -1}, "time_step"),
 ])
 def test_bad_traffic_settings_are_named(kw, match):

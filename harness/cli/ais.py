@@ -40,6 +40,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="speed range in knots (default 5,15)")
     s.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     s.add_argument("--planner", default="floyd", help="path planner plugin (default floyd)")
+    s.add_argument("--pattern", default="random",
+                   choices=["random", "lanes", "head-on", "crossing"],
+                   help="random destinations (default), or two-way flows on fixed lanes: "
+                        "lanes (3), head-on (one lane), crossing (two at right angles)")
     s.add_argument("--out", required=True, metavar="FILE.csv", help="output CSV")
     s.set_defaults(func=synth)
 
@@ -90,7 +94,7 @@ def synth(args: argparse.Namespace) -> int:
     geomap = _geomap(args)
     data = synthetic_traffic(geomap, args.vessels, args.duration, seed=args.seed,
                              speed_kn=(lo, hi), report_interval=args.interval,
-                             planner=args.planner)
+                             planner=args.planner, pattern=args.pattern)
     out = write_ais_csv(data, args.out)
     print(f"wrote {out}: SYNTHETIC traffic, {len(data.vessels)} vessels, {len(data)} reports "
           f"every {args.interval:g} s over {args.duration:g} s on {geomap.name} "

@@ -23,10 +23,11 @@ __all__ = ["build_traffic", "draw_start", "present_traffic", "traffic_positions"
 
 def build_traffic(kind: str, geomap: GeoMap, time_step: float, *, vessels: int | None,
                   duration: float, speed: Any, seed: int, ais: Any, max_gap: float,
-                  max_speed: float, planner: Any) -> Tracks | None:
+                  max_speed: float, planner: Any, pattern: str = "random") -> Tracks | None:
     """The traffic of ``kind`` (``"synthetic"``, ``"ais"``, ``"none"``) resampled to
     ``time_step`` seconds: ``vessels`` synthetic vessels (default 20) sailing planner paths,
-    or the AIS tracks of ``ais`` (a path, AISData or already resampled :class:`Tracks`)."""
+    or the AIS tracks of ``ais`` (a path, AISData or already resampled :class:`Tracks`);
+    ``pattern``: the synthetic traffic's pattern (:data:`harness.ais_synth.PATTERNS`)."""
     traffic = None
     if kind == "synthetic":
         from harness.ais import resample_tracks, synthetic_traffic
@@ -36,7 +37,8 @@ def build_traffic(kind: str, geomap: GeoMap, time_step: float, *, vessels: int |
             speed = tuple(float(v) for v in speed)
             data = synthetic_traffic(geomap, n, float(duration),
                                      seed=int(seed), speed_kn=speed,  # type: ignore[arg-type]
-                                     report_interval=time_step, planner=planner)
+                                     report_interval=time_step, planner=planner,
+                                     pattern=pattern)
             traffic = resample_tracks(data, time_step, max_gap_s=max_gap)
     elif kind == "ais":
         from harness.ais import Tracks, load_traffic

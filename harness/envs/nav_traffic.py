@@ -49,11 +49,12 @@ _MAX_CHUNKS = 256
 @dataclass(frozen=True)
 class TrafficSettings:
     """The checked traffic settings of ``harness/VesselNav-v0`` (keyword names there:
-    ``traffic``, ``traffic_ais``, ``traffic_vessels``, ``traffic_duration``, ``traffic_speed``,
-    ``traffic_seed``, ``time_step``, ``frames``, ``near_miss``, ``risk_domain``,
-    ``risk_horizon``)."""
+    ``traffic``, ``traffic_ais``, ``traffic_vessels``, ``traffic_pattern``,
+    ``traffic_duration``, ``traffic_speed``, ``traffic_seed``, ``time_step``, ``frames``,
+    ``near_miss``, ``risk_domain``, ``risk_horizon``)."""
 
     kind: str
+    pattern: str
     vessels: int | None
     duration: float
     speed: tuple[float, float]
@@ -65,7 +66,8 @@ class TrafficSettings:
     risk_horizon: float  # seconds: the largest TCPA that counts
 
     @classmethod
-    def check(cls, *, traffic: Any, traffic_ais: Any, traffic_vessels: Any, traffic_duration: Any,
+    def check(cls, *, traffic: Any, traffic_ais: Any, traffic_vessels: Any, traffic_pattern: Any,
+              traffic_duration: Any,
               traffic_speed: Any, traffic_seed: Any, time_step: Any, frames: Any, near_miss: Any,
               risk_domain: Any, risk_horizon: Any) -> TrafficSettings:
         if traffic is None:
@@ -89,10 +91,18 @@ class TrafficSettings:
         if not (0 < lo <= hi and math.isfinite(hi)):
             raise ConfigError(f"traffic_speed must be [min, max] knots with 0 < min <= max, got "
                               f"{traffic_speed!r}")
+        from harness.ais_synth import PATTERNS
+
+        if traffic_pattern not in PATTERNS:
+            raise ConfigError(f"traffic_pattern must be one of {', '.join(map(repr, PATTERNS))}, "
+                              f"got {traffic_pattern!r}")
+        if traffic_pattern != "random" and traffic != "synthetic":
+            raise ConfigError(f"traffic_pattern={traffic_pattern!r} shapes synthetic traffic; "
+                              f"it needs traffic='synthetic' (got {traffic!r})")
         n_frames = check_number("frames", frames, low=1, strict=False, integer=True)
         if n_frames > 16:
             raise ConfigError(f"frames must be at most 16 (each is a copy of the view), got {frames}")
-        return cls(kind=traffic, vessels=vessels,
+        return cls(kind=traffic, pattern=traffic_pattern, vessels=vessels,
                    duration=float(check_number("traffic_duration", traffic_duration, low=0.0)),
                    speed=(lo, hi),
                    seed=int(check_number("traffic_seed", traffic_seed, low=0, strict=False,
@@ -120,7 +130,7 @@ class PlanTraffic:
         self.tracks = tr = build_traffic(
             s.kind, core.geomap, s.time_step, vessels=s.vessels, duration=s.duration,
             speed=s.speed, seed=s.seed, ais=ais, max_gap=900.0, max_speed=50.0,
-            planner=core.planner)
+            planner=core.planner, pattern=s.pattern)
         if tr is None or not len(tr):
             raise ConfigError(f"traffic={s.kind!r} gave no vessel on {where}: set "
                               "traffic_vessels >= 1 (synthetic) or an AIS file with tracks on the map")

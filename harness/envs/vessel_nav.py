@@ -67,7 +67,7 @@ _SETTING_ATTRS = ("action_type", "episode_mode", "view_channels", "render_mode",
 _NOT_SETTINGS = ("self", "map", "map_params", "planner", "planner_params", "simplifier",
                  "simplifier_params", "ais")
 #: the moving-traffic settings (checked by :class:`TrafficSettings`)
-_TRAFFIC_PARAMS = ("traffic", "traffic_ais", "traffic_vessels", "traffic_duration",
+_TRAFFIC_PARAMS = ("traffic", "traffic_ais", "traffic_vessels", "traffic_pattern", "traffic_duration",
                    "traffic_speed", "traffic_seed", "time_step", "frames", "near_miss",
                    "risk_domain", "risk_horizon")
 
@@ -174,6 +174,10 @@ class VesselNavEnv(gym.Env):
     ``traffic_vessels`` (default ``None``)
         synthetic: vessels generated (default 20; 0: no moving traffic); AIS: at most this
         many tracks (default all)
+    ``traffic_pattern`` (default ``"random"``)
+        synthetic traffic: "random" (planner paths between random water points), "lanes"
+        (two-way flows on 3 fixed lanes), "head-on" (one two-way lane through the middle),
+        "crossing" (two lanes crossing at right angles)
     ``traffic_duration`` (default ``7200.0``)
         seconds of synthetic traffic generated
     ``traffic_speed`` (default ``(5.0, 15.0)``)
@@ -269,6 +273,7 @@ class VesselNavEnv(gym.Env):
         traffic: str | None = None,
         traffic_ais: Any = None,
         traffic_vessels: int | None = None,
+        traffic_pattern: str = "random",
         traffic_duration: float = 7200.0,
         traffic_speed: tuple[float, float] | list[float] = (5.0, 15.0),
         traffic_seed: int = 0,
@@ -298,7 +303,7 @@ class VesselNavEnv(gym.Env):
         self._default_seed = settings.default_seed
         tset = TrafficSettings.check(
             traffic=traffic, traffic_ais=traffic_ais, traffic_vessels=traffic_vessels,
-            traffic_duration=traffic_duration, traffic_speed=traffic_speed,
+            traffic_pattern=traffic_pattern, traffic_duration=traffic_duration, traffic_speed=traffic_speed,
             traffic_seed=traffic_seed, time_step=time_step, frames=frames, near_miss=near_miss,
             risk_domain=risk_domain, risk_horizon=risk_horizon)
         self.traffic_settings = tset
