@@ -143,14 +143,17 @@ class EvalResult:
 def risk_summary(risks: list[dict[str, Any]]) -> dict[str, Any]:
     """The collision-risk metrics of every plan of an evaluation, summed: ``plans``,
     ``near_miss`` (plans with a near miss), ``min_distance_m_median`` (median over plans of
-    the closest centre distance to traffic, metres), ``encounters``, ``give_way``,
+    the closest centre distance to traffic, metres), ``dcpa_m_median`` (median DCPA of the
+    encounters when they were classified), ``encounters``, ``give_way``,
     ``compliant`` and ``kinds`` (encounters per COLREG kind)."""
     kinds: Counter[str] = Counter()
     for r in risks:
         kinds.update(r.get("kinds", {}))
     dists = [r["min_distance_m"] for r in risks if math.isfinite(r["min_distance_m"])]
+    dcpa = [d["dcpa_m"] for r in risks for d in r.get("details", [])]
     return {"plans": len(risks), "near_miss": sum(bool(r["near_miss"]) for r in risks),
             "min_distance_m_median": float(np.median(dists)) if dists else None,
+            "dcpa_m_median": float(np.median(dcpa)) if dcpa else None,
             "encounters": sum(int(r["encounters"]) for r in risks),
             "give_way": sum(int(r["give_way"]) for r in risks),
             "compliant": sum(int(r["compliant"]) for r in risks), "kinds": dict(sorted(kinds.items()))}

@@ -169,6 +169,9 @@ def test_plan_risk_of_a_crossing_from_starboard(lake):
     risk = env.plan_risk()
     assert risk["encounters"] == 1 and risk["give_way"] == 1
     assert risk["kinds"] == {"crossing": 1}
+    (d,) = risk["details"]
+    assert d["kind"] == "crossing" and d["role"] == "give-way" and d["compliant"] is False
+    assert 0 <= d["dcpa_m"] < 500 and 0 <= d["tcpa_s"] <= 600
     # the closest distance, recomputed from the two tracks
     own = np.array(env._track)
     tgt = np.array([centre(lake, r, c) for r, c in target[:len(own)]])

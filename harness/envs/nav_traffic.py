@@ -291,7 +291,10 @@ def plan_risk(track: np.ndarray, traffic: PlanTraffic) -> dict[str, Any]:
     ``give_way`` — those in which the own vessel was the give-way vessel (crossing from
     starboard, head-on, overtaking); ``compliant`` — of those, how many
     :func:`harness.colregs.give_way_compliance` calls compliant (from the first risky step
-    to the closest approach). ``kinds``: encounters per COLREG kind."""
+    to the closest approach). ``kinds``: encounters per COLREG kind; ``details``: per
+    encounter the vessel's MMSI, the plan step at which it was classified, kind, role, DCPA
+    (m) and TCPA (s) then, the closest distance reached (m) and, for give-way encounters, the
+    compliance verdict."""
     from harness.colregs import classify_encounter, give_way_compliance, to_local
 
     s = traffic.settings
@@ -302,7 +305,7 @@ def plan_risk(track: np.ndarray, traffic: PlanTraffic) -> dict[str, Any]:
     origin = (float(track[0, 0]), float(track[0, 1]))
     own = to_local(track, origin)
     out: dict[str, Any] = {"min_distance_m": math.inf, "near_miss": False, "encounters": 0,
-                           "give_way": 0, "compliant": 0, "kinds": {}}
+                           "give_way": 0, "compliant": 0, "kinds": {}, "details": []}
     ids = traffic.ids
     start, length = tr.start[ids], tr.length[ids]
     live = (start <= steps[-1]) & (start + length > steps[0])
@@ -343,6 +346,10 @@ def plan_risk(track: np.ndarray, traffic: PlanTraffic) -> dict[str, Any]:
             continue
         out["encounters"] += 1
         kinds[enc.kind] = kinds.get(enc.kind, 0) + 1
+        detail = {"mmsi": int(tr.mmsi[ids[i]]), "step": j, "kind": enc.kind, "role": enc.role,
+                  "dcpa_m": round(enc.dcpa, 1), "tcpa_s": round(enc.tcpa, 1),
+                  "closest_m": round(float(per_vessel[i]), 1), "compliant": None}
+        out["details"].append(detail)
         if enc.role != "give-way":
             continue
         out["give_way"] += 1
@@ -356,5 +363,6 @@ def plan_risk(track: np.ndarray, traffic: PlanTraffic) -> dict[str, Any]:
             except ValueError:  # the own vessel did not move over the encounter
                 continue
             out["compliant"] += int(verdict["compliant"])
+            detail["compliant"] = bool(verdict["compliant"])
     out["kinds"] = kinds
     return out
