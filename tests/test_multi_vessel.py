@@ -442,3 +442,12 @@ def test_suite_refuses_bad_multi_settings():
         with pytest.raises(ConfigError, match=match):
             parse_suite(base.replace("{map}", where).replace("{env}", env))
     assert parse_suite(base.replace("{map}", "halifax").replace("{env}", "{kind: multi, ego: 2}"))
+
+
+def test_multi_vessel_traffic_patterns(halifax):
+    env = MultiVesselNavEnv(map=halifax, ego=2, traffic="synthetic", traffic_vessels=6,
+                            traffic_pattern="crossing")
+    env.reset(seed=0)
+    assert "crossing" in env.traffic.source and len(env.traffic) == 6
+    with pytest.raises(ConfigError, match="needs traffic='synthetic'"):
+        MultiVesselNavEnv(map=halifax, ego=1, traffic="none", traffic_pattern="lanes")

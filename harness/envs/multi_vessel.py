@@ -75,7 +75,9 @@ class MultiVesselNavEnv(ParallelEnv):
     Parameters (besides every VesselNav parameter of :data:`_NAV_PARAMS`, which mean the
     same here): ``ego`` learning vessels; ``traffic`` ``"synthetic"`` (default without
     ``ais``), ``"ais"`` (``ais``: a CSV/NMEA path, an :class:`~harness.ais.AISData` or
-    :class:`~harness.ais.Tracks`) or ``"none"``; ``traffic_vessels`` (synthetic: vessels
+    :class:`~harness.ais.Tracks`) or ``"none"``; ``traffic_pattern`` (synthetic:
+    ``"random"``, ``"lanes"``, ``"head-on"``, ``"crossing"``: see VesselNav-v0);
+    ``traffic_vessels`` (synthetic: vessels
     generated, default 20; AIS: at most this many of the vessels present at the start,
     default all tracks); ``traffic_agents`` (the AIS vessels present at the start are
     learning agents); ``time_step`` seconds per step; ``obstacles`` static obstacle
@@ -103,6 +105,7 @@ class MultiVesselNavEnv(ParallelEnv):
         traffic_duration: float = 7200.0,
         traffic_speed: tuple[float, float] | list[float] = (5.0, 15.0),
         traffic_seed: int = 0,
+        traffic_pattern: str = "random",
         time_step: float = 20.0,
         ais_max_gap: float = 900.0,
         ais_max_speed: float = 50.0,
@@ -135,6 +138,13 @@ class MultiVesselNavEnv(ParallelEnv):
                               "use traffic='synthetic' for maps without AIS data")
         if self.traffic_kind != "ais" and ais is not None:
             raise ConfigError(f"ais= is only used with traffic='ais' (got traffic={traffic!r})")
+        from harness.ais_synth import PATTERNS
+
+        if traffic_pattern != "random" and (traffic_pattern not in PATTERNS
+                                             or self.traffic_kind != "synthetic"):
+            raise ConfigError(f"traffic_pattern must be one of {', '.join(repr(p) for p in PATTERNS)} "
+                              f"and needs traffic='synthetic', got {traffic_pattern!r} with "
+                              f"traffic={self.traffic_kind!r}")
         self.traffic_vessels = (None if traffic_vessels is None else
                                 check_number("traffic_vessels", traffic_vessels, low=0,
                                              strict=False, integer=True))
@@ -176,7 +186,8 @@ class MultiVesselNavEnv(ParallelEnv):
         self.traffic = build_traffic(
             self.traffic_kind, self.geomap, self.time_step, vessels=self.traffic_vessels,
             duration=traffic_duration, speed=traffic_speed, seed=traffic_seed, ais=ais,
-            max_gap=ais_max_gap, max_speed=ais_max_speed, planner=core.planner)
+            max_gap=ais_max_gap, max_speed=ais_max_speed, planner=core.planner,
+            pattern=traffic_pattern)
         self.traffic_report = None if self.traffic is None else self.traffic.report
         if self.traffic is not None:
             counts = self.traffic.counts()
