@@ -25,7 +25,7 @@ import numpy as np
 
 from harness.config import check_number
 from harness.envs.multi_moves import first_contact
-from harness.envs.multi_traffic import build_traffic, draw_start
+from harness.envs.multi_traffic import build_traffic
 from harness.envs.views import GOAL, OBSTACLE, WATER, disc_pixels_many
 from harness.errors import ConfigError
 
@@ -144,6 +144,8 @@ class PlanTraffic:
             keep = np.arange(len(tr))
         self.ids = keep.astype(np.int64)
         self.counts = counts
+        # the start steps draw_start would choose among (computed once: plans start often)
+        self._starts = _start_candidates(counts)
         self.n_steps = int(tr.n_steps)
         # the largest move of a traffic vessel in one step (px): the time step must not let
         # a vessel jump across the view (it would pass through the own vessel unseen)
@@ -212,16 +214,15 @@ class PlanTraffic:
         within a pixel of touching the origin at the start or the end of the first step);
         returns it."""
         oy, ox = self.core.to_px(*origin)
+        cands = self._starts
         for _ in range(_START_TRIES):
-            s0 = draw_start(self.counts, rng)
-            ok = True
-            for s in (s0, s0 + 1):
-                qy, qx = self.px_at(s)
-                with np.errstate(invalid="ignore"):
-                    if ((qy - oy) ** 2 + (qx - ox) ** 2 < self._clear2).any():
-                        ok = False
-                        break
-            if ok:
+            s0 = int(cands[rng.integers(cands.size)])
+            qy0, qx0 = self.px_at(s0)
+            qy1, qx1 = self.px_at(s0 + 1)
+            with np.errstate(invalid="ignore"):
+                near = (((qy0 - oy) ** 2 + (qx0 - ox) ** 2 < self._clear2).any()
+                        or ((qy1 - oy) ** 2 + (qx1 - ox) ** 2 < self._clear2).any())
+            if not near:
                 self.s0 = s0
                 return s0
         raise ConfigError(
@@ -263,12 +264,23 @@ class PlanTraffic:
             if a == b:
                 continue
             vr, vc = ch.rows[a:b] - r0, ch.cols[a:b] - c0
-            ok = (vr >= 0) & (vr < n) & (vc >= 0) & (vc < n)
+            # 0 <= v < n in one comparison: a negative int32 is a huge uint32
+            ok = (vr.view(np.uint32) < n) & (vc.view(np.uint32) < n)
             if not ok.any():
                 continue
             vr, vc = vr[ok], vc[ok]
             v = views[j]
             v[vr, vc] = TRAFFIC_PAINT[v[vr, vc]]
+
+
+def _start_candidates(counts: np.ndarray) -> np.ndarray:
+    """The steps :func:`harness.envs.multi_traffic.draw_start` draws from (the same rule)."""
+    if not counts.size or counts.max() == 0:
+        return np.zeros(1, np.int64)
+    ok = counts >= math.ceil(0.5 * counts.max())
+    first_half = np.arange(counts.size) <= max(counts.size // 2, int(np.argmax(ok)))
+    cand = np.flatnonzero(ok & first_half)
+    return cand if cand.size else np.flatnonzero(counts > 0)
 
 
 class _Chunk(NamedTuple):
