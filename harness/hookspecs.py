@@ -62,3 +62,12 @@ def register_augmentations() -> list[type]:
 
     Capabilities: ``action_types`` — the action types it can transform.
     """
+
+
+@hookspec
+def register_dynamics() -> list[type]:
+    """Return vessel-dynamics classes implementing ``harness.dynamics.Dynamics``.
+
+    Capabilities: ``action_types``; ``control`` — ``"direction"`` (an action names a direction
+    of travel) or ``"rudder"`` (an action is a rudder command).
+    """

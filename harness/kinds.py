@@ -27,6 +27,15 @@ def _env_kind_rule(caps: Mapping[str, Any]) -> str | None:
     return None
 
 
+def _dynamics_rule(caps: Mapping[str, Any]) -> str | None:
+    bad = _action_types_rule(caps)
+    if bad:
+        return bad
+    if caps.get("control", "direction") not in ("direction", "rudder"):
+        return f"capabilities['control'] must be 'direction' or 'rudder', got {caps.get('control')!r}"
+    return None
+
+
 @dataclass(frozen=True)
 class PluginKind:
     """One kind of plugin and everything the harness knows about it."""
@@ -54,6 +63,8 @@ PLUGIN_KINDS: dict[str, PluginKind] = {k.name: k for k in (
     PluginKind("map", "register_maps", "harness.maps:MapSource", "check_map", "Map", _env_kind_rule),
     PluginKind("augmentation", "register_augmentations", "harness.augment:Augmentation",
                "check_augmentation", "Augmentation", _action_types_rule),
+    PluginKind("dynamics", "register_dynamics", "harness.dynamics:Dynamics", "check_dynamics",
+               "Dynamics", _dynamics_rule),
 )}
 
 #: plugin kind -> its registry hook name

@@ -262,7 +262,8 @@ class Registry:
             if broken:
                 hint += f" (a plugin of that name is broken: {broken[0].error})"
             raise PluginNotFoundError(
-                f"unknown {kind} {name!r}; known {kind}s: {', '.join(known) or '(none)'}{hint}"
+                f"unknown {kind} {name!r}; known {kind if kind.endswith('s') else kind + 's'}: "
+                f"{', '.join(known) or '(none)'}{hint}"
             ) from None
 
     def get(self, kind: str, name: str) -> Any:

@@ -502,6 +502,22 @@ def cell_incompatibility(cell: Cell, env_kind: str) -> str | None:
         types = set(reg.info("augmentation", part).capabilities["action_types"])
         if action_type not in types:
             return f"augmentation {part!r} supports {sorted(types)} actions, not {action_type!r}"
+    dyn = cell.env_params().get("dynamics", "kinematic")
+    if env_kind == "nav" and isinstance(dyn, str):
+        if dyn not in reg.names("dynamics"):
+            return f"unknown dynamics {dyn!r}; dynamics: {', '.join(reg.names('dynamics'))}"
+        control = reg.info("dynamics", dyn).capabilities.get("control", "direction")
+        # agents and augmentations that turn directions (greedy, avoid, SAR, D4) declare
+        # capabilities controls: {"direction"}; without the key any control is taken
+        agent_controls = reg.info("agent", cell.agent.name).capabilities.get("controls")
+        if agent_controls is not None and control not in agent_controls:
+            return (f"agent {cell.agent.name!r} steers by directions; dynamics {dyn!r} takes "
+                    f"{control} commands")
+        for part in cell.augmentation.name.split("+"):
+            controls = reg.info("augmentation", part).capabilities.get("controls")
+            if controls is not None and control not in controls:
+                return (f"augmentation {part!r} rotates directions; dynamics {dyn!r} takes "
+                        f"{control} commands, which do not rotate with the map")
     return None
 
 

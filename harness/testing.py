@@ -62,11 +62,13 @@ from harness.testing_base import (
     make_check_env,
     synthetic_map,
 )
+from harness.testing_dynamics import check_dynamics
 from harness.testing_geo import check_map, check_planner, check_simplifier
 
 __all__ = [
     "check_agent",
     "check_augmentation",
+    "check_dynamics",
     "check_env",
     "make_check_env",
     "check_map",
@@ -80,8 +82,8 @@ __all__ = [
 ]
 
 #: the check function of each plugin kind, by the name in :data:`harness.kinds.PLUGIN_KINDS`
-_CHECKS = {f.__name__: f for f in (check_agent, check_augmentation, check_map, check_planner,
-                                   check_simplifier)}
+_CHECKS = {f.__name__: f for f in (check_agent, check_augmentation, check_dynamics, check_map,
+                                   check_planner, check_simplifier)}
 
 
 # -- any kind -----------------------------------------------------------------------------

@@ -64,6 +64,7 @@ WHERE = {"planner": "a planner pair's planner_params (harness plan: --planner-pa
          "simplifier": "a planner pair's simplifier_params (harness plan: --simplifier-param)",
          "map": "a map entry's params, {name: NAME, params: {...}} (harness map: --param)",
          "augmentation": "an augmentation entry's params, {name: NAME, params: {...}}",
+         "dynamics": "the suite's env: {dynamics: NAME, dynamics_params: {...}}",
          "env": "the suite's env (or an agent's env)"}
 #: the name ``harness list --params`` knows the grid-world env's settings by
 GRID_ENV = "GridWorld-v0"
@@ -111,7 +112,7 @@ def _params(reg, name: str, kind: str | None, as_json: bool) -> int:
             continue
         if i:
             print()
-        print(f"{k} {name!r}: {len(ps)} parameter(s), set in {WHERE[k]}")
+        print(f"{k} {name!r}: {len(ps)} parameter(s), set in {WHERE.get(k, 'its params')}")
         table = [[p["name"], repr(p["default"]), p["type"], p["doc"]] for p in ps]
         headers = ["parameter", "default", "type", "doc"]
         if not table:

@@ -27,6 +27,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from harness.dynamics import Dynamics, heading_of
 from harness.envs import geometry
 from harness.envs.nav_core import (
     GOAL_PAINT,
@@ -65,11 +66,30 @@ _SETTING_ATTRS = ("action_type", "episode_mode", "view_channels", "render_mode",
                   "n_obstacles", "view_size", "half", "goal_box", "max_steps", "max_episodes",
                   "goal_draw_scale", "plan_attempts")
 _NOT_SETTINGS = ("self", "map", "map_params", "planner", "planner_params", "simplifier",
-                 "simplifier_params", "ais")
+                 "simplifier_params", "ais", "dynamics", "dynamics_params")
+#: the pixel value of the heading marker drawn ahead of the vessel under rudder control
+HEADING = 200
 #: the moving-traffic settings (checked by :class:`TrafficSettings`)
 _TRAFFIC_PARAMS = ("traffic", "traffic_ais", "traffic_vessels", "traffic_pattern", "traffic_duration",
                    "traffic_speed", "traffic_seed", "time_step", "frames", "near_miss",
                    "risk_domain", "risk_horizon")
+
+
+def make_dynamics(dynamics: Any, params: dict[str, Any] | None) -> Dynamics:
+    """A :class:`Dynamics` from a plugin name, class or instance (with ``params``)."""
+    params = dict(params or {})
+    if isinstance(dynamics, Dynamics):
+        if params:
+            raise ConfigError("dynamics_params were given with a dynamics instance; pass its "
+                              "name or class")
+        return dynamics
+    if isinstance(dynamics, str):
+        from harness.registry import get_registry
+
+        return get_registry().create("dynamics", dynamics, **params)
+    if isinstance(dynamics, type) and issubclass(dynamics, Dynamics):
+        return dynamics(**params)
+    raise ConfigError(f"dynamics must be a dynamics plugin name, class or instance, got {dynamics!r}")
 
 
 class VesselNavEnv(gym.Env):
@@ -194,6 +214,12 @@ class VesselNavEnv(gym.Env):
         metres: a DCPA below this (0 <= TCPA <= risk_horizon) is a risk of collision
     ``risk_horizon`` (default ``600.0``)
         seconds: the largest TCPA that makes an encounter
+    ``dynamics`` (default ``"kinematic"``)
+        a dynamics plugin name, class or instance: "kinematic" (the paper's: an action sets
+        the velocity), "nomoto" (first-order steering, an action is a heading to steer),
+        "nomoto-rudder" (an action is a rudder command); docs/environments.md "Dynamics"
+    ``dynamics_params`` (default ``None``)
+        parameters of the dynamics plugin, e.g. {"vessel": "large"}
     ``render_mode`` (default ``None``)
         None or "rgb_array"
     ``seed`` (default ``None``)
@@ -235,6 +261,7 @@ class VesselNavEnv(gym.Env):
         bound.apply_defaults()
         args = bound.arguments
         TrafficSettings.check(**{k: args[k] for k in _TRAFFIC_PARAMS})
+        make_dynamics(args["dynamics"], args["dynamics_params"])
         return NavSettings.check(**{k: v for k, v in args.items()
                                     if k not in _NOT_SETTINGS and k not in _TRAFFIC_PARAMS})
 
@@ -282,6 +309,8 @@ class VesselNavEnv(gym.Env):
         near_miss: float = 100.0,
         risk_domain: float = 500.0,
         risk_horizon: float = 600.0,
+        dynamics: Any = "kinematic",
+        dynamics_params: dict[str, Any] | None = None,
         render_mode: str | None = None,
         seed: int | None = None,
     ):
@@ -323,6 +352,16 @@ class VesselNavEnv(gym.Env):
             self.observation_space = gym.spaces.Box(0, 255, (c * self.frames, n, n), np.uint8)
         self.action_space = core.action_space
         self.action_directions = core.action_directions
+        # -- vessel dynamics (kinematic by default: the step's own fast path below) ---------
+        self.dynamics = make_dynamics(dynamics, dynamics_params)
+        lat_mid = 0.5 * (core.geomap.bbox[2] + core.geomap.bbox[3])
+        self.dynamics.bind(action_type=self.action_type, velocity=self.velocity,
+                           time_step=tset.time_step, latitude=lat_mid)
+        self.control = type(self.dynamics).capabilities.get("control", "direction")
+        self._kinematic = type(self.dynamics).name == "kinematic"
+        if not self._kinematic:
+            self.action_space = self.dynamics.action_space()
+            self.action_directions = self.dynamics.action_directions()
         # the step's hot path reads these directly
         self._md = md = core.md
         self._inv_res, self._lon_min, self._lat_max = core.inv_res, core.lon_min, core.lat_max
@@ -372,7 +411,11 @@ class VesselNavEnv(gym.Env):
         counter-clockwise (the observation ``np.rot90(obs, k, axes=(-2, -1))``): its
         direction ``(east, north)`` turned by ``k * 90`` degrees counter-clockwise,
         ``(e, n) -> (-n, e)`` per quarter turn. Works on one action or an array of them
-        (discrete: integers; continuous: ``(..., 2)`` floats)."""
+        (discrete: integers; continuous: ``(..., 2)`` floats). Refused under rudder control
+        (a rudder command does not turn with the map)."""
+        if self.control == "rudder":
+            raise ConfigError(f"dynamics {type(self.dynamics).name!r} takes rudder commands: "
+                              "they do not rotate with the map (no SAR / D4 with it)")
         return self.core.rotate_action(action, k)
 
     # ==================================================================================
@@ -435,6 +478,11 @@ class VesselNavEnv(gym.Env):
         self._episode_in_plan = 0
         self._plan_alive = True
         self._trajectory = [self._pos]
+        if not self._kinematic:  # pointing at the plan's first waypoint
+            ahead = (self._waypoints[self._wp_next] if self._wp_next < len(self._waypoints)
+                     else self._dest)
+            c = math.cos(math.radians(self._pos[1]))
+            self.dynamics.reset(heading_of((ahead[0] - self._pos[0]) * c, ahead[1] - self._pos[1]))
         if self.traffic is not None:
             if traffic_start is None:
                 rng = np.random.default_rng(np.random.SeedSequence(
@@ -484,7 +532,10 @@ class VesselNavEnv(gym.Env):
     def step(self, action: Any):
         if self._episode_over:
             raise RuntimeError("step() called after the episode ended; call reset() first")
-        dlon, dlat = self.core.action_delta(action)
+        if self._kinematic:
+            dlon, dlat = self.core.action_delta(action)
+        else:
+            dlon, dlat = self.dynamics.step(self._checked_action(action))
         prev = self._pos
         pos = (prev[0] + dlon, prev[1] + dlat)
         goal = self._goal
@@ -528,14 +579,34 @@ class VesselNavEnv(gym.Env):
         info = {"outcome": outcome, "plan_id": self._plan_counter - 1, "plan_ended": plan_ended,
                 "plan_success": success, "position": pos, "prev_position": prev, "goal": goal,
                 "episode_in_plan": self._episode_in_plan, "step_in_episode": self._step_in_episode}
+        if not self._kinematic:
+            info["vessel_state"] = self.dynamics.state()
         return self._observe(), reward, terminated, truncated, info
+
+    def _checked_action(self, action: Any) -> Any:
+        """``action`` when it is valid for the dynamics' action space; ValueError otherwise."""
+        space = self.action_space
+        if isinstance(space, gym.spaces.Discrete):
+            try:
+                a = int(action)
+            except (TypeError, ValueError):
+                raise ValueError(f"invalid action {action!r}: expected an integer in "
+                                 f"[0, {space.n})") from None
+            if not 0 <= a < space.n or a != action:
+                raise ValueError(f"invalid action {action!r}: expected an integer in [0, {space.n})")
+            return a
+        arr = np.asarray(action, dtype=float).reshape(-1)
+        if arr.shape != space.shape or not np.isfinite(arr).all() or np.abs(arr).max() > 1.0 + 1e-6:
+            raise ValueError(f"invalid action {arr.tolist()}: expected {space.shape[0]} finite "
+                             "numbers in [-1, 1]")
+        return arr
 
     def _observe(self) -> np.ndarray:
         y, x = self.core.to_px(*self._pos)
         r, c = int(y), int(x)  # padded coordinates are positive: int() is floor()
         h = self.half
         view = self._ep_raster[r - h:r + h + 1, c - h:c + h + 1]
-        if self.traffic is None and self.frames == 1:
+        if self.traffic is None and self.frames == 1 and self.control != "rudder":
             if self.view_channels == "single":
                 return view[None].copy()
             return layers(view)
@@ -548,6 +619,13 @@ class VesselNavEnv(gym.Env):
         if self.traffic is not None:
             s = self.traffic.s0 + t
             self.traffic.paint(views, r0, c0, [s - j for j in range(self.frames)])
+        if self.control == "rudder":  # the heading: 2 - 4 px ahead of the vessel, over water
+            psi = math.radians(self.dynamics.heading or 0.0)
+            d = np.arange(2, 5)
+            hr = np.rint(self.half - d * math.cos(psi)).astype(np.intp)
+            hc = np.rint(self.half + d * math.sin(psi)).astype(np.intp)
+            sel = views[:, hr, hc]
+            views[:, hr, hc] = np.where(sel == WATER, HEADING, sel)
         if self.view_channels == "single":
             return views
         return layers_batch(views).reshape((3 * self.frames,) + view.shape)
@@ -654,7 +732,7 @@ class VesselNavEnv(gym.Env):
         keep = (gr >= 0) & (gr < n) & (gc >= 0) & (gc < n)
         gr, gc = gr[keep], gc[keep]
         view[gr, gc] = GOAL_PAINT[view[gr, gc]]
-        if self.traffic is not None or self.frames > 1:
+        if self.traffic is not None or self.frames > 1 or self.control == "rudder":
             return self._with_traffic(view, r - h, c - h, self._pos_step.get(pos, self._t))
         return view[None] if self.view_channels == "single" else layers(view)
 

@@ -72,7 +72,8 @@ class Avoid(Greedy):
 
     name: ClassVar[str] = "avoid"
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"},
-                                              "learns": False, "env_kinds": {"nav"}}
+                                              "learns": False, "env_kinds": {"nav"},
+                                              "controls": {"direction"}}
     Config: ClassVar[type] = AvoidConfig
 
     def __init__(self, observation_space: Any, action_space: Any, seed: int = 0,

@@ -36,7 +36,7 @@ class Greedy(BaseAgent):
 
     name: ClassVar[str] = "greedy"
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"},
-                                              "learns": False}
+                                              "learns": False, "controls": {"direction"}}
     Config: ClassVar[type] = GreedyConfig
 
     def __init__(self, observation_space: Any, action_space: Any, seed: int = 0,

@@ -48,7 +48,9 @@ class SymmetryAugmentation(BaseAugmentation):
     """Base: a group of symmetries (``symmetries``, identity first), stored or sampled."""
 
     stage: ClassVar[int] = 10
-    capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"}}
+    # rotations and reflections turn directions: not a rudder command (dynamics control)
+    capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"},
+                                              "controls": {"direction"}}
     symmetries: ClassVar[tuple[Symmetry, ...]] = ((False, 0),)
     Config: ClassVar[type] = SymmetryConfig
 
