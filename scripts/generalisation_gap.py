@@ -1,6 +1,7 @@
 """The generalisation gap per harbour of a cross-map suite (suites/generalization-world*.yaml).
 
     .venv/bin/python scripts/generalisation_gap.py RESULTS_DIR [--out gaps.csv] [--markdown]
+        [--write-doc docs/results.md]
 
 For every agent x augmentation x training condition it takes, per seed, the RATD on the
 training set — the train map itself, or for a ``mix`` the mean over its component maps (all
@@ -19,6 +20,7 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -67,6 +69,49 @@ def gaps(results_dir: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def held_out(results_dir: Path, reps: int = 2000, seed: int = 0) -> pd.DataFrame:
+    """Per agent x augmentation: the mean RATD over the test maps that no training condition
+    trained on, per training condition (mean over seeds, 95 % bootstrap CI over seeds), and
+    the difference between the two conditions (independent bootstrap of the seed means)."""
+    board = build_leaderboard(results_dir)
+    sets = training_sets(results_dir)
+    seen = {m for members in sets.values() for m in members}
+    unseen = sorted(set(board["test_map"]) - seen)
+    part = board[board["test_map"].isin(unseen)]
+    rows = []
+    rng = np.random.default_rng(seed)
+    for (label, aug), grp in part.groupby(["label", "augmentation"], sort=True):
+        per = {t: g.groupby("seed")["ratd"].mean().to_numpy(float)
+               for t, g in grp.groupby("train_map", sort=True)}
+        if len(per) < 2:
+            continue
+        (ta, xa), (tb, xb) = sorted(per.items())[:2]
+        ma, la, ha = bootstrap_mean_ci(xa)
+        mb, lb, hb = bootstrap_mean_ci(xb)
+        diffs = (xb[rng.integers(0, len(xb), (reps, len(xb)))].mean(1)
+                 - xa[rng.integers(0, len(xa), (reps, len(xa)))].mean(1))
+        rows.append({"label": label, "augmentation": aug, "maps": len(unseen),
+                     "a": ta, "a_ratd": ma, "a_low": la, "a_high": ha,
+                     "b": tb, "b_ratd": mb, "b_low": lb, "b_high": hb, "b_minus_a": mb - ma,
+                     "diff_low": float(np.quantile(diffs, 0.025)),
+                     "diff_high": float(np.quantile(diffs, 0.975))})
+    return pd.DataFrame(rows)
+
+
+def held_out_markdown(df: pd.DataFrame) -> str:
+    if df.empty:
+        return "(no agent trained under two conditions)"
+    a, b = df["a"].iloc[0], df["b"].iloc[0]
+    head = f"| agent | trained on {a} | trained on {b} | {b} − {a} |"
+    lines = [head, "| --- | --- | --- | --- |"]
+    for r in df.itertuples():
+        name = f"`{r.label}`" + (" + SAR" if r.augmentation == "sar" else "")
+        lines.append(f"| {name} | {r.a_ratd:.1f} [{r.a_low:.1f}, {r.a_high:.1f}] | "
+                     f"{r.b_ratd:.1f} [{r.b_low:.1f}, {r.b_high:.1f}] | "
+                     f"{r.b_minus_a:+.1f} [{r.diff_low:+.1f}, {r.diff_high:+.1f}] |")
+    return "\n".join(lines)
+
+
 def markdown(df: pd.DataFrame, train_map: str) -> str:
     """Test maps x learned conditions trained on ``train_map``: gap [CI] (test RATD)."""
     part = df[(df["train_map"] == train_map)]
@@ -88,12 +133,48 @@ def markdown(df: pd.DataFrame, train_map: str) -> str:
     return "\n".join(lines)
 
 
+BEGIN, END = "<!-- generalisation-gap:begin -->", "<!-- generalisation-gap:end -->"
+
+
+def doc_block(results_dir: Path) -> str:
+    """The tables of docs/results.md's cross-harbour section (between BEGIN and END)."""
+    df = gaps(results_dir)
+    parts = [BEGIN]
+    for train in sorted(df["train_map"].unique()):
+        members = df[df["train_map"] == train]["training_set"].iloc[0]
+        parts += ["", f"Trained on **{train}**" + (f" ({members.replace('+', ', ')})"
+                                                   if members != train else "")
+                  + ": gap = training-set RATD − test-map RATD, mean over seeds [95 % CI paired "
+                  "by seed] (test-map RATD); maps sorted by mean test RATD.", "",
+                  markdown(df, train)]
+    parts += ["", "Held-out harbours (in no training set), mean RATD over them per seed, mean "
+              "over seeds [95 % bootstrap CI]:", "", held_out_markdown(held_out(results_dir)),
+              "", END]
+    return "\n".join(parts)
+
+
+def write_doc(results_dir: Path, doc: Path) -> bool:
+    """Replace the block in ``doc``; True when it changed."""
+    text = doc.read_text()
+    a, b = text.index(BEGIN), text.index(END) + len(END)
+    new = text[:a] + doc_block(results_dir) + text[b:]
+    if new != text:
+        doc.write_text(new)
+    return new != text
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("results", type=Path)
     ap.add_argument("--out", type=Path, default=None, help="CSV (default RESULTS/gaps.csv)")
     ap.add_argument("--markdown", action="store_true")
+    ap.add_argument("--write-doc", type=Path, default=None, metavar="DOC.md",
+                    help="replace the generalisation-gap block of DOC.md (docs/results.md)")
     args = ap.parse_args(argv)
+    if args.write_doc is not None:
+        changed = write_doc(args.results, args.write_doc)
+        print(f"{args.write_doc}: {'updated' if changed else 'unchanged'}")
+        return 0
     df = gaps(args.results)
     out = args.out or args.results / "gaps.csv"
     df.to_csv(out, index=False, float_format="%.4g")
@@ -102,6 +183,8 @@ def main(argv: list[str] | None = None) -> int:
         for train in sorted(df["train_map"].unique()):
             print(f"\ntrained on {train}:\n")
             print(markdown(df, train))
+        print("\nheld-out harbours (no condition trained on them), mean RATD over them:\n")
+        print(held_out_markdown(held_out(args.results)))
     return 0
 
 

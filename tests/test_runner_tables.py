@@ -118,3 +118,15 @@ def test_generalisation_gap_script_pairs_seeds_and_mixes(tmp_path):
     assert m.training_set == "boston+sydney" and m.gap == pytest.approx(80 - 50)
     assert bool(df[(df.train_map == "mix2") & (df.test_map == "sydney")].iloc[0].in_training_set)
     assert "| boston |" in mod.markdown(df, "halifax")
+    # held out: maps no condition trained on (halifax is trained on, boston and sydney too)
+    _write(tmp_path, _result("h2", "A", "none", 0, {"halifax": (100, 90), "bosphorus": (100, 40)}))
+    _write(tmp_path, _result("m1", "A", "none", 0, {"bosphorus": (100, 60)}))
+    mix2 = json.loads((tmp_path / "cells" / "m1" / "result.json").read_text())
+    mix2["config"]["train_map"] = {"name": "mix", "label": "mix2",
+                                   "params": {"maps": ["boston", "sydney"]}}
+    (tmp_path / "cells" / "m1" / "result.json").write_text(json.dumps(mix2))
+    ho = mod.held_out(tmp_path)
+    r = ho.iloc[0]
+    assert r.maps == 1 and r.a == "halifax" and r.b == "mix2"
+    assert r.a_ratd == pytest.approx(40) and r.b_ratd == pytest.approx(60)
+    assert r.b_minus_a == pytest.approx(20) and "+20.0" in mod.held_out_markdown(ho)
