@@ -8,12 +8,19 @@ by default, through its own identical fast path, so results with it are today's 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
+from harness.config import PluginConfig, configure
 from harness.dynamics import Dynamics
 from harness.envs.nav_settings import ACTION_DIRECTIONS
+
+
+@dataclass
+class KinematicConfig(PluginConfig):
+    """No parameters: the env's velocity and action type are all it needs."""
 
 
 class Kinematic(Dynamics):
@@ -22,9 +29,10 @@ class Kinematic(Dynamics):
     name: ClassVar[str] = "kinematic"
     capabilities: ClassVar[dict[str, Any]] = {"action_types": {"discrete", "continuous"},
                                               "control": "direction"}
+    Config: ClassVar[type] = KinematicConfig
 
-    def __init__(self) -> None:
-        pass
+    def __init__(self, *args: Any, **params: Any) -> None:
+        self.config = configure(self, "dynamics", args, params)
 
     def step(self, action: Any) -> tuple[float, float]:
         v = self.velocity
