@@ -102,7 +102,7 @@ def held_out_markdown(df: pd.DataFrame) -> str:
     if df.empty:
         return "(no agent trained under two conditions)"
     a, b = df["a"].iloc[0], df["b"].iloc[0]
-    head = f"| agent | trained on {a} | trained on {b} | {b} − {a} |"
+    head = f"| agent × augmentation | trained on {a} | trained on {b} | {b} − {a} |"
     lines = [head, "| --- | --- | --- | --- |"]
     for r in df.itertuples():
         name = f"`{r.label}`" + (" + SAR" if r.augmentation == "sar" else "")

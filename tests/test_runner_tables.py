@@ -130,3 +130,18 @@ def test_generalisation_gap_script_pairs_seeds_and_mixes(tmp_path):
     assert r.maps == 1 and r.a == "halifax" and r.b == "mix2"
     assert r.a_ratd == pytest.approx(40) and r.b_ratd == pytest.approx(60)
     assert r.b_minus_a == pytest.approx(20) and "+20.0" in mod.held_out_markdown(ho)
+
+
+def test_results_doc_generalisation_tables_are_generated():
+    """docs/results.md's cross-harbour tables are scripts/generalisation_gap.py's block on the
+    committed results (regenerate with --write-doc docs/results.md)."""
+    import importlib.util
+
+    repo = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("generalisation_gap",
+                                                  repo / "scripts" / "generalisation_gap.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    block = mod.doc_block(repo / "results" / "reference" / "generalization-world-small")
+    assert block in (repo / "docs" / "results.md").read_text(), \
+        "run scripts/generalisation_gap.py results/reference/generalization-world-small --write-doc docs/results.md"

@@ -98,6 +98,17 @@ def test_bench_vesselnav_moving_traffic(benchmark, halifax, frames):
     benchmark.extra_info["plans_ended"] = env.plans_ended
 
 
+@pytest.mark.parametrize("dynamics", ["kinematic", "nomoto", "nomoto-rudder"])
+def test_bench_vesselnav_dynamics(benchmark, halifax, dynamics):
+    """Random actions under each built-in dynamics (issue "dynamics as plugins": nomoto at
+    most 20 % more per step than kinematic)."""
+    env = _vessel_env(halifax, False, dynamics=dynamics)
+    n = env.action_space.n
+    actions = np.random.default_rng(0).integers(0, n, STEPS).tolist()
+    benchmark.pedantic(_run, args=(env, actions), rounds=3, iterations=1, warmup_rounds=1)
+    _rate(benchmark, STEPS, "steps_per_s")
+
+
 def test_bench_plan_generation(benchmark, halifax):
     env = _vessel_env(halifax, False)
 
