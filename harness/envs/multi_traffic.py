@@ -18,7 +18,7 @@ from harness.maps import GeoMap
 if TYPE_CHECKING:
     from harness.ais import Tracks
 
-__all__ = ["build_traffic", "draw_start", "present_traffic", "traffic_positions", "track_path"]
+__all__ = ["build_traffic", "draw_start", "start_candidates", "present_traffic", "traffic_positions", "track_path"]
 
 
 def build_traffic(kind: str, geomap: GeoMap, time_step: float, *, vessels: int | None,
@@ -60,12 +60,19 @@ def draw_start(counts: np.ndarray, rng: np.random.Generator) -> int:
     present per step."""
     if not counts.size or counts.max() == 0:
         return 0
+    cand = start_candidates(counts)
+    return int(cand[rng.integers(cand.size)])
+
+
+def start_candidates(counts: np.ndarray) -> np.ndarray:
+    """The steps :func:`draw_start` draws from (``[0]`` without traffic); computed once by
+    an env whose plans start often."""
+    if not counts.size or counts.max() == 0:
+        return np.zeros(1, np.int64)
     ok = counts >= math.ceil(0.5 * counts.max())
     first_half = np.arange(counts.size) <= max(counts.size // 2, int(np.argmax(ok)))
     cand = np.flatnonzero(ok & first_half)
-    if not cand.size:
-        cand = np.flatnonzero(counts > 0)
-    return int(cand[rng.integers(cand.size)])
+    return cand if cand.size else np.flatnonzero(counts > 0)
 
 
 def present_traffic(tr: Tracks | None, scripted: np.ndarray, s: int) -> tuple[np.ndarray, np.ndarray]:

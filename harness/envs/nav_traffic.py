@@ -25,7 +25,7 @@ import numpy as np
 
 from harness.config import check_number
 from harness.envs.multi_moves import first_contact
-from harness.envs.multi_traffic import build_traffic
+from harness.envs.multi_traffic import build_traffic, start_candidates
 from harness.envs.views import GOAL, OBSTACLE, WATER, disc_pixels_many
 from harness.errors import ConfigError
 
@@ -145,8 +145,7 @@ class PlanTraffic:
         self.ids = keep.astype(np.int64)
         self.counts = counts
         # the start steps draw_start would choose among (computed once: plans start often)
-        self._starts = _start_candidates(counts)
-        self.n_steps = int(tr.n_steps)
+        self._starts = start_candidates(counts)
         # the largest move of a traffic vessel in one step (px): the time step must not let
         # a vessel jump across the view (it would pass through the own vessel unseen)
         jumps = []
@@ -271,16 +270,6 @@ class PlanTraffic:
             vr, vc = vr[ok], vc[ok]
             v = views[j]
             v[vr, vc] = TRAFFIC_PAINT[v[vr, vc]]
-
-
-def _start_candidates(counts: np.ndarray) -> np.ndarray:
-    """The steps :func:`harness.envs.multi_traffic.draw_start` draws from (the same rule)."""
-    if not counts.size or counts.max() == 0:
-        return np.zeros(1, np.int64)
-    ok = counts >= math.ceil(0.5 * counts.max())
-    first_half = np.arange(counts.size) <= max(counts.size // 2, int(np.argmax(ok)))
-    cand = np.flatnonzero(ok & first_half)
-    return cand if cand.size else np.flatnonzero(counts > 0)
 
 
 class _Chunk(NamedTuple):

@@ -264,8 +264,10 @@ def plan_records_json(records: list[Any]) -> dict[str, Any]:
            "planned": [_num(r.planned) for r in records], "sailed": [_num(r.sailed) for r in records]}
     if records and all(getattr(r, "risk", None) is not None for r in records):
         # with moving traffic: the per-plan collision-risk metrics (harness.envs.nav_traffic)
+        from harness.envs.nav_traffic import RISK_KEYS
+
         out["min_distance_m"] = [_num(r.risk["min_distance_m"]) for r in records]
-        for key in ("near_miss", "encounters", "give_way", "compliant"):
+        for key in RISK_KEYS[1:]:  # the counts and flags after the distance
             out[key] = [int(r.risk[key]) for r in records]
     return out
 
