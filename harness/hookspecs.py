@@ -71,3 +71,13 @@ def register_dynamics() -> list[type]:
     Capabilities: ``action_types``; ``control`` — ``"direction"`` (an action names a direction
     of travel) or ``"rudder"`` (an action is a rudder command).
     """
+
+
+@hookspec
+def register_scenarios() -> list[type]:
+    """Return scenario-set classes implementing ``harness.scenarios.ScenarioSet``.
+
+    A scenario set builds fixed test situations (own vessel's start, goal and speed; other
+    vessels' initial states and behaviour; a time limit) that a suite's ``test_maps`` entry
+    can name. Capabilities: ``env_kind`` — ``"nav"``.
+    """

@@ -65,6 +65,8 @@ PLUGIN_KINDS: dict[str, PluginKind] = {k.name: k for k in (
                "check_augmentation", "Augmentation", _action_types_rule),
     PluginKind("dynamics", "register_dynamics", "harness.dynamics:Dynamics", "check_dynamics",
                "Dynamics", _dynamics_rule),
+    PluginKind("scenario", "register_scenarios", "harness.scenarios:ScenarioSet",
+               "check_scenario", "Scenarios", _env_kind_rule),
 )}
 
 #: plugin kind -> its registry hook name

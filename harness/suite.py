@@ -267,8 +267,10 @@ def env_settings(env: dict[str, Any]) -> list[dict[str, Any]]:
 
 def _map_kind(name: str) -> str:
     from harness.registry import get_registry
+    from harness.scenarios import is_scenario_set
 
-    return get_registry().info("map", name).capabilities["env_kind"]
+    kind = "scenario" if is_scenario_set(name) else "map"
+    return get_registry().info(kind, name).capabilities["env_kind"]
 
 
 def expand(suite: Suite) -> list[Cell]:
@@ -314,11 +316,18 @@ def check_suite_plugins(suite: Suite) -> list[str]:
     for pair in suite.planners:
         lookup("planner", pair.planner)
         lookup("simplifier", pair.simplifier)
+    from harness.scenarios import is_scenario_set
+
     kinds = {}
+    for m in suite.train_maps:
+        if is_scenario_set(as_ref(m).name):
+            problems.append(f"train map {as_ref(m).name!r} is a scenario set: scenarios are for "
+                            "testing; put it in test_maps and train on a map")
     for m in [*suite.train_maps, *suite.test_maps]:
-        info = lookup("map", as_ref(m).name)
+        name = as_ref(m).name
+        info = lookup("scenario" if is_scenario_set(name) else "map", name)
         if info:
-            kinds[as_ref(m).name] = info.capabilities["env_kind"]
+            kinds[name] = info.capabilities["env_kind"]
     if problems:
         return problems
     for agent in suite.agents:
@@ -409,10 +418,19 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
         text = str(exc)
         return text if text.startswith(owner) else f"{owner}: {text}"
 
+    from harness.scenarios import is_scenario_set, load_scenarios
+
     for field_name in ("train_maps", "test_maps"):
         for i, item in enumerate(getattr(suite, field_name)):
             ref = as_ref(item)
             if not once("map", ref.model_dump()):
+                continue
+            if is_scenario_set(ref.name):  # built here: every scenario's map and water checked
+                try:
+                    validate_params("scenario", ref.name, ref.params)
+                    load_scenarios(ref.name, **ref.params)
+                except HarnessError as exc:
+                    problems.append(((field_name, i), named(f"scenario set {ref.name!r}", exc)))
                 continue
             try:
                 validate_params("map", ref.name, ref.params)
@@ -487,6 +505,13 @@ def cell_incompatibility(cell: Cell, env_kind: str) -> str | None:
     why = multi_env_problem(cell.env_params(), env_kind)
     if why:
         return why
+    if cell.env_params().get("kind", "single") == "multi":
+        from harness.scenarios import is_scenario_set
+
+        scen = [m.name for m in cell.test_maps if is_scenario_set(m.name)]
+        if scen:
+            return (f"scenario set {scen[0]!r} tests the single-vessel env; the multi-vessel "
+                    "env (env kind: multi) is tested on maps")
     if cell.train.n_envs > 1 and cell.env_params().get("kind", "single") == "multi":
         return ("train n_envs > 1 is for the single-vessel env; the multi-vessel env already "
                 "steps every vessel together (drop n_envs)")

@@ -42,9 +42,16 @@ What is checked:
   (``local_view`` / ``evaluate_transition``), or a symmetry image (rotation / reflection
   of state, next state *and* action, reward and termination unchanged) of one; the same
   for minibatches passed through ``sample_transform``.
+* :func:`check_dynamics` — action spaces, finite and bounded moves, determinism, direction
+  control's action directions, and a run inside ``harness/VesselNav-v0``.
+* :func:`check_scenario` — :meth:`~harness.scenarios.ScenarioSet.build` gives checked
+  scenarios with unique names, origins and goals on water, the same list twice; the first
+  few run inside :class:`~harness.envs.scenario_env.ScenarioEnv` (``check_env``, one plan
+  each within its time limit, collision-risk metrics).
 
 The checks live in :mod:`harness.testing_agent`, :mod:`harness.testing_geo` (maps, planners,
-simplifiers) and :mod:`harness.testing_augment`, on the helpers of :mod:`harness.testing_base`;
+simplifiers), :mod:`harness.testing_augment`, :mod:`harness.testing_dynamics` and
+:mod:`harness.testing_scenarios`, on the helpers of :mod:`harness.testing_base`;
 this module re-exports them.
 """
 
@@ -64,6 +71,7 @@ from harness.testing_base import (
 )
 from harness.testing_dynamics import check_dynamics
 from harness.testing_geo import check_map, check_planner, check_simplifier
+from harness.testing_scenarios import check_scenario
 
 __all__ = [
     "check_agent",
@@ -73,6 +81,7 @@ __all__ = [
     "make_check_env",
     "check_map",
     "check_planner",
+    "check_scenario",
     "check_plugin",
     "check_simplifier",
     "synthetic_map",
@@ -83,7 +92,7 @@ __all__ = [
 
 #: the check function of each plugin kind, by the name in :data:`harness.kinds.PLUGIN_KINDS`
 _CHECKS = {f.__name__: f for f in (check_agent, check_augmentation, check_dynamics, check_map,
-                                   check_planner, check_simplifier)}
+                                   check_planner, check_scenario, check_simplifier)}
 
 
 # -- any kind -----------------------------------------------------------------------------

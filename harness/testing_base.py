@@ -81,7 +81,7 @@ def check_metadata(kind: str, obj: Any, fail: Failer) -> dict[str, Any]:
     if kind == "agent" and "learns" in caps:
         fail.check(isinstance(caps["learns"], bool), "capabilities",
                    f"capabilities['learns'] must be True or False, got {caps['learns']!r}")
-    if kind == "map":
+    if kind in ("map", "scenario"):
         fail.check(caps.get("env_kind") in ENV_KINDS, "capabilities",
                    f"capabilities['env_kind'] must be one of {sorted(ENV_KINDS)}, "
                    f"got {caps.get('env_kind')!r}")

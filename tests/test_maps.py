@@ -100,8 +100,12 @@ def test_every_map_builds_a_valid_raster(name: str, tmp_path: Path) -> None:
     lon_min, lon_max, lat_min, lat_max = m.bbox
     assert lon_min < lon_max and lat_min < lat_max
     assert m.shape == raster_shape(m.bbox, m.resolution)
-    assert 0.0 < m.water_fraction < 1.0, "a map needs water and something to avoid"
-    env_kind = get_registry().info("map", name).capabilities["env_kind"]
+    caps = get_registry().info("map", name).capabilities
+    if caps.get("land", True):
+        assert 0.0 < m.water_fraction < 1.0, "a map needs water and something to avoid"
+    else:  # a map that declares it has no land (open-water: encounter scenarios)
+        assert m.water_fraction == 1.0
+    env_kind = caps["env_kind"]
     if env_kind == "nav":
         assert -180 <= lon_min and lon_max <= 180 and -90 <= lat_min and lat_max <= 90
     # pixel <-> lon/lat conversions agree with the raster, both ways

@@ -45,7 +45,18 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
     import harness  # noqa: F401  (registers the env ids)
     from harness.maps import map_components
     from harness.registry import get_registry
+    from harness.scenarios import is_scenario_set
 
+    if is_scenario_set(map_ref.name):  # a scenario set: one plan per scenario
+        from harness.envs.scenario_env import ScenarioEnv
+        from harness.scenarios import load_scenarios
+
+        settings = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
+        settings.update(planner=cell.planners.planner, planner_params=cell.planners.planner_params,
+                        simplifier=cell.planners.simplifier,
+                        simplifier_params=cell.planners.simplifier_params,
+                        action_type=action_type, **overrides)
+        return ScenarioEnv(load_scenarios(map_ref.name, **map_ref.params), settings)
     env_kind = get_registry().info("map", map_ref.name).capabilities["env_kind"]
     parts = map_components(map_ref.name, map_ref.params)
     if parts is not None:  # a mix: one env per map, plans handed out in turn
@@ -109,11 +120,12 @@ def _config(cell: Cell, env_kind: str) -> dict[str, Any]:
 def plugin_versions(cell: Cell) -> dict[str, str]:
     """``kind:name`` -> ``distribution version`` of every plugin the cell uses (traceability)."""
     from harness.registry import get_registry
+    from harness.scenarios import is_scenario_set
 
     reg = get_registry()
     used = [("agent", cell.agent.name), ("planner", cell.planners.planner),
             ("simplifier", cell.planners.simplifier), ("map", cell.train_map.name),
-            *(("map", m.name) for m in cell.test_maps),
+            *(("scenario" if is_scenario_set(m.name) else "map", m.name) for m in cell.test_maps),
             *(("augmentation", part) for part in cell.augmentation.name.split("+"))]
     out = {}
     for kind, name in used:
@@ -148,7 +160,7 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
     from harness.agent import make_agent
     from harness.augment import make_augmentation
     from harness.registry import get_registry
-    from harness.training import evaluate, train
+    from harness.training import RECORD_PLANS, evaluate, train
 
     reg = get_registry()
     agent_types = set(reg.info("agent", cell.agent.name).capabilities["action_types"])
@@ -216,14 +228,18 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
     evaluation = {}
     for tmap in cell.test_maps:
         tenv = env if tmap == cell.train_map else build_env(cell, tmap, action_type)
-        ev = evaluate(agent, tenv, plans=cell.evaluate.plans, seed=eval_seed(cell, tmap, "evaluate"),
-                      progress=relay(f"eval {tmap.display}"))
+        scenarios = getattr(tenv, "scenarios", None)  # a scenario set: each scenario once
+        plans = len(scenarios) if scenarios is not None else cell.evaluate.plans
+        ev = evaluate(agent, tenv, plans=plans, seed=eval_seed(cell, tmap, "evaluate"),
+                      progress=relay(f"eval {tmap.display}"), record_plans=max(plans, RECORD_PLANS))
         evaluation[tmap.display] = {"plans": ev.plans, "successes": ev.successes, "ratd": ev.ratd,
                                  "outcomes": dict(ev.plan_outcomes),
                                  "episode_outcomes": dict(ev.outcomes), "steps": ev.steps,
                                  "plan_records": plan_records_json(getattr(ev, "plan_records", []))}
         if getattr(ev, "risk", None) is not None:
             evaluation[tmap.display]["risk"] = ev.risk
+        if scenarios is not None:
+            evaluation[tmap.display]["scenarios"] = scenario_outcomes(scenarios, ev.plan_records)
         if tenv is not env:
             tenv.close()
     for e in envs:
@@ -269,6 +285,22 @@ def plan_records_json(records: list[Any]) -> dict[str, Any]:
         out["min_distance_m"] = [_num(r.risk["min_distance_m"]) for r in records]
         for key in RISK_KEYS[1:]:  # the counts and flags after the distance
             out[key] = [int(r.risk[key]) for r in records]
+    return out
+
+
+def scenario_outcomes(scenarios: list[Any], records: list[Any]) -> list[dict[str, Any]]:
+    """Per scenario (in order): what it is, its outcome and its collision-risk metrics."""
+    from harness.envs.nav_traffic import RISK_KEYS
+
+    out = []
+    for sc, rec in zip(scenarios, records):
+        row = {**sc.summary(), "outcome": rec.outcome, "success": bool(rec.success),
+               "steps": int(rec.steps)}
+        if rec.risk is not None:
+            row["min_distance_m"] = _num(rec.risk["min_distance_m"])
+            row.update({k: int(rec.risk[k]) for k in RISK_KEYS[1:]})
+            row["kinds"] = dict(rec.risk.get("kinds", {}))
+        out.append(row)
     return out
 
 

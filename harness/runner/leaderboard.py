@@ -103,6 +103,10 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 "train_steps": res.get("train_steps", 0), "wall_s": round(res.get("wall_s", 0.0), 2),
                 "cell": res["cell"],
             })
+            if "scenarios" in ev:  # a scenario set fixes the plans, obstacles and traffic
+                frames = int(env.get("frames") or 1)
+                rows[-1].update(d_max=None, obstacles=0,
+                                traffic="scenarios" + (f"/f{frames}" if frames > 1 else ""))
     return rows
 
 
@@ -206,13 +210,46 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
     return summary[cols]
 
 
+#: the columns of ``scenarios.csv`` (one row per cell, scenario-set test map and scenario)
+SCENARIO_COLUMNS = ["suite", "label", "augmentation", "planner", "train_map", "test_map", "seed",
+                    "scenario", "kind", "targets", "outcome", "success", "steps",
+                    "min_distance_m", "near_miss", "encounters", "give_way", "compliant", "cell"]
+
+
+def scenario_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per-scenario outcomes of every finished cell tested on a scenario set."""
+    rows = []
+    for res in results:
+        if res.get("status") != "ok":
+            continue
+        cfg = res["config"]
+        for test_map, ev in res["evaluation"].items():
+            for sc in ev.get("scenarios", ()):
+                rows.append({
+                    "suite": cfg["suite"], "label": cfg["agent"]["display"],
+                    "augmentation": cfg["augmentation"]["name"],
+                    "planner": cfg["planners"]["planner"],
+                    "train_map": cfg["train_map"].get("label") or cfg["train_map"]["name"],
+                    "test_map": test_map, "seed": cfg["seed"], "scenario": sc["name"],
+                    **{k: sc.get(k) for k in SCENARIO_COLUMNS[8:-1]}, "cell": res["cell"]})
+    return rows
+
+
 def write_tables(out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Rebuild ``leaderboard.csv`` and ``summary.csv`` from the result files, atomically."""
+    """Rebuild ``leaderboard.csv`` and ``summary.csv`` (and, when a cell was tested on a
+    scenario set, ``scenarios.csv``) from the result files, atomically."""
     out_dir = Path(out_dir)
-    board = build_leaderboard(out_dir)
+    problems: list[str] = []
+    results = read_results(out_dir, problems)
+    board = board_from_results(results)
     summary = build_summary(board)
     atomic_write_text(out_dir / "leaderboard.csv", board.to_csv(index=False, float_format="%.4g"))
     atomic_write_text(out_dir / "summary.csv", summary.to_csv(index=False, float_format="%.4g"))
+    rows = scenario_rows(results)
+    if rows:
+        table = pd.DataFrame(rows, columns=SCENARIO_COLUMNS).sort_values(
+            ["test_map", "scenario", "label", "augmentation", "seed"], kind="mergesort")
+        atomic_write_text(out_dir / "scenarios.csv", table.to_csv(index=False, float_format="%.4g"))
     return board, summary
 
 
