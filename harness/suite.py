@@ -456,6 +456,24 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
         except HarnessError as exc:
             problems.append((("augmentations", i), str(exc)))
     grid_keys = {f.name for f in config_fields(GridSettings)}
+    from harness.envs.scenario_env import scenario_problem
+
+    for cell in cells:  # each scenario with each env setting: can its traffic be stepped?
+        for tmap in cell.test_maps:
+            if not is_scenario_set(tmap.name):
+                continue
+            params = {k: v for k, v in cell.env_params().items() if k != "kind"}
+            if not once("scenario-env", tmap.model_dump(), params):
+                continue
+            try:
+                scenarios = load_scenarios(tmap.name, **tmap.params)
+            except HarnessError:
+                continue  # reported above
+            for sc in scenarios:
+                why = scenario_problem(sc, params)
+                if why:
+                    problems.append((("test_maps",), f"test map {tmap.display!r}: {why}"))
+                    break
     for cell in cells:
         kind = kinds[cell.train_map.name]
         params = {k: v for k, v in cell.env_params().items() if k != "kind"}

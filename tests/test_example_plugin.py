@@ -24,7 +24,8 @@ REPO = Path(__file__).resolve().parents[1]
 EXAMPLE = REPO / "examples" / "harness-plugin-example"
 DIST = "harness-plugin-example"
 PLUGINS = {("agent", "wall-follower"), ("map", "sydney-harbour"), ("planner", "theta-star"),
-           ("simplifier", "visvalingam"), ("augmentation", "mirror")}
+           ("simplifier", "visvalingam"), ("augmentation", "mirror"), ("dynamics", "tidal-drift"),
+           ("scenario", "near-head-on")}
 
 SUITE = textwrap.dedent("""\
     name: example-plugins
@@ -39,7 +40,8 @@ SUITE = textwrap.dedent("""\
     test_maps:
       - {name: sydney-harbour, params: {resolution: 0.0005}}
       - {name: halifax, params: {resolution: 0.0005}}
-    env: {view_size: 21, goal_box: 10, max_steps: 25, obstacles: 5}
+      - {name: near-head-on, params: {offsets: [0, 100]}}
+    env: {view_size: 25, goal_box: 12, max_steps: 25, obstacles: 5, dynamics: tidal-drift}
     train: {batches: 1, plans: 2, test_plans: 2}
     evaluate: {plans: 3}
     """)
@@ -91,7 +93,7 @@ def example_installed(tmp_path_factory):
 
 
 def test_install_list_run_uninstall(example_installed, tmp_path):
-    # installed: the five plugins appear with the example's distribution, next to the built-ins
+    # installed: the seven plugins appear with the example's distribution, next to the built-ins
     rows = _listing()
     for kind, name in PLUGINS:
         assert (kind, name, DIST, "ok") in rows, f"{kind} {name!r} from {DIST} not listed"
@@ -101,7 +103,8 @@ def test_install_list_run_uninstall(example_installed, tmp_path):
     assert blocked.returncode == 0, blocked.stderr
     assert DIST not in {r["distribution"] for r in json.loads(blocked.stdout)}
 
-    # a suite uses them next to the built-ins (dqn, halifax)
+    # a suite uses them next to the built-ins (dqn, halifax): the example's dynamics for the
+    # vessel, its scenario set as a test map
     suite = tmp_path / "suite.yaml"
     suite.write_text(SUITE)
     out_dir = tmp_path / "out"
@@ -115,8 +118,8 @@ def test_install_list_run_uninstall(example_installed, tmp_path):
     assert set(board["augmentation"]) == {"mirror"}
     assert set(board["planner"]) == {"theta-star"} and set(board["simplifier"]) == {"visvalingam"}
     assert set(board["train_map"]) == {"sydney-harbour"}
-    assert set(board["test_map"]) == {"sydney-harbour", "halifax"}
-    assert (board["plans"] == 3).all()
+    assert set(board["test_map"]) == {"sydney-harbour", "halifax", "near-head-on"}
+    assert (board["plans"] == board["test_map"].map({"near-head-on": 2}).fillna(3)).all()
     results = [json.loads(p.read_text()) for p in (out_dir / "cells").glob("*/result.json")]
     assert len(results) == 2 and all(r["status"] == "ok" for r in results)
 

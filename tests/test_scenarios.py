@@ -267,3 +267,11 @@ def test_example_scenario_suite_loads():
         suite, _ = load_suite(root / "suites" / name)
         cells = expand(suite)
         assert cells and all(any(m.name == "imazu" for m in c.test_maps) for c in cells)
+
+
+def test_a_view_too_small_for_the_targets_is_refused_at_load(tmp_path):
+    from harness.suite import load_suite
+
+    text = SUITE.replace("frames: 2}", "frames: 2, view_size: 21, goal_box: 10}")
+    with pytest.raises(HarnessError, match=r"imazu-01.*a target moves up to 5\.0 px per step.*view_size >= 23"):
+        load_suite(_write_suite(tmp_path, text))

@@ -65,6 +65,7 @@ WHERE = {"planner": "a planner pair's planner_params (harness plan: --planner-pa
          "map": "a map entry's params, {name: NAME, params: {...}} (harness map: --param)",
          "augmentation": "an augmentation entry's params, {name: NAME, params: {...}}",
          "dynamics": "the suite's env: {dynamics: NAME, dynamics_params: {...}}",
+         "scenario": "a test_maps entry, {name: NAME, params: {...}}",
          "env": "the suite's env (or an agent's env)"}
 #: the name ``harness list --params`` knows the grid-world env's settings by
 GRID_ENV = "GridWorld-v0"

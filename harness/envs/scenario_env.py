@@ -22,7 +22,7 @@ import numpy as np
 
 from harness.scenarios import Scenario, scenario_time_step, target_tracks
 
-__all__ = ["ScenarioEnv", "SCENARIO_FIXED", "scenario_env_kwargs"]
+__all__ = ["ScenarioEnv", "SCENARIO_FIXED", "scenario_env_kwargs", "scenario_problem"]
 
 #: env settings that a scenario fixes (a suite's values for them are not used on scenarios)
 SCENARIO_FIXED = ("map", "map_params", "d_max", "d_min", "obstacles", "ais", "traffic",
@@ -40,6 +40,25 @@ def scenario_env_kwargs(scenario: Scenario, settings: dict[str, Any]) -> dict[st
     return {**kw, "map": scenario.map, "map_params": dict(scenario.map_params) or None,
             "obstacles": 0, "traffic": "ais", "traffic_ais": target_tracks(scenario, time_step),
             "time_step": time_step}
+
+
+def scenario_problem(scenario: Scenario, settings: dict[str, Any]) -> str | None:
+    """Why ``scenario`` cannot run with the env ``settings`` (``None`` when it can): a target
+    that moves more than a quarter of the view per step (the env's traffic rule; the time
+    step follows from the own speed, so only a larger view or a slower target helps)."""
+    from harness.maps import load_map
+
+    velocity = float(settings.get("velocity", 0.001))
+    view = int(settings.get("view_size", 51))
+    res = load_map(scenario.map, **scenario.map_params).resolution
+    tracks = target_tracks(scenario, scenario_time_step(scenario, velocity))
+    jumps = [float(np.abs(np.diff(tracks.track(i), axis=0)).max()) for i in range(len(tracks))]
+    jump_px = max(jumps) / res if jumps else 0.0
+    if jump_px > (view // 2) / 2:
+        return (f"scenario {scenario.name!r}: a target moves up to {jump_px:.1f} px per step, "
+                f"more than a quarter of the {view}-px view; use view_size >= "
+                f"{2 * (math.floor(2 * jump_px) + 1) + 1}")
+    return None
 
 
 class ScenarioEnv(gymnasium.Env):

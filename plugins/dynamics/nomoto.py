@@ -4,9 +4,11 @@ The yaw rate ``r`` follows the rudder angle ``δ`` as ``T ṙ + r = K δ``; the 
 integrates ``r``; the vessel sails at a constant speed ``u`` along its heading. The rudder
 moves towards its command at most ``rudder_rate`` degrees per second and never beyond
 ``rudder_max``. Each env step (``time_step`` seconds) is integrated in sub-steps of at most
-``substep`` seconds (and at most half of ``T / (K Kd)``, where the autopilot's damping term
-held over a sub-step stays stable), each exact for the yaw rate (the rudder angle held at the
-sub-step's mean) and for the arc sailed at the sub-step's mean yaw rate.
+``substep`` seconds, each exact for the yaw rate (the rudder angle held at the sub-step's
+mean) and for the arc sailed at the sub-step's mean yaw rate. The autopilot's damping term
+acts on the yaw rate at the end of the sub-step (solved for: an implicit step), which keeps
+it stable at any sub-step length (an explicit one needs sub-steps under T / (K Kd): 15 per
+20-s step for the small vessel).
 
 * ``nomoto`` (``control: direction``): an action is the heading to steer, like a kinematic
   action's direction (discrete: the 8 compass directions; continuous: ``(east, north)``),
@@ -56,6 +58,8 @@ VESSELS = {
 }
 #: the discrete rudder commands of ``nomoto-rudder``, as fractions of rudder_max
 RUDDER_COMMANDS = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+#: the heading (radians) of each discrete direction action
+_HEADINGS = tuple(math.atan2(float(e), float(n)) for e, n in ACTION_DIRECTIONS)
 KNOT = 1852.0 / 3600.0
 
 
@@ -107,11 +111,14 @@ class Nomoto(Dynamics):
                      latitude=latitude)
         if not self.config.speed:
             self.u = velocity * METRES_PER_DEG / time_step
-        # the autopilot's D term over a held sub-step is stable for dt < T / (K Kd): half that
-        stable = 0.5 * self.T / (self.K * self.kd) if self.kd > 0 else math.inf
-        n = max(1, math.ceil(time_step / min(self.config.substep, stable) - 1e-9))
+        # the autopilot's D term is implicit (it acts on the sub-step's own yaw rate), so it
+        # is stable at any sub-step: the sub-step is limited by accuracy only
+        n = max(1, math.ceil(time_step / self.config.substep - 1e-9))
         self.n_sub, self.dt = n, time_step / n
         self.decay = math.exp(-self.dt / self.T)
+        # r1 = a * r + b * (delta + c) / 2 over a sub-step with the rudder moving delta -> c
+        self._a, self._b = self.decay, self.K * (1.0 - self.decay)
+        self._implicit = 1.0 + 0.5 * self.kd * self._b
         self.m_lat, self.m_lon = METRES_PER_DEG, self.metres_per_deg_lon
 
     def reset(self, heading: float) -> None:
@@ -124,7 +131,7 @@ class Nomoto(Dynamics):
 
     def desired_heading(self, action: Any) -> float:
         if self.action_type == "discrete":
-            e, n = ACTION_DIRECTIONS[int(action)]
+            return _HEADINGS[int(action)]
         else:
             e, n = (float(v) for v in np.asarray(action, dtype=float).reshape(2))
             if math.hypot(e, n) < 1e-9:
@@ -137,12 +144,15 @@ class Nomoto(Dynamics):
         goal = self.desired_heading(action) if cmd is None else 0.0
         psi, r, delta = self.psi, self.r, self.delta
         K, T, dt, decay, u = self.K, self.T, self.dt, self.decay, self.u
+        a, b, implicit, kp, kd = self._a, self._b, self._implicit, self.kp, self.kd
+        two_pi, pi = 2.0 * math.pi, math.pi
         dmax, dd = self.rudder_max, self.rudder_rate * self.dt
         east = north = 0.0
         for _ in range(self.n_sub):
             if cmd is None:  # PD autopilot on the heading error, wrapped to (-pi, pi]
-                err = (goal - psi + math.pi) % (2.0 * math.pi) - math.pi
-                c = self.kp * err - self.kd * r
+                err = (goal - psi + pi) % two_pi - pi
+                # D term on the end-of-sub-step yaw rate (implicit): c = kp e - kd r1(c)
+                c = (kp * err - kd * (a * r + 0.5 * b * delta)) / implicit
             else:
                 c = cmd
             c = min(max(c, -dmax), dmax)

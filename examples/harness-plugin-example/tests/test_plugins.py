@@ -13,8 +13,10 @@ from harness.planning import path_in_water
 from harness.testing import (
     check_agent,
     check_augmentation,
+    check_dynamics,
     check_map,
     check_planner,
+    check_scenario,
     check_simplifier,
     make_check_env,
     synthetic_map,
@@ -23,8 +25,10 @@ from harness.testing import (
 import harness_plugin_example
 from harness_plugin_example.agents import WallFollower
 from harness_plugin_example.augmentations import Mirror
+from harness_plugin_example.dynamics import TidalDrift
 from harness_plugin_example.maps import SydneyHarbour
 from harness_plugin_example.planners import ThetaStarPlanner
+from harness_plugin_example.scenarios import NearHeadOn
 from harness_plugin_example.simplifiers import VisvalingamWhyatt
 
 DIST = "harness-plugin-example"
@@ -45,7 +49,8 @@ def test_registered_through_the_entry_point():
     reg = get_registry(refresh=True)
     for kind, name in [("agent", "wall-follower"), ("map", "sydney-harbour"),
                        ("planner", "theta-star"), ("simplifier", "visvalingam"),
-                       ("augmentation", "mirror")]:
+                       ("augmentation", "mirror"), ("dynamics", "tidal-drift"),
+                       ("scenario", "near-head-on")]:
         assert reg.info(kind, name).distribution == DIST
 
 
@@ -55,6 +60,8 @@ def test_hooks_return_the_classes():
     assert harness_plugin_example.register_planners() == [ThetaStarPlanner]
     assert harness_plugin_example.register_simplifiers() == [VisvalingamWhyatt]
     assert harness_plugin_example.register_augmentations() == [Mirror]
+    assert harness_plugin_example.register_dynamics() == [TidalDrift]
+    assert harness_plugin_example.register_scenarios() == [NearHeadOn]
 
 
 def test_agent_conforms():
@@ -153,3 +160,25 @@ def test_mirror_flips_view_and_action():
     assert np.array_equal(out[1].obs, obs[..., ::-1]) and out[1].action == 7  # NW
     with pytest.raises(Exception, match="axes must be one of"):
         Mirror(axes="diagonal")
+
+
+def test_dynamics_conforms():
+    check_dynamics(TidalDrift)
+    check_dynamics(TidalDrift, amplitude=0.0)
+
+
+def test_tidal_drift_reverses_with_the_tide():
+    d = TidalDrift(amplitude=1.0, direction=90.0, period=400.0)
+    d.bind(action_type="continuous", velocity=0.001, time_step=100.0, latitude=44.6)
+    d.reset(0.0)
+    still = np.zeros(2)
+    east = [d.step(still)[0] * d.metres_per_deg_lon / 100.0 for _ in range(4)]
+    assert east == pytest.approx([1.0, 0.0, -1.0, 0.0], abs=1e-9)  # flood, slack, ebb, slack
+
+
+def test_scenario_set_conforms():
+    scenarios = check_scenario(NearHeadOn)
+    assert [s.name for s in scenarios] == ["near-head-on-150m", "near-head-on-50m",
+                                           "near-head-on+0m", "near-head-on+50m",
+                                           "near-head-on+150m"]
+    check_scenario(NearHeadOn, offsets=[0.0], speed_kn=6.0)

@@ -46,3 +46,17 @@ def register_augmentations() -> list[type]:
     from harness_plugin_example.augmentations import Mirror
 
     return [Mirror]
+
+
+@hookimpl
+def register_dynamics() -> list[type]:
+    from harness_plugin_example.dynamics import TidalDrift
+
+    return [TidalDrift]
+
+
+@hookimpl
+def register_scenarios() -> list[type]:
+    from harness_plugin_example.scenarios import NearHeadOn
+
+    return [NearHeadOn]
