@@ -215,7 +215,7 @@ agents:
 augmentations: [none]
 train_maps: [halifax]
 test_maps: [halifax, {name: imazu, params: {cases: [1, 2]}}, {name: imazu, label: imazu-3, params: {cases: [3]}}]
-env: {d_max: 0.02, obstacles: 30, frames: 2}
+env: {d_max: 0.02, obstacles: 30, frames: 2, dynamics: [kinematic, nomoto]}
 train: {batches: 1, plans: 2, test_plans: 2}
 evaluate: {plans: 4}
 """
@@ -236,9 +236,15 @@ def test_a_suite_tests_on_a_scenario_set_and_writes_per_scenario_outcomes(tmp_pa
     greedy = imazu[imazu.label == "greedy"]
     assert greedy.ratd.iloc[0] == 0.0 and greedy.hit_vessel.iloc[0] == 1.0
     table = pd.read_csv(out / "scenarios.csv")
-    assert len(table) == 2 * 3 and set(table.scenario) == {"imazu-01", "imazu-02", "imazu-03"}
+    assert len(table) == 4 * 3 and set(table.scenario) == {"imazu-01", "imazu-02", "imazu-03"}
+    # the vessel model is a column, and summaries keep the two models apart
+    assert set(board.dynamics.fillna("kinematic")) == {"kinematic", "nomoto"}
+    summary = pd.read_csv(out / "summary.csv")
+    assert len(summary) == 2 * 3 * 2 and summary.seeds.eq(1).all()
     assert {"outcome", "min_distance_m", "near_miss", "give_way", "compliant"} <= set(table.columns)
-    cell = next(out.glob("cells/avoid*/result.json"))
+    cell = next(p for p in out.glob("cells/avoid*/result.json")
+                if "dynamics" not in json.loads(p.read_text())["config"]["env"]
+                or json.loads(p.read_text())["config"]["env"]["dynamics"] == "kinematic")
     res = json.loads(cell.read_text())
     assert res["evaluation"]["imazu"]["scenarios"][0]["name"] == "imazu-01"
     assert res["plugins"]["scenario:imazu"].startswith("vessel-harness")
@@ -272,6 +278,6 @@ def test_example_scenario_suite_loads():
 def test_a_view_too_small_for_the_targets_is_refused_at_load(tmp_path):
     from harness.suite import load_suite
 
-    text = SUITE.replace("frames: 2}", "frames: 2, view_size: 21, goal_box: 10}")
+    text = SUITE.replace("frames: 2, ", "frames: 2, view_size: 21, goal_box: 10, ")
     with pytest.raises(HarnessError, match=r"imazu-01.*a target moves up to 5\.0 px per step.*view_size >= 23"):
         load_suite(_write_suite(tmp_path, text))

@@ -19,7 +19,8 @@ from harness.runner.stats import (
 
 LEADERBOARD_COLUMNS = [
     "suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map", "test_map",
-    "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic", "seed", "plans", "ratd",
+    "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic", "dynamics", "seed",
+    "plans", "ratd",
     "ratd_low", "ratd_high", "hit_land", "hit_obstacle", "hit_vessel", "vanish", "timeout",
     "collision", "spl", "near_miss", "min_distance_m", "compliance", "train_steps", "wall_s",
     "cell",
@@ -31,7 +32,8 @@ METRICS = {"ratd": "ratd", "collision": "collision", "timeout": "timeout", "spl"
 #: fewer seeds than this is flagged in summaries (one seed is never a result)
 MIN_SEEDS = 5
 GROUP_COLUMNS = ["suite", "agent", "label", "augmentation", "planner", "simplifier", "train_map",
-                 "test_map", "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic"]
+                 "test_map", "env_kind", "d_max", "velocity", "obstacles", "env", "ego", "traffic",
+                 "dynamics"]
 
 
 def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
@@ -49,6 +51,16 @@ def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
         return {"env": "single", "ego": None, "traffic": f"{kind}:{count}{seen}"}
     traffic = env.get("traffic") or ("ais" if env.get("ais") else "synthetic")
     return {"env": "multi", "ego": env.get("ego", 4), "traffic": traffic}
+
+
+def _dynamics(env: dict[str, Any]) -> str | None:
+    """The vessel model of a cell when it is not the default kinematic one, e.g. ``nomoto`` or
+    ``nomoto:large`` (the ``vessel`` of its parameters); ``None`` for ``kinematic``."""
+    dyn = env.get("dynamics") or "kinematic"
+    if not isinstance(dyn, str) or dyn == "kinematic":
+        return None if dyn == "kinematic" else str(dyn)
+    vessel = (env.get("dynamics_params") or {}).get("vessel")
+    return f"{dyn}:{vessel}" if vessel else dyn
 
 
 def read_results(out_dir: str | Path, problems: list[str] | None = None) -> list[dict[str, Any]]:
@@ -93,7 +105,8 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 "train_map": cfg["train_map"].get("label") or cfg["train_map"]["name"],
                 "test_map": test_map, "env_kind": cfg.get("env_kind", "nav"),
                 "d_max": env.get("d_max"), "velocity": env.get("velocity"),
-                "obstacles": env.get("obstacles"), **_env_mode(env), "seed": cfg["seed"], "plans": n,
+                "obstacles": env.get("obstacles"), **_env_mode(env), "dynamics": _dynamics(env),
+                "seed": cfg["seed"], "plans": n,
                 "ratd": 100.0 * succ / n if n else float("nan"), "ratd_low": low, "ratd_high": high,
                 "hit_land": counts.get("hit_land", 0) / n, "hit_obstacle": counts.get("hit_obstacle", 0) / n,
                 "hit_vessel": counts.get("hit_vessel", 0) / n,
@@ -258,8 +271,10 @@ def format_board(board: pd.DataFrame, max_rows: int = 40) -> str:
         return "(no finished cells)"
     multi = bool((board["env"] == "multi").any())
     moving = multi or bool(board["traffic"].notna().any())
+    steered = bool(board["dynamics"].notna().any())
     cols = ["label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
-            *(["env"] if multi else []), *(["traffic"] if moving else []), "seed", "plans", "ratd",
+            *(["env"] if multi else []), *(["traffic"] if moving else []),
+            *(["dynamics"] if steered else []), "seed", "plans", "ratd",
             "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
             *(["hit_vessel"] if moving else []), "vanish", "timeout",
             *(["near_miss"] if moving and not multi else [])]

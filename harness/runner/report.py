@@ -507,9 +507,10 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
         body.append("<h2>Summary over seeds</h2><p class='note'>Mean RATD (%) over seeds with a "
                     "95 % bootstrap interval; gap = RATD on the test map minus on the train map.</p>")
         moving = bool(board["traffic"].notna().any())  # moving traffic: its risk metrics
+        steered = ["dynamics"] if board["dynamics"].notna().any() else []  # not kinematic
         body.append('<div class="scroll">' + _table(summary, "summary", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
-            *(["traffic"] if moving else []),
+            *(["traffic"] if moving else []), *steered,
             "seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "ratd_median",
             "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high", "collision_iqm", "timeout_iqm", "spl_iqm",
             *(["near_miss_iqm", "near_miss_iqm_low", "near_miss_iqm_high"] if moving else []),
@@ -518,7 +519,7 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
                     "95 % Wilson interval over plans; outcome shares of all plans.</p>")
         body.append('<div class="scroll">' + _table(board, "leaderboard", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
-            *(["traffic"] if moving else []),
+            *(["traffic"] if moving else []), *steered,
             "seed", "plans", "ratd", "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
             "hit_vessel", "vanish", "timeout",
             *(["near_miss", "min_distance_m", "compliance"] if moving else []),
