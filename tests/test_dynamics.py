@@ -159,3 +159,32 @@ def test_harness_list_shows_dynamics_parameters(name, capsys):
 
     assert main(["list", "--params", name]) == 0
     assert f"dynamics {name!r}" in capsys.readouterr().out
+
+
+def test_speed_commands_respect_the_acceleration_limit():
+    d = bound(NomotoRudder, speed_control=True)
+    assert d.action_space().n == 15
+    d.reset(0.0)
+    full = d.u
+    # action 2: midships at half speed (row 0 of the 5 x 3): slows by at most accel per second
+    speeds = []
+    for _ in range(4):
+        d.step(2)  # midships, half speed
+        speeds.append(d.u)
+    assert speeds[0] == pytest.approx(max(0.5 * full, full - 0.2 * 20.0))
+    assert speeds[-1] == pytest.approx(0.5 * full)
+    assert all(b <= a + 1e-12 for a, b in zip(speeds, speeds[1:]))
+    d.step(12)  # midships, full speed: back up at most 0.2 m/s^2 x 20 s
+    assert d.u == pytest.approx(min(full, 0.5 * full + 4.0))
+    c = NomotoRudder(speed_control=True)
+    c.bind(action_type="continuous", velocity=0.001, time_step=20.0, latitude=44.6)
+    assert c.action_space().shape == (2,)
+    c.reset(0.0)
+    c.step(np.array([0.0, -1.0]))
+    assert c.u == pytest.approx(max(0.5 * c.u_service, c.u_service - 4.0))
+
+
+def test_speed_control_needs_rudder_commands():
+    with pytest.raises(ConfigError, match="speed_control needs rudder commands"):
+        Nomoto(speed_control=True)
+    check_dynamics("nomoto-rudder", speed_control=True)

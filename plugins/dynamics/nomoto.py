@@ -34,7 +34,15 @@ Vessels (``vessel``):
 
 The linear model overstates turning at large rudder angles (its steady radius at 40°,
 u / (K δ), is 0.37 L for the Mariner; real ships turn in a few lengths): lower ``rudder_max``
-for more realistic circles. Speed commands are not modelled (the speed is constant).
+for more realistic circles.
+
+Speed: constant (the service speed ``speed``) unless ``nomoto-rudder`` has
+``speed_control``: then an action also commands the speed, which moves towards it at most
+``accel`` m/s² (small 0.2, large 0.02: assumed, not measured; the Mariner would take ~6 min
+from rest to its 7.7 m/s). Discrete actions are the 5 rudder commands × 3 speeds (half,
+three quarters, full: action ``i`` is rudder ``i % 5`` at speed ``i // 5``); continuous
+actions are ``(rudder, speed)`` with speed -1 .. 1 mapped to half .. full speed. Turning
+does not slow the vessel (the first-order model has no surge-yaw coupling).
 """
 
 from __future__ import annotations
@@ -53,9 +61,16 @@ from harness.errors import ConfigError
 
 #: K (1/s), T (s), rudder_max (deg), rudder_rate (deg/s), autopilot natural frequency (rad/s)
 VESSELS = {
-    "large": {"K": 0.185, "T": 107.3, "rudder_max": 40.0, "rudder_rate": 5.0, "wn": 0.05},
-    "small": {"K": 0.965, "T": 20.6, "rudder_max": 35.0, "rudder_rate": 10.0, "wn": 0.2},
+    "large": {"K": 0.185, "T": 107.3, "rudder_max": 40.0, "rudder_rate": 5.0, "wn": 0.05,
+              "accel": 0.02},
+    "small": {"K": 0.965, "T": 20.6, "rudder_max": 35.0, "rudder_rate": 10.0, "wn": 0.2,
+              "accel": 0.2},
 }
+#: the speed commands of ``nomoto-rudder`` with ``speed_control`` (fractions of the service
+#: speed): discrete actions cross the rudder commands with these three
+SPEED_LEVELS = np.array([0.5, 0.75, 1.0])
+#: the slowest continuous speed command, as a fraction of the service speed
+MIN_SPEED = 0.5
 #: the discrete rudder commands of ``nomoto-rudder``, as fractions of rudder_max
 RUDDER_COMMANDS = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
 #: the heading (radians) of each discrete direction action
@@ -74,12 +89,15 @@ class NomotoConfig(PluginConfig):
     substep: float = hp(4.0, "longest integration sub-step, seconds")
     autopilot_wn: float = hp(0.0, "heading autopilot's natural frequency, rad/s (0: the preset's)")
     autopilot_zeta: float = hp(1.0, "heading autopilot's damping ratio")
+    speed_control: bool = hp(False, "nomoto-rudder only: actions also command the speed (half to full)")
+    accel: float = hp(0.0, "largest speed change, m/s^2, with speed_control (0: the preset's)")
 
     def __post_init__(self) -> None:
         if self.vessel not in VESSELS:
             raise ConfigError(f"vessel must be one of {sorted(VESSELS)}, got {self.vessel!r}")
         for name, hi in (("K", 100.0), ("T", 10_000.0), ("rudder_max", 90.0),
-                         ("rudder_rate", 1000.0), ("speed", 100.0), ("autopilot_wn", 10.0)):
+                         ("rudder_rate", 1000.0), ("speed", 100.0), ("autopilot_wn", 10.0),
+                         ("accel", 10.0)):
             check_range(None, name, getattr(self, name), 0.0, hi)
         check_range(None, "substep", self.substep, 1e-3, 600.0)
         check_range(None, "autopilot_zeta", self.autopilot_zeta, 0.0, 10.0)
@@ -104,13 +122,17 @@ class Nomoto(Dynamics):
         self.kp = wn * wn * self.T / self.K
         self.kd = max((2.0 * c.autopilot_zeta * wn * self.T - 1.0) / self.K, 0.0)
         self.psi = self.r = self.delta = 0.0
-        self.u = c.speed * KNOT
+        self.u = self.u_service = c.speed * KNOT
+        self.accel = c.accel or pre["accel"]
+        if c.speed_control and self.capabilities.get("control") != "rudder":
+            raise ConfigError(f"dynamics {self.name!r}: speed_control needs rudder commands; "
+                              "use nomoto-rudder (a heading autopilot takes no speed command)")
 
     def bind(self, *, action_type: str, velocity: float, time_step: float, latitude: float) -> None:
         super().bind(action_type=action_type, velocity=velocity, time_step=time_step,
                      latitude=latitude)
         if not self.config.speed:
-            self.u = velocity * METRES_PER_DEG / time_step
+            self.u = self.u_service = velocity * METRES_PER_DEG / time_step
         # the autopilot's D term is implicit (it acts on the sub-step's own yaw rate), so it
         # is stable at any sub-step: the sub-step is limited by accuracy only
         n = max(1, math.ceil(time_step / self.config.substep - 1e-9))
@@ -123,10 +145,15 @@ class Nomoto(Dynamics):
 
     def reset(self, heading: float) -> None:
         self.psi, self.r, self.delta = math.radians(heading % 360.0), 0.0, 0.0
+        self.u = self.u_service
 
     # -- commands -------------------------------------------------------------------------
     def rudder_command(self, action: Any) -> float | None:
         """The rudder command (radians) of ``action``, or ``None`` for the autopilot."""
+        return None
+
+    def speed_command(self, action: Any) -> float | None:
+        """The commanded speed (m/s) of ``action``, or ``None`` to keep the speed."""
         return None
 
     def desired_heading(self, action: Any) -> float:
@@ -142,6 +169,8 @@ class Nomoto(Dynamics):
     def step(self, action: Any) -> tuple[float, float]:
         cmd = self.rudder_command(action)
         goal = self.desired_heading(action) if cmd is None else 0.0
+        u_cmd = self.speed_command(action)
+        du = self.accel * self.dt
         psi, r, delta = self.psi, self.r, self.delta
         K, T, dt, decay, u = self.K, self.T, self.dt, self.decay, self.u
         a, b, implicit, kp, kd = self._a, self._b, self._implicit, self.kp, self.kd
@@ -165,12 +194,17 @@ class Nomoto(Dynamics):
             dpsi = ss * dt + (r - ss) * T * (1.0 - decay)
             # the arc sailed at the mean yaw rate: chord = u dt sinc(dpsi / 2), mid heading
             half = 0.5 * dpsi
-            chord = u * dt * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
+            if u_cmd is not None:  # speed towards its command, at most accel per second
+                u_new = u + min(max(u_cmd - u, -du), du)
+                u_mean, u = 0.5 * (u + u_new), u_new
+            else:
+                u_mean = u
+            chord = u_mean * dt * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
             mid = psi + half
             east += chord * math.sin(mid)
             north += chord * math.cos(mid)
             psi, r = psi + dpsi, r1
-        self.psi, self.r, self.delta = psi % (2.0 * math.pi), r, delta
+        self.psi, self.r, self.delta, self.u = psi % (2.0 * math.pi), r, delta, u
         return east / self.m_lon, north / self.m_lat
 
     def state(self) -> dict[str, float]:
@@ -194,11 +228,20 @@ class NomotoRudder(Nomoto):
                                               "control": "rudder"}
 
     def action_space(self) -> spaces.Space:
+        speed = self.config.speed_control
         if self.action_type == "discrete":
-            return spaces.Discrete(len(RUDDER_COMMANDS))
-        return spaces.Box(-1.0, 1.0, (1,), np.float32)
+            return spaces.Discrete(len(RUDDER_COMMANDS) * (len(SPEED_LEVELS) if speed else 1))
+        return spaces.Box(-1.0, 1.0, (2 if speed else 1,), np.float32)
 
     def rudder_command(self, action: Any) -> float | None:
         if self.action_type == "discrete":
-            return float(RUDDER_COMMANDS[int(action)]) * self.rudder_max
+            return float(RUDDER_COMMANDS[int(action) % len(RUDDER_COMMANDS)]) * self.rudder_max
         return float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1, 1)) * self.rudder_max
+
+    def speed_command(self, action: Any) -> float | None:
+        if not self.config.speed_control:
+            return None
+        if self.action_type == "discrete":
+            return float(SPEED_LEVELS[int(action) // len(RUDDER_COMMANDS)]) * self.u_service
+        a = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[1], -1, 1))
+        return (MIN_SPEED + (1.0 - MIN_SPEED) * (a + 1.0) / 2.0) * self.u_service
