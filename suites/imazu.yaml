@@ -1,7 +1,7 @@
 # Imazu (issue #18): the classical avoider, the planner-follower and the learners trained on
 # Halifax with moving traffic (50 and 200 synthetic vessels, views of 2 frames), tested on
 # Halifax and on the 22 Imazu encounter situations (Imazu 1987; one to three target ships on
-# collision courses, open water), with the kinematic vessel (the paper's) and with Nomoto
+# collision courses) on open water and placed in Halifax's Bedford Basin, with the kinematic vessel (the paper's) and with Nomoto
 # steering under a heading autopilot (the small vessel). The small copy (imazu-small.yaml)
 # has one traffic density and no td3. Per-scenario outcomes: DIR/scenarios.csv.
 name: imazu
@@ -14,7 +14,7 @@ agents:
   - {name: td3}
 augmentations: [none, sar]
 train_maps: [halifax]
-test_maps: [halifax, imazu]
+test_maps: [halifax, imazu, {name: imazu, label: imazu-bedford, params: {map: halifax, center: [-63.64, 44.69]}}]
 env:
   d_max: 0.02
   obstacles: 30

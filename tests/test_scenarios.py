@@ -281,3 +281,47 @@ def test_a_view_too_small_for_the_targets_is_refused_at_load(tmp_path):
     text = SUITE.replace("frames: 2, ", "frames: 2, view_size: 21, goal_box: 10, ")
     with pytest.raises(HarnessError, match=r"imazu-01.*a target moves up to 5\.0 px per step.*view_size >= 23"):
         load_suite(_write_suite(tmp_path, text))
+
+
+def test_imazu_placed_in_bedford_basin_runs_on_the_halifax_map():
+    scenarios = load_scenarios("imazu", map="halifax", center=[-63.64, 44.69])
+    assert len(scenarios) == 22 and {s.map for s in scenarios} == {"halifax"}
+    env = ScenarioEnv(scenarios[:2], {"action_type": "discrete", "frames": 2})
+    from harness.agent import make_agent
+    from harness.training import evaluate
+
+    ev = evaluate(make_agent("greedy", env), env, plans=2, seed=0)
+    assert ev.plan_outcomes == {"hit_vessel": 2}  # land is no obstacle there; the targets are
+
+
+def test_results_doc_imazu_table_matches_the_committed_results():
+    import re
+    from pathlib import Path
+
+    import pandas as pd
+
+    repo = Path(__file__).resolve().parents[1]
+    folder = repo / "results" / "reference" / "imazu-small"
+    summary = pd.read_csv(folder / "summary.csv")
+    summary["dynamics"] = summary["dynamics"].fillna("kinematic")
+    text = (repo / "docs" / "results.md").read_text()
+    part = text[text.index("## Imazu encounters"):]
+    rows = [ln for ln in part.splitlines() if re.match(r"\| `(kinematic|nomoto)` ", ln)]
+    assert len(rows) == 6
+
+    def nums(cell):
+        return [float(x) for x in re.findall(r"[\d.]+", cell)]
+
+    for ln in rows:
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        dyn, tmap = cells[0].strip("`"), cells[1]
+        pick = summary[(summary["dynamics"] == dyn) & (summary["test_map"] == tmap)]
+        g = pick[pick["label"] == "greedy"].iloc[0]
+        a = pick[pick["label"] == "avoid"].iloc[0]
+        assert g.seeds == a.seeds == 5
+        assert nums(cells[2]) == pytest.approx([g.ratd_iqm, g.ratd_iqm_low, g.ratd_iqm_high], abs=0.051)
+        assert nums(cells[3]) == pytest.approx([a.ratd_iqm, a.ratd_iqm_low, a.ratd_iqm_high], abs=0.051)
+        assert nums(cells[4])[0] == pytest.approx(a.collision_iqm, abs=0.051)
+        assert nums(cells[5])[0] == pytest.approx(a.near_miss_iqm, abs=0.051)
+    table = pd.read_csv(folder / "scenarios.csv")
+    assert len(table) == 2 * 2 * 2 * 5 * 22  # agents x dynamics x scenario sets x seeds x cases
