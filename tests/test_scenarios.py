@@ -238,7 +238,7 @@ def test_a_suite_tests_on_a_scenario_set_and_writes_per_scenario_outcomes(tmp_pa
     table = pd.read_csv(out / "scenarios.csv")
     assert len(table) == 4 * 3 and set(table.scenario) == {"imazu-01", "imazu-02", "imazu-03"}
     # the vessel model is a column, and summaries keep the two models apart
-    assert set(board.dynamics.fillna("kinematic")) == {"kinematic", "nomoto"}
+    assert set(board.dynamics) == {"kinematic", "nomoto"}
     summary = pd.read_csv(out / "summary.csv")
     assert len(summary) == 2 * 3 * 2 and summary.seeds.eq(1).all()
     assert {"outcome", "min_distance_m", "near_miss", "give_way", "compliant"} <= set(table.columns)
@@ -303,7 +303,6 @@ def test_results_doc_imazu_table_matches_the_committed_results():
     repo = Path(__file__).resolve().parents[1]
     folder = repo / "results" / "reference" / "imazu-small"
     summary = pd.read_csv(folder / "summary.csv")
-    summary["dynamics"] = summary["dynamics"].fillna("kinematic")
     text = (repo / "docs" / "results.md").read_text()
     part = text[text.index("## Imazu encounters"):]
     rows = [ln for ln in part.splitlines() if re.match(r"\| `(kinematic|nomoto)` ", ln)]

@@ -100,7 +100,7 @@ def select(board: pd.DataFrame, filt: dict[str, str], metric: str, maps: list[st
     config_cols = [c for c in GROUP_COLUMNS if c not in ("suite", "test_map")]
     configs = part[config_cols].astype(object).where(part[config_cols].notna(), None).drop_duplicates()
     if len(configs) > 1:
-        varying = [c for c in config_cols if configs[c].astype(str).nunique() > 1]
+        varying = [c for c in config_cols if configs[c].map(repr).nunique() > 1]
         raise ConfigError(f"{what} matches {len(configs)} configurations that differ in "
                           f"{', '.join(varying)}; add e.g. {varying[0]}="
                           f"{configs[varying[0]].astype(str).iloc[0]} to the filter")

@@ -53,12 +53,12 @@ def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
     return {"env": "multi", "ego": env.get("ego", 4), "traffic": traffic}
 
 
-def _dynamics(env: dict[str, Any]) -> str | None:
-    """The vessel model of a cell when it is not the default kinematic one, e.g. ``nomoto`` or
-    ``nomoto:large`` (the ``vessel`` of its parameters); ``None`` for ``kinematic``."""
-    dyn = env.get("dynamics") or "kinematic"
-    if not isinstance(dyn, str) or dyn == "kinematic":
-        return None if dyn == "kinematic" else str(dyn)
+def _dynamics(env: dict[str, Any], env_kind: str) -> str | None:
+    """The vessel model of a real-map cell: ``kinematic`` (the default), ``nomoto``,
+    ``nomoto:large`` (with the ``vessel`` of its parameters), ...; ``None`` on the grid."""
+    if env_kind == "grid":
+        return None
+    dyn = str(env.get("dynamics") or "kinematic")
     vessel = (env.get("dynamics_params") or {}).get("vessel")
     return f"{dyn}:{vessel}" if vessel else dyn
 
@@ -105,7 +105,8 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 "train_map": cfg["train_map"].get("label") or cfg["train_map"]["name"],
                 "test_map": test_map, "env_kind": cfg.get("env_kind", "nav"),
                 "d_max": env.get("d_max"), "velocity": env.get("velocity"),
-                "obstacles": env.get("obstacles"), **_env_mode(env), "dynamics": _dynamics(env),
+                "obstacles": env.get("obstacles"), **_env_mode(env),
+                "dynamics": _dynamics(env, cfg.get("env_kind", "nav")),
                 "seed": cfg["seed"], "plans": n,
                 "ratd": 100.0 * succ / n if n else float("nan"), "ratd_low": low, "ratd_high": high,
                 "hit_land": counts.get("hit_land", 0) / n, "hit_obstacle": counts.get("hit_obstacle", 0) / n,
@@ -271,7 +272,7 @@ def format_board(board: pd.DataFrame, max_rows: int = 40) -> str:
         return "(no finished cells)"
     multi = bool((board["env"] == "multi").any())
     moving = multi or bool(board["traffic"].notna().any())
-    steered = bool(board["dynamics"].notna().any())
+    steered = bool(board["dynamics"].dropna().ne("kinematic").any())
     cols = ["label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
             *(["env"] if multi else []), *(["traffic"] if moving else []),
             *(["dynamics"] if steered else []), "seed", "plans", "ratd",

@@ -507,7 +507,7 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
         body.append("<h2>Summary over seeds</h2><p class='note'>Mean RATD (%) over seeds with a "
                     "95 % bootstrap interval; gap = RATD on the test map minus on the train map.</p>")
         moving = bool(board["traffic"].notna().any())  # moving traffic: its risk metrics
-        steered = ["dynamics"] if board["dynamics"].notna().any() else []  # not kinematic
+        steered = ["dynamics"] if board["dynamics"].dropna().ne("kinematic").any() else []
         body.append('<div class="scroll">' + _table(summary, "summary", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
             *(["traffic"] if moving else []), *steered,
