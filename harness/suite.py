@@ -325,6 +325,11 @@ def check_suite_plugins(suite: Suite) -> list[str]:
                             "testing; put it in test_maps and train on a map")
     for m in [*suite.train_maps, *suite.test_maps]:
         name = as_ref(m).name
+        if name in reg.names("map") and name in reg.names("scenario"):
+            problems.append(f"{name!r} is both a map ({reg.info('map', name).distribution}) and "
+                            f"a scenario set ({reg.info('scenario', name).distribution}); "
+                            "uninstall or rename one of them")
+            continue
         info = lookup("scenario" if is_scenario_set(name) else "map", name)
         if info:
             kinds[name] = info.capabilities["env_kind"]

@@ -10,7 +10,7 @@ import pytest
 
 from harness import hookimpl
 from harness.cli import main
-from harness.errors import ConfigError, PluginConflictError, PluginNotFoundError
+from harness.errors import ConfigError, HarnessError, PluginConflictError, PluginNotFoundError
 from harness.registry import KINDS, Registry, get_registry, reset_registry
 
 
@@ -200,3 +200,30 @@ def test_cli_no_plugin_blocks(fake_entry_points, capsys, monkeypatch):
 def test_get_registry_is_cached():
     reset_registry()
     assert get_registry() is get_registry()
+
+
+def test_a_scenario_set_named_like_a_map_is_refused_by_suites(monkeypatch, tmp_path):
+    from harness.scenarios import ScenarioSet
+    from harness.suite import load_suite
+
+    cls = type("Halifax", (ScenarioSet,), {"__doc__": "Scenarios named like a map.",
+                                          "name": "halifax", "build": lambda self: []})
+    clash = FakeEntryPoint("clash", _module("clash", register_scenarios=lambda: [cls]),
+                           "harness-clash")
+    real = importlib.metadata.entry_points
+
+    def entry_points(**kw):  # other groups (pydantic's plugins) pass through
+        found = real(**kw)
+        return [*found, clash] if kw == {"group": "harness"} else found
+
+    monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
+    reset_registry()
+    suite = tmp_path / "s.yaml"
+    suite.write_text("name: s\nseeds: [0]\nagents: [{name: greedy}]\naugmentations: [none]\n"
+                     "train_maps: [halifax]\ntest_maps: [halifax]\n")
+    with pytest.raises(HarnessError, match=r"'halifax' is both a map \(vessel-harness\) and a "
+                                           r"scenario set \(harness-clash\)"):
+        try:
+            load_suite(suite)
+        finally:
+            reset_registry()
