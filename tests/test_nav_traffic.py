@@ -260,8 +260,9 @@ def test_results_doc_traffic_table_matches_the_committed_results():
     board = pd.read_csv(folder / "leaderboard.csv")
     text = (repo / "docs" / "results.md").read_text()
     part = text[text.index("## Moving traffic on Halifax"):]
-    rows = [ln for ln in part.splitlines() if re.match(r"\| \d+ ", ln)][:3]
-    assert len(rows) == 3
+    found = [ln for ln in part[:part.index("## Imazu")].splitlines() if re.match(r"\| \d+ ", ln)]
+    assert len(found) == 6  # the classical agents' table, then the learned agents'
+    rows, learned = found[:3], found[3:]
 
     def nums(cell):
         return [float(x) for x in re.findall(r"[\d.]+", cell)]
@@ -280,6 +281,20 @@ def test_results_doc_traffic_table_matches_the_committed_results():
                     [r.near_miss_iqm, r.near_miss_iqm_low, r.near_miss_iqm_high], abs=0.051)
             checked += 1
     assert checked == 6
+    for ln in learned:
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        traffic = f"synthetic:{int(nums(cells[0])[0])}/f2"
+        for k, (label, aug) in enumerate((("dqn", "none"), ("dqn", "sar"), ("ddpg", "none"),
+                                          ("ddpg", "sar"))):
+            r = summary[(summary["label"] == label) & (summary["augmentation"] == aug)
+                        & (summary["traffic"] == traffic)].iloc[0]
+            assert r.seeds == 5
+            assert nums(cells[1 + k]) == pytest.approx([r.ratd_iqm, r.ratd_iqm_low, r.ratd_iqm_high], abs=0.051)
+            hits = board[(board["label"] == label) & (board["augmentation"] == aug)
+                         & (board["traffic"] == traffic)]["hit_vessel"].mean()
+            assert nums(cells[5 + k])[0] == pytest.approx(100 * hits, abs=0.051)
+            checked += 1
+    assert checked == 18
 
 
 @pytest.mark.reference
