@@ -315,12 +315,10 @@ def test_results_doc_imazu_table_matches_the_committed_results():
         cells = [c.strip() for c in ln.strip("|").split("|")]
         dyn, tmap = cells[0].strip("`"), cells[1]
         pick = summary[(summary["dynamics"] == dyn) & (summary["test_map"] == tmap)]
-        g = pick[pick["label"] == "greedy"].iloc[0]
-        a = pick[pick["label"] == "avoid"].iloc[0]
-        assert g.seeds == a.seeds == 5
-        assert nums(cells[2]) == pytest.approx([g.ratd_iqm, g.ratd_iqm_low, g.ratd_iqm_high], abs=0.051)
-        assert nums(cells[3]) == pytest.approx([a.ratd_iqm, a.ratd_iqm_low, a.ratd_iqm_high], abs=0.051)
-        assert nums(cells[4])[0] == pytest.approx(a.collision_iqm, abs=0.051)
-        assert nums(cells[5])[0] == pytest.approx(a.near_miss_iqm, abs=0.051)
+        for k, label in enumerate(("greedy", "avoid", "dqn", "ddpg")):
+            r = pick[pick["label"] == label].iloc[0]
+            assert r.seeds == 5
+            assert nums(cells[2 + k]) == pytest.approx([r.ratd_iqm, r.ratd_iqm_low, r.ratd_iqm_high],
+                                                       abs=0.051)
     table = pd.read_csv(folder / "scenarios.csv")
-    assert len(table) == 2 * 2 * 2 * 5 * 22  # agents x dynamics x scenario sets x seeds x cases
+    assert len(table) == 4 * 2 * 2 * 5 * 22  # agents x dynamics x scenario sets x seeds x cases
