@@ -4,7 +4,8 @@
 # `avoid` uses it), the defaults-halifax budget (2 batches x 100 training plans, best batch by 50
 # test plans), 100 evaluation plans, 5 seeds. Results: results/reference/halifax-traffic-small/,
 # docs/results.md ("Moving traffic"). Estimate (`harness run suites/halifax-traffic-small.yaml
-# --dry-run --jobs 2`): 2.6 h on 2 jobs, measured on a busy machine (the 30 classical cells: 1 min).
+# --dry-run --jobs 2`): 2.6 h on 2 jobs, measured on a busy machine (the 30 classical cells: 1 min;
+# the 60 learned cells took ~2.2 h on 2 cores).
 name: halifax-traffic-small
 seeds: [0, 1, 2, 3, 4]
 agents:

@@ -230,8 +230,10 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
         tenv = env if tmap == cell.train_map else build_env(cell, tmap, action_type)
         scenarios = getattr(tenv, "scenarios", None)  # a scenario set: each scenario once
         plans = len(scenarios) if scenarios is not None else cell.evaluate.plans
+        # a scenario set records every scenario (the multi-vessel evaluation has no records)
+        extra = {"record_plans": max(plans, RECORD_PLANS)} if scenarios is not None else {}
         ev = evaluate(agent, tenv, plans=plans, seed=eval_seed(cell, tmap, "evaluate"),
-                      progress=relay(f"eval {tmap.display}"), record_plans=max(plans, RECORD_PLANS))
+                      progress=relay(f"eval {tmap.display}"), **extra)
         evaluation[tmap.display] = {"plans": ev.plans, "successes": ev.successes, "ratd": ev.ratd,
                                  "outcomes": dict(ev.plan_outcomes),
                                  "episode_outcomes": dict(ev.outcomes), "steps": ev.steps,

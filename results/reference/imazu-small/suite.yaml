@@ -3,7 +3,8 @@
 # on Halifax and on the 22 Imazu encounter situations on open water and in Halifax's Bedford
 # Basin (the one spot of the Halifax map where all 22 fit on water), with the kinematic
 # vessel (the paper's) and with Nomoto steering (the small vessel under a heading autopilot).
-# 5 seeds. Results: results/reference/imazu-small/ (when run), docs/results.md ("Imazu").
+# 5 seeds, 40 cells, ~52 min on 2 cores. Results: results/reference/imazu-small/, docs/results.md
+# ("Imazu encounters").
 name: imazu-small
 seeds: [0, 1, 2, 3, 4]
 agents:
