@@ -24,12 +24,14 @@ from gymnasium import spaces
 
 from harness.envs.nav_settings import ACTION_DIRECTIONS
 
-__all__ = ["Dynamics", "CONTROLS", "METRES_PER_DEG", "heading_of"]
+__all__ = ["Dynamics", "CONTROLS", "METRES_PER_DEG", "KNOT", "heading_of"]
 
 #: what an action can command
 CONTROLS = ("direction", "rudder")
 #: metres per degree of latitude (the env's lon/lat frame, as harness.colregs.to_local)
 METRES_PER_DEG = math.radians(1.0) * 6_371_008.8
+#: metres per second in one knot (one nautical mile, 1852 m, per hour)
+KNOT = 1852.0 / 3600.0
 
 
 def heading_of(east: float, north: float) -> float:

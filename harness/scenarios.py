@@ -26,14 +26,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from harness.dynamics import METRES_PER_DEG
+from harness.dynamics import KNOT, METRES_PER_DEG
 from harness.errors import ConfigError
 
 __all__ = ["TargetShip", "Scenario", "ScenarioSet", "KNOT", "scenario_time_step",
            "target_tracks", "load_scenarios", "is_scenario_set", "offset_lonlat"]
 
-#: metres per second in one knot
-KNOT = 1852.0 / 3600.0
 #: most vessels a scenario may hold (a replayed AIS encounter keeps at most this many)
 MAX_TARGETS = 64
 

@@ -425,6 +425,8 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
 
     from harness.scenarios import is_scenario_set, load_scenarios
 
+    #: each scenario set's scenarios, built once (an AIS set mines its file on every build)
+    built: dict[str, list[Any]] = {}
     for field_name in ("train_maps", "test_maps"):
         for i, item in enumerate(getattr(suite, field_name)):
             ref = as_ref(item)
@@ -433,7 +435,7 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
             if is_scenario_set(ref.name):  # built here: every scenario's map and water checked
                 try:
                     validate_params("scenario", ref.name, ref.params)
-                    load_scenarios(ref.name, **ref.params)
+                    built[_set_key(ref)] = load_scenarios(ref.name, **ref.params)
                 except HarnessError as exc:
                     problems.append(((field_name, i), named(f"scenario set {ref.name!r}", exc)))
                 continue
@@ -468,12 +470,9 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
             if not is_scenario_set(tmap.name):
                 continue
             params = {k: v for k, v in cell.env_params().items() if k != "kind"}
-            if not once("scenario-env", tmap.model_dump(), params):
-                continue
-            try:
-                scenarios = load_scenarios(tmap.name, **tmap.params)
-            except HarnessError:
-                continue  # reported above
+            scenarios = built.get(_set_key(tmap))
+            if scenarios is None or not once("scenario-env", tmap.model_dump(), params):
+                continue  # a set that did not build is reported above
             for sc in scenarios:
                 why = scenario_problem(sc, params)
                 if why:
@@ -516,6 +515,11 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
             except HarnessError as exc:
                 problems.append((("agents", idx, "params"), str(exc)))
     return problems
+
+
+def _set_key(ref: PluginRef) -> str:
+    """A scenario-set entry's name and parameters (its label does not change its scenarios)."""
+    return json.dumps([ref.name, ref.params], sort_keys=True, default=str)
 
 
 def cell_incompatibility(cell: Cell, env_kind: str) -> str | None:

@@ -27,7 +27,7 @@ def check_scenario(scenario_set: Any, *, max_scenarios: int = 3, seed: int = 0,
     from harness.envs.scenario_env import ScenarioEnv
     from harness.errors import HarnessError
     from harness.maps import load_map
-    from harness.scenarios import Scenario, scenario_time_step, target_tracks
+    from harness.scenarios import Scenario, target_tracks
 
     obj = resolve_plugin("scenario", scenario_set)
     fail = Failer("scenario", plugin_name(obj))
@@ -66,7 +66,6 @@ def check_scenario(scenario_set: Any, *, max_scenarios: int = 3, seed: int = 0,
             fail.check(inside and not bool(m.is_land(lon, lat)), "on water",
                        f"scenario {sc.name!r}: its {what} ({lon}, {lat}) is "
                        f"{'on land' if inside else 'off the map'} of {sc.map!r}")
-        fail.check(scenario_time_step(sc, 0.001) > 0, "time step", "own_speed_kn gives no clock")
     some = scenarios[:max_scenarios]
     env = ScenarioEnv(some, {"action_type": "discrete", "frames": 2})
     with warnings.catch_warnings():  # unwrapped is the scenario's own env, by design

@@ -197,6 +197,8 @@ def test_ais_encounters_without_close_pairs_says_why(synth_ais):
         load_scenarios("ais-encounters", ais=synth_ais, dcpa_m=0.001)
     with pytest.raises(ConfigError, match="needs an AIS file"):
         load_scenarios("ais-encounters")
+    with pytest.raises(ConfigError, match="ais must be the path of an AIS CSV"):
+        load_scenarios("ais-encounters", ais=5)
 
 
 # -- suites ---------------------------------------------------------------------------------------

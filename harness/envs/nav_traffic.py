@@ -30,7 +30,7 @@ from harness.envs.views import GOAL, OBSTACLE, WATER, disc_pixels_many
 from harness.errors import ConfigError
 
 __all__ = ["TRAFFIC_KINDS", "TrafficSettings", "PlanTraffic", "plan_risk", "TRAFFIC_PAINT",
-           "RISK_KEYS"]
+           "RISK_KEYS", "jump_px", "jump_limit_px"]
 
 TRAFFIC_KINDS = ("none", "synthetic", "ais")
 #: a traffic vessel is drawn over water and over the goal; land and static obstacles stay
@@ -44,6 +44,18 @@ _START_TRIES = 50
 #: record steps per cached chunk of traffic pixels, and chunks kept
 _CHUNK = 64
 _MAX_CHUNKS = 256
+
+
+def jump_px(tracks: Any, ids: Any, resolution: float) -> float:
+    """The largest move (px, per axis) of tracks ``ids`` between two consecutive steps."""
+    jumps = [float(np.abs(np.diff(t, axis=0)).max()) for t in map(tracks.track, ids) if len(t) > 1]
+    return (max(jumps) if jumps else 0.0) / resolution
+
+
+def jump_limit_px(half: int) -> float:
+    """The largest traffic move per step a view of half-side ``half`` px allows (a quarter of
+    the view): further, a vessel could pass through the own vessel unseen."""
+    return half / 2
 
 
 @dataclass(frozen=True)
@@ -148,19 +160,14 @@ class PlanTraffic:
         self._starts = start_candidates(counts)
         # the largest move of a traffic vessel in one step (px): the time step must not let
         # a vessel jump across the view (it would pass through the own vessel unseen)
-        jumps = []
-        for i in self.ids.tolist():
-            t = tr.track(i)
-            if len(t) > 1:
-                jumps.append(float(np.abs(np.diff(t, axis=0)).max()))
-        jump_px = (max(jumps) if jumps else 0.0) / core.resolution
-        limit = core.half / 2
-        if jump_px > limit:
+        jump = jump_px(tr, self.ids.tolist(), core.resolution)
+        limit = jump_limit_px(core.half)
+        if jump > limit:
             raise ConfigError(
-                f"time_step {s.time_step:g} s makes traffic jump up to {jump_px:.1f} px per step "
+                f"time_step {s.time_step:g} s makes traffic jump up to {jump:.1f} px per step "
                 f"on {where} (more than a quarter of the {core.view_size}-px view); use "
-                f"time_step <= {s.time_step * limit / jump_px:.3g} s")
-        self.max_move_px = jump_px + math.sqrt(2.0) * core.settings.velocity / core.resolution
+                f"time_step <= {s.time_step * limit / jump:.3g} s")
+        self.max_move_px = jump + math.sqrt(2.0) * core.settings.velocity / core.resolution
         self.r_contact = core.r_obs_contact
         self._reach2 = (self.r_contact + self.max_move_px + 1.0) ** 2
         self._clear2 = (self.r_contact + 1.0) ** 2  # px: no vessel this near the origin

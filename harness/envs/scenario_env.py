@@ -46,18 +46,18 @@ def scenario_problem(scenario: Scenario, settings: dict[str, Any]) -> str | None
     """Why ``scenario`` cannot run with the env ``settings`` (``None`` when it can): a target
     that moves more than a quarter of the view per step (the env's traffic rule; the time
     step follows from the own speed, so only a larger view or a slower target helps)."""
+    from harness.envs.nav_traffic import jump_limit_px, jump_px
     from harness.maps import load_map
 
     velocity = float(settings.get("velocity", 0.001))
     view = int(settings.get("view_size", 51))
     res = load_map(scenario.map, **scenario.map_params).resolution
     tracks = target_tracks(scenario, scenario_time_step(scenario, velocity))
-    jumps = [float(np.abs(np.diff(tracks.track(i), axis=0)).max()) for i in range(len(tracks))]
-    jump_px = max(jumps) / res if jumps else 0.0
-    if jump_px > (view // 2) / 2:
-        return (f"scenario {scenario.name!r}: a target moves up to {jump_px:.1f} px per step, "
+    jump = jump_px(tracks, range(len(tracks)), res)
+    if jump > jump_limit_px(view // 2):
+        return (f"scenario {scenario.name!r}: a target moves up to {jump:.1f} px per step, "
                 f"more than a quarter of the {view}-px view; use view_size >= "
-                f"{2 * (math.floor(2 * jump_px) + 1) + 1}")
+                f"{2 * (math.floor(2 * jump) + 1) + 1}")
     return None
 
 
@@ -76,6 +76,7 @@ class ScenarioEnv(gymnasium.Env):
         self._settings = dict(settings or {})
         self._make = make_env or self._default_make
         self._envs: dict[int, Any] = {}
+        self._limits: dict[int, int] = {}
         first = self._env(0)
         self.observation_space = first.observation_space
         self.action_space = first.action_space
@@ -102,6 +103,8 @@ class ScenarioEnv(gymnasium.Env):
                 raise ValueError(f"scenario {self.scenarios[i].name!r} gives other observation or "
                                  "action spaces than the first scenario (same view and action "
                                  "settings needed)")
+            self._limits[i] = max(1, int(math.ceil(
+                self.scenarios[i].time_limit_s / env.unwrapped.time_step - 1e-9)))
         return env
 
     @property
@@ -115,8 +118,8 @@ class ScenarioEnv(gymnasium.Env):
 
     def step_limit(self, i: int) -> int:
         """Env steps scenario ``i`` may take (its time limit on its env's clock)."""
-        env = self._env(i).unwrapped
-        return max(1, int(math.ceil(self.scenarios[i].time_limit_s / env.time_step - 1e-9)))
+        self._env(i)
+        return self._limits[i]
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         options = dict(options or {})

@@ -47,16 +47,16 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
     from harness.registry import get_registry
     from harness.scenarios import is_scenario_set
 
+    params = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
+    nav = dict(planner=cell.planners.planner, planner_params=cell.planners.planner_params,
+               simplifier=cell.planners.simplifier,
+               simplifier_params=cell.planners.simplifier_params, action_type=action_type)
     if is_scenario_set(map_ref.name):  # a scenario set: one plan per scenario
         from harness.envs.scenario_env import ScenarioEnv
         from harness.scenarios import load_scenarios
 
-        settings = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
-        settings.update(planner=cell.planners.planner, planner_params=cell.planners.planner_params,
-                        simplifier=cell.planners.simplifier,
-                        simplifier_params=cell.planners.simplifier_params,
-                        action_type=action_type, **overrides)
-        return ScenarioEnv(load_scenarios(map_ref.name, **map_ref.params), settings)
+        return ScenarioEnv(load_scenarios(map_ref.name, **map_ref.params),
+                           {**params, **nav, **overrides})
     env_kind = get_registry().info("map", map_ref.name).capabilities["env_kind"]
     parts = map_components(map_ref.name, map_ref.params)
     if parts is not None:  # a mix: one env per map, plans handed out in turn
@@ -65,7 +65,6 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
 
         envs = [make_env(cell, MapRef(name=n, params=p), action_type, **overrides) for n, p in parts]
         return MixedMapEnv(envs, [n for n, _ in parts])
-    params = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
     if env_kind == "grid":
         # a suite's real-map settings (d_max, obstacles, ...) do not apply to the grid-world;
         # anything else goes through, so a misspelt parameter still fails loudly
@@ -73,10 +72,7 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
         return gymnasium.make("harness/GridWorld-v0", map=map_ref.name, map_params=map_ref.params,
                               **params, **overrides)
     return gymnasium.make("harness/VesselNav-v0", map=map_ref.name, map_params=map_ref.params,
-                          planner=cell.planners.planner, planner_params=cell.planners.planner_params,
-                          simplifier=cell.planners.simplifier,
-                          simplifier_params=cell.planners.simplifier_params,
-                          action_type=action_type, **params, **overrides)
+                          **nav, **params, **overrides)
 
 
 def _nav_only_params() -> set[str]:

@@ -253,8 +253,7 @@ def write_tables(out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Rebuild ``leaderboard.csv`` and ``summary.csv`` (and, when a cell was tested on a
     scenario set, ``scenarios.csv``) from the result files, atomically."""
     out_dir = Path(out_dir)
-    problems: list[str] = []
-    results = read_results(out_dir, problems)
+    results = read_results(out_dir)
     board = board_from_results(results)
     summary = build_summary(board)
     atomic_write_text(out_dir / "leaderboard.csv", board.to_csv(index=False, float_format="%.4g"))

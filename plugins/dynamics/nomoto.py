@@ -55,7 +55,7 @@ import numpy as np
 from gymnasium import spaces
 
 from harness.config import PluginConfig, check_range, configure, hp
-from harness.dynamics import METRES_PER_DEG, Dynamics
+from harness.dynamics import KNOT, METRES_PER_DEG, Dynamics
 from harness.envs.nav_settings import ACTION_DIRECTIONS
 from harness.errors import ConfigError
 
@@ -75,7 +75,6 @@ MIN_SPEED = 0.5
 RUDDER_COMMANDS = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
 #: the heading (radians) of each discrete direction action
 _HEADINGS = tuple(math.atan2(float(e), float(n)) for e, n in ACTION_DIRECTIONS)
-KNOT = 1852.0 / 3600.0
 
 
 @dataclass

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -51,6 +52,11 @@ class AisEncountersConfig(PluginConfig):
         if self.ais is None:
             raise ConfigError(f"{where} needs an AIS file: params: {{ais: FILE.csv}} (CSV or "
                               "NMEA; `harness ais synth` writes one)")
+        from harness.ais import AISData
+
+        if not isinstance(self.ais, (str, Path, AISData)):
+            raise ConfigError(f"{where}: ais must be the path of an AIS CSV / NMEA file, got "
+                              f"{self.ais!r}")
         check_range(where, "dcpa_m", float(self.dcpa_m), 0.0, 10_000.0, lo_open=True)
         check_range(where, "lead_s", float(self.lead_s), 0.0, 86_400.0, lo_open=True)
         check_range(where, "after_s", float(self.after_s), 0.0, 86_400.0, lo_open=True)
@@ -201,4 +207,4 @@ def _route(path: np.ndarray, most: int = 30) -> tuple[tuple[float, float], ...]:
 
 def _at(tr: Any, k: int, steps: np.ndarray) -> np.ndarray:
     """Positions of track ``k`` at record ``steps`` (all inside the track)."""
-    return tr.lonlat[int(tr.offset[k]) + (np.asarray(steps) - int(tr.start[k]))]
+    return tr.track(k)[np.asarray(steps) - int(tr.start[k])]
