@@ -5,7 +5,8 @@
 Options, each alone: fp32 (the default), bf16 autocast (``precision: bf16``), channels-last
 memory format (network and minibatch), ``torch.compile`` of the Q-network (inductor; the
 first calls compile and are not timed), and larger batches less often (batch 128 at a
-quarter of the updates: the samples/s column is what to compare). Prints updates/s and
+quarter of the updates: the samples/s column is what to compare); ``a+b`` combines options
+(e.g. ``bf16+channels_last+compile``). Prints updates/s and
 samples/s per option. Speed only: an option's effect on learning needs suite runs over seeds.
 Run it on a quiet machine.
 """
@@ -18,6 +19,9 @@ import os
 import sys
 import time
 from pathlib import Path
+
+
+OPTIONS = ("fp32", "bf16", "channels_last", "compile", "batch128")
 
 
 def _time_updates(agent, seconds: float) -> float:
@@ -51,15 +55,19 @@ def main(argv: list[str] | None = None) -> int:
     env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02)
     rows = []
     for option in args.options:
-        hp = {"precision": "bf16"} if option == "bf16" else {}
-        if option == "batch128":
+        parts = set(option.split("+"))
+        unknown = parts - set(OPTIONS)
+        if unknown:
+            ap.error(f"unknown option(s) {', '.join(sorted(unknown))}; choose from {', '.join(OPTIONS)}")
+        hp = {"precision": "bf16"} if "bf16" in parts else {}
+        if "batch128" in parts:
             hp["batch_size"] = 128
         agent = make_agent("dqn", env, seed=0, **hp)
         train(agent, env, plans=10**6, seed=0, updates_per_step=0.0, max_steps=512)
-        if option == "channels_last":
+        if "channels_last" in parts:
             for net in (agent.q, agent.q_target):
                 net.to(memory_format=torch.channels_last)
-        if option == "compile":
+        if "compile" in parts:
             t0 = time.perf_counter()
             agent.q = torch.compile(agent.q)
             agent.q_target = torch.compile(agent.q_target)

@@ -4,7 +4,7 @@
 # CVN (DDPG, 1 update per step) and the planner-only `greedy`. d_max 0.16 and
 # 0.32 are left out to keep the copy short: their plans are 8-16x longer than at 0.02.
 name: paper-dmax-small
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]
 agents:
   - {name: dqn, label: A1}
   - {name: ddpg, label: C1, train: {updates_per_step: 1.0}}
