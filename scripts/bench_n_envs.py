@@ -5,7 +5,7 @@
 ``dqn`` with its defaults on Halifax (51 x 51 view, paper CNN): for each n_envs in {1, 8} and
 updates per step in {1, 0.25, 0.1}, a warm-up past ``learning_starts``, then ``--steps``
 environment steps timed through ``harness.training_vec.train_vectorised`` (n_envs 1 is the
-one-env loop exactly). Prints steps/s and the acting cost per environment step, so that one
+one-env loop exactly), half-way through a run, where epsilon has decayed to its end value. Prints steps/s and the acting cost per environment step, so that one
 sees where the update dominates and where acting does. Run it on a quiet machine.
 """
 
@@ -44,8 +44,11 @@ def main(argv: list[str] | None = None) -> int:
             agent = make_agent("dqn", envs[0], seed=0)
             train_vectorised(agent, envs, plans=10**6, seed=0, updates_per_step=ups, max_steps=64)
             t0 = time.perf_counter()
+            # timed past the epsilon decay (progress 0.5: epsilon at eps_end), where nearly
+            # every action comes from the network: early on most actions are random and
+            # need no forward pass at all, which would hide the cost being measured
             tr = train_vectorised(agent, envs, plans=10**6, seed=1, updates_per_step=ups,
-                                  max_steps=args.steps)
+                                  max_steps=args.steps, plan_offset=10**6, total_plans=2 * 10**6)
             wall = time.perf_counter() - t0
             row = {"n_envs": n, "updates_per_step": ups, "env_steps_per_s": round(tr.steps / wall, 1),
                    "act_ms_per_env_step": round(1000 * tr.act_s / tr.steps, 3),

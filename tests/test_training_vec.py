@@ -67,6 +67,25 @@ def test_batched_greedy_actions_equal_one_by_one(name, action_type):
     assert np.allclose(np.asarray(batch, dtype=float), np.asarray(one, dtype=float), atol=1e-5)
 
 
+def test_dqn_batch_exploration_draws_what_act_draws_and_skips_the_network():
+    env = make_check_env("discrete")
+    obs = np.stack([env.reset(seed=s)[0] for s in range(6)])
+    batched, single = _small("dqn", env), _small("dqn", env)
+    for progress in (0.0, 0.1, 1.0):  # epsilon 1, in between, eps_end
+        batched.set_progress(progress)
+        single.set_progress(progress)
+        got = act_batch(batched, obs, explore=True)
+        assert got == [single.act(o, explore=True) for o in obs]
+    batched.set_progress(0.0)
+    batched.config.eps_start = batched.config.eps_end = 1.0  # every row explores
+
+    def no_forward(*_a, **_k):
+        raise AssertionError("the network ran for a batch that only explores")
+
+    batched.q.forward = no_forward
+    assert len(act_batch(batched, obs, explore=True)) == 6
+
+
 def test_agents_without_act_batch_fall_back_to_act():
     env = make_check_env("discrete")
     agent = make_agent("greedy", env)

@@ -155,15 +155,22 @@ class DQN(FlushDenormals, BaseAgent):
         return int(q.argmax(1).item())
 
     def _act_batch(self, obs: np.ndarray, explore: bool = False) -> list[int]:
-        """One forward pass for all ``obs``; epsilon drawn per row in order, as ``_act`` does."""
-        with torch.inference_mode(), autocast(self.precision, self.device.type):
-            greedy = self.q(to_device(np.asarray(obs), self.device)).argmax(1).cpu().numpy()
-        out = []
-        for g in greedy:
+        """One forward pass for the rows that act greedily; epsilon drawn per row in order,
+        as ``_act`` does (the same random numbers), and no forward pass at all when every row
+        explores (early training, where epsilon is near 1)."""
+        out: list[int] = [0] * len(obs)
+        rows = []
+        for i in range(len(obs)):
             if explore and self.rng.random() < self.epsilon:
-                out.append(int(self.rng.integers(self.n_actions)))
+                out[i] = int(self.rng.integers(self.n_actions))
             else:
-                out.append(int(g))
+                rows.append(i)
+        if rows:
+            with torch.inference_mode(), autocast(self.precision, self.device.type):
+                batch = np.asarray(obs) if len(rows) == len(obs) else np.asarray(obs)[rows]
+                greedy = self.q(to_device(batch, self.device)).argmax(1).cpu().numpy()
+            for i, g in zip(rows, greedy, strict=True):
+                out[i] = int(g)
         return out
 
     def observe(self, transitions) -> None:
