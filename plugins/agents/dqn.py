@@ -52,12 +52,14 @@ HYPERPARAMETERS: HyperparameterTable = {
         "grid": dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True,
                      double_dqn=True, target_update_interval=50, eps_fraction=0.5,
                      eps_end=0.05, update_ratio=0.5),
-        # VesselNav-v0 on real maps (51 x 51 local view). Chosen from a short search on
-        # Halifax, 2 x 100 plans, 1 update per step (docs/agents.md, "Defaults per map
-        # family"): Adam 1e-4 + no L2 + dueling/double + epsilon over 0.2 of the run gave
-        # 85/7/37 % on 3 seeds; the paper's settings 30 %, paper + no L2 29 %, Adam + Huber
-        # with the paper's epsilon 14/11 %, the paper's at half an update per step 13 %.
-        "nav": dict(optimizer="adam", lr=1e-4, l2=0.0, dueling=True, double_dqn=True,
+        # VesselNav-v0 on real maps (51 x 51 local view). Adam + no L2 + dueling/double +
+        # epsilon over 0.2 of the run came from a short search on Halifax, 2 x 100 plans,
+        # 1 update per step (docs/agents.md, "Defaults per map family"). lr 1e-3 (was 1e-4)
+        # from 5-seed runs on Halifax, 2026-12-21: at 0.25 updates per step (the paper
+        # suites' VNPLV budget, 3 x 100 plans) 89.5/88/75.5/81.5/81 % against 1e-4's
+        # 69/7.5/11.5/3.5/52.5; at 1 update per step (2 x 100 plans) 82/89/81/76/79 %
+        # against 27/35/51/68/65 (lr 5e-4: 86/89/88/49/84.5 and 53/68).
+        "nav": dict(optimizer="adam", lr=1e-3, l2=0.0, dueling=True, double_dqn=True,
                     eps_fraction=0.2, eps_end=0.05),
     },
     "paper": {},  # the Config defaults: VNPLV as published
