@@ -20,7 +20,6 @@ import sys
 import time
 from pathlib import Path
 
-
 OPTIONS = ("fp32", "bf16", "channels_last", "compile", "batch128")
 
 
