@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import re
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -50,12 +51,20 @@ def cpu_has_fast_bf16() -> bool:
 PRECISIONS = ("fp32", "bf16", "auto")
 
 
-def resolve_precision(precision: str) -> str:
-    """``"fp32"`` or ``"bf16"``; ``"auto"`` is bf16 where the CPU has fast bf16."""
+def resolve_precision(precision: str, device_type: str = "cpu") -> str:
+    """``"fp32"`` or ``"bf16"``; ``"auto"`` is bf16 where the CPU has fast bf16 (on the CPU;
+    fp32 on other devices). An explicit ``"bf16"`` on a CPU without AMX/AVX512-BF16 is kept
+    but warned about: autocast then emulates bf16 and the update runs several times slower
+    than fp32 (8x measured on an AVX2-only CPU, docs/benchmarks.md)."""
     if precision not in PRECISIONS:
         raise ConfigError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
+    on_cpu = device_type == "cpu"
     if precision == "auto":
-        return "bf16" if cpu_has_fast_bf16() else "fp32"
+        return "bf16" if on_cpu and cpu_has_fast_bf16() else "fp32"
+    if precision == "bf16" and on_cpu and not cpu_has_fast_bf16():
+        warnings.warn("precision 'bf16' on a CPU without AMX or AVX512-BF16 runs several times "
+                      "slower than fp32; use precision 'auto' or 'fp32'", RuntimeWarning,
+                      stacklevel=3)
     return precision
 
 

@@ -115,6 +115,7 @@ def test_bench_device_script_runs(tmp_path):
     assert row["loop_env_steps_per_s"] > 0
 
 
+@pytest.mark.filterwarnings("ignore:precision 'bf16' on a CPU without")
 @pytest.mark.parametrize("name", ["dqn", "ddpg", "td3"])
 def test_bf16_keeps_hard_copied_targets_in_bf16(name, tmp_path):
     """precision bf16: hard-copied targets live in bf16 (no per-forward weight casts), soft
@@ -139,3 +140,25 @@ def test_bf16_keeps_hard_copied_targets_in_bf16(name, tmp_path):
     for t_bf, t_fp in zip(targets, restored):
         for a, b in zip(t_bf.parameters(), t_fp.parameters()):
             assert b.dtype == torch.float32 and torch.equal(a.float(), b)
+
+
+@pytest.mark.parametrize("flags, auto", [({"avx2", "fma"}, "fp32"), ({"avx512f", "avx512_bf16"}, "bf16"),
+                                         ({"amx_bf16"}, "bf16")])
+def test_precision_auto_takes_bf16_only_where_the_cpu_has_it(monkeypatch, flags, auto):
+    """An AVX2-only CPU ran bf16 autocast 8x slower than fp32 (docs/benchmarks.md): ``auto``
+    keeps fp32 there, an explicit ``bf16`` is kept but warned about, GPUs get fp32 from auto."""
+    import warnings
+
+    from harness import agent_torch
+
+    monkeypatch.setattr(agent_torch, "cpu_flags", lambda: frozenset(flags))
+    assert agent_torch.resolve_precision("auto") == auto
+    assert agent_torch.resolve_precision("auto", "cuda") == "fp32"
+    assert agent_torch.resolve_precision("fp32") == "fp32"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert agent_torch.resolve_precision("bf16") == "bf16"
+    slow = [w for w in caught if "slower than fp32" in str(w.message)]
+    assert len(slow) == (auto == "fp32")
+    with pytest.raises(ConfigError, match="precision must be one of"):
+        agent_torch.resolve_precision("fp16")

@@ -124,8 +124,8 @@ class DQN(FlushDenormals, BaseAgent):
                  env_spec: EnvSpec | None = None, **hyperparams: Any):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: DQNConfig = self.config
-        self.precision = resolve_precision(c.precision)
         self.device = resolve_device(c.device, self.owner)
+        self.precision = resolve_precision(c.precision, self.device.type)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         with seeded_torch(self.seed):  # built on the CPU: the same initial weights on any device
             self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)

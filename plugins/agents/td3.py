@@ -158,14 +158,14 @@ class TD3(FlushDenormals, BaseAgent):
                  env_spec: EnvSpec | None = None, **hyperparams: Any):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: TD3Config = self.config
-        self.precision = resolve_precision(c.precision)
+        self.device = resolve_device(c.device, self.owner)
+        self.precision = resolve_precision(c.precision, self.device.type)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
         shape, dim = self.obs_shape, self.action_dim
 
         def critics() -> torch.nn.ModuleList:
             return torch.nn.ModuleList([Critic(shape, dim, c.net, centre) for _ in range(c.n_critics)])
 
-        self.device = resolve_device(c.device, self.owner)
         with seeded_torch(self.seed):  # built on the CPU: the same initial weights on any device
             self.actor = Actor(shape, dim, c.net, centre)
             self.critics = critics()
