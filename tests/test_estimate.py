@@ -79,3 +79,31 @@ def test_dry_run_refuses_a_bad_suite_in_one_line(tmp_path, capsys):
     assert main(["run", str(path), "--dry-run"]) == 2
     err = capsys.readouterr().err.strip()
     assert "unknown agent 'gredy'" in err and len(err.splitlines()) == 1
+
+
+def test_calibration_times_acting_and_updates_apart(tmp_path, monkeypatch):
+    """A learner's step costs acting + environment + updates_per_step x one update() call,
+    timed apart (an episode's worth of paper-CNN updates made most of a calibration); an agent
+    that does not learn costs acting and the environment alone."""
+    from harness.runner import estimate
+
+    path = tmp_path / "s.yaml"
+    path.write_text(TOY)
+    _suite, cells, _text = prepare_suite(path, seeds=[0])
+    timed = []
+    real = estimate._time_updates
+
+    def spy(agent, most, seconds=estimate.CALIBRATION_UPDATE_S):
+        s = real(agent, most, seconds)
+        timed.append((agent.__class__.__name__, s))
+        return s
+
+    monkeypatch.setattr(estimate, "_time_updates", spy)
+    by_agent = {e.cell.agent.name: e.calibration for e in estimate.calibrate(cells)}
+    assert [name for name, _ in timed] == ["DQN"]  # once: the seeds share a calibration
+    dqn, greedy = by_agent["dqn"], by_agent["greedy"]
+    assert dqn.learns and not greedy.learns
+    update_s = timed[0][1]
+    assert update_s > 0
+    assert dqn.train_step_s >= 0.5 * update_s  # 0.5 updates per step in TOY
+    assert dqn.train_step_s > dqn.eval_step_s

@@ -10,10 +10,12 @@ gradient updates they imply; and a wall time on *this* machine from a short cali
   per plan. The factors are the ratios learner / greedy in the committed 5-seed results
   (``results/reference/defaults-halifax``, ``paper-toy-sar-small``, ``paper-dmax-small``):
   0.4 - 2.8 on real maps (dqn ~1.7, ddpg and td3 ~0.7 on average), 3 - 8 on the grid world.
-* **seconds per step** — the cell's own agent (its preset, params, augmentation and the
-  suite's ``updates_per_step``) trains for ``CALIBRATION_STEPS`` steps after a warm-up past
-  ``learning_starts`` and ``random_steps`` on the real training loop: acting, the environment,
-  the augmentation and the gradient updates together. Evaluation steps cost acting plus the
+* **seconds per step** — the cell's own agent (its preset, params and augmentation) sails
+  ``CALIBRATION_STEPS`` steps after a warm-up past ``learning_starts`` and ``random_steps`` on
+  the real training loop without updates (acting, the environment, the augmentation), then
+  makes up to ``CALIBRATION_STEPS`` ``update()`` calls on the replay the warm-up filled
+  (``CALIBRATION_UPDATE_S`` seconds at most); a step costs the first plus the suite's
+  ``updates_per_step`` times the second. Evaluation steps cost acting plus the
   environment. Calibrations are shared by cells that differ only in seed and test maps.
 * **wall time** — the sum over cells for one worker, and the longest-processing-time-first
   makespan for ``jobs`` local workers or N Ray workers (each worker assumed as fast as this
@@ -36,8 +38,10 @@ from harness.suite import Cell, cell_action_type
 
 #: learner steps per plan as a multiple of greedy's, per env kind: (low, central, high)
 LEARNER_STEPS = {"nav": (0.4, 1.2, 3.0), "grid": (3.0, 5.0, 8.0)}
-#: training steps measured per calibration, after the warm-up
+#: training steps (acting + environment) and most update calls measured per calibration
 CALIBRATION_STEPS = 24
+#: the update calls of one calibration stop after this many seconds (at least 2 calls)
+CALIBRATION_UPDATE_S = 2.0
 #: greedy plans sailed to measure steps per plan
 GREEDY_PLANS = 8
 
@@ -119,6 +123,18 @@ def _step_limit(env: Any) -> float:
     return float(steps * episodes) if steps else float("inf")
 
 
+def _time_updates(agent: Any, most: int, seconds: float = CALIBRATION_UPDATE_S) -> float:
+    """Seconds per ``agent.update()`` call: the first call untimed (allocations), then up to
+    ``most`` calls or ``seconds``, whichever ends first (at least 2 calls)."""
+    if not agent.update():
+        return 0.0  # not enough stored to update (learning_starts beyond the warm-up)
+    n, t0 = 0, time.perf_counter()
+    while n < most and (n < 2 or time.perf_counter() - t0 < seconds):
+        agent.update()
+        n += 1
+    return (time.perf_counter() - t0) / n
+
+
 def calibrate(cells: Sequence[Cell], progress: Callable[[str], None] | None = None,
               steps: int = CALIBRATION_STEPS) -> list[CellEstimate]:
     """Measure every distinct cell configuration once (see the module docstring)."""
@@ -161,15 +177,23 @@ def calibrate(cells: Sequence[Cell], progress: Callable[[str], None] | None = No
             warm = max(int(getattr(cfg, "learning_starts", 0) or 0),
                        int(getattr(cfg, "random_steps", 0) or 0)) + 1
             ups = cell.train.updates_per_step
-            run(agent, env, plans=10**6, augmentation=aug, seed=1, updates_per_step=ups,
+            # acting, the environment and the augmentation per step, without updates: whole
+            # episodes (a run stops at the end of the episode that reaches max_steps), cheap
+            run(agent, env, plans=10**6, augmentation=aug, seed=1, updates_per_step=0.0,
                 max_steps=warm)
-            tr = run(agent, env, plans=10**6, augmentation=aug, seed=2, updates_per_step=ups,
-                     max_steps=steps)
+            # half-way through a run (plan_offset), past epsilon's decay: the network acts,
+            # as it does for most of a training run and in every evaluation
+            tr = run(agent, env, plans=10**6, augmentation=aug, seed=2, updates_per_step=0.0,
+                     max_steps=steps, plan_offset=10**6, total_plans=2 * 10**6)
             done = max(1, tr.steps)
+            # the updates timed on their own, on the replay the warm-up filled: an episode's
+            # worth of updates at the paper CNN's cost took most of a calibration before
+            update_s = _time_updates(agent, steps) if learns and ups > 0 else 0.0
             ratio = float(getattr(cfg, "update_ratio", 1.0) or 1.0)
             calibrations[ckey] = Calibration(
                 greedy_steps_per_plan=greedy_steps, step_limit=limit,
-                train_step_s=tr.wall_s / done, eval_step_s=(tr.act_s + tr.env_s) / done,
+                train_step_s=tr.wall_s / done + ups * update_s,
+                eval_step_s=(tr.act_s + tr.env_s) / done,
                 updates_per_step=ups * ratio, learns=learns, setup_s=setup_s,
                 env_kind="grid" if cell.env_kind == "grid" else "nav")
         out.append(CellEstimate(cell, calibrations[ckey]))
