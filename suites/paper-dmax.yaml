@@ -5,7 +5,7 @@
 # most expensive suite (days on 2 cores). Try it out with
 #     harness run suites/paper-dmax.yaml --scale 0.01
 # or run the smaller copy suites/paper-dmax-small.yaml (minutes; the committed results).
-# `--dry-run` estimate (2026-12-15, this 2-core machine, quiet, 1 thread per cell): 1 worker 58.6 days (range 19.5 days - 143.1 days); Ray, 32 workers 2.4 days (range 19.2 h - 6.0 days).
+# `--dry-run` estimate (2026-12-15, a quiet 2-core Intel Xeon, 1 thread per cell; an AVX2-only CPU is ~5x slower): 1 worker 58.6 days (range 19.5 days - 143.1 days); Ray, 32 workers 2.4 days (range 19.2 h - 6.0 days).
 name: paper-dmax
 seeds: [0, 1, 2, 3, 4]  # at least 5: one seed is never a result (IQM + bootstrap CI over them)
 agents:

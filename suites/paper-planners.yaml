@@ -4,7 +4,7 @@
 # Try it out with
 #     harness run suites/paper-planners.yaml --scale 0.01
 # or run the smaller copy suites/paper-planners-small.yaml (minutes; the committed results).
-# `--dry-run` estimate (2026-12-15, this 2-core machine, quiet, 1 thread per cell): 1 worker 17.0 days (range 5.7 days - 42.5 days); Ray, 32 workers 16.5 h (range 5.5 h - 41.2 h).
+# `--dry-run` estimate (2026-12-15, a quiet 2-core Intel Xeon, 1 thread per cell; an AVX2-only CPU is ~5x slower): 1 worker 17.0 days (range 5.7 days - 42.5 days); Ray, 32 workers 16.5 h (range 5.5 h - 41.2 h).
 name: paper-planners
 seeds: [0, 1, 2, 3, 4]  # at least 5: one seed is never a result (IQM + bootstrap CI over them)
 agents:

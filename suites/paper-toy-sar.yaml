@@ -9,7 +9,7 @@
 # or run the smaller copy suites/paper-toy-sar-small.yaml (~10 minutes, the committed results).
 # DQN with its defaults (the `default` preset's grid row, whose update_ratio 0.5 halves the
 # suite's one update per step); the paper does not give its toy-experiment hyper-parameters.
-# `--dry-run` estimate (2026-12-15, this 2-core machine, quiet, 1 thread per cell): 1 worker 3.6 days (range 2.2 days - 5.8 days); Ray, 32 workers 6.6 h (range 4.0 h - 10.6 h).
+# `--dry-run` estimate (2026-12-15, a quiet 2-core Intel Xeon, 1 thread per cell; an AVX2-only CPU is ~5x slower): 1 worker 3.6 days (range 2.2 days - 5.8 days); Ray, 32 workers 6.6 h (range 4.0 h - 10.6 h).
 name: paper-toy-sar
 seeds: [0, 1, 2, 3, 4]
 agents:
