@@ -57,6 +57,7 @@ from harness.agent_config import (
     preset_names,
     preset_values,
     view_centre,
+    view_planes,
 )
 from harness.agent_spec import DEFAULT_GOAL_VALUE, DEFAULT_PAD_VALUE, Agent, EnvSpec, action_type_of
 from harness.agent_torch import (
@@ -84,7 +85,7 @@ __all__ = [
     "Agent", "EnvSpec", "action_type_of", "DEFAULT_GOAL_VALUE", "DEFAULT_PAD_VALUE",
     # configuration (harness.agent_config)
     "AgentConfig", "hp", "build_config", "config_fields", "check_range", "check_choice",
-    "CENTRE_CHOICES", "view_centre", "FAMILIES", "DEFAULT_PRESET", "PRESET_ALIASES",
+    "CENTRE_CHOICES", "view_centre", "view_planes", "FAMILIES", "DEFAULT_PRESET", "PRESET_ALIASES",
     "HyperparameterTable", "env_family", "preset_names", "preset_values",
     # torch settings (harness.agent_torch)
     "linear_schedule", "cpu_flags", "cpu_has_fast_bf16", "PRECISIONS", "resolve_precision",

@@ -55,6 +55,17 @@ def view_centre(spec: EnvSpec, mode: str, owner: str = "agent") -> tuple[int, in
     return spec.agent_value, spec.pad_value
 
 
+def view_planes(spec: EnvSpec, on: bool, owner: str = "agent") -> tuple[int, ...]:
+    """The pixel values that get a binary input plane (:class:`harness.nets.ValuePlanes`):
+    walls / land (``spec.pad_value``) and the goal (``spec.goal_value``), or none."""
+    if not on:
+        return ()
+    if spec.goal_channel != 0:
+        raise ConfigError(f"{owner}: value_planes=True reads the goal from channel 0, but this "
+                          f"view has it in channel {spec.goal_channel}; set value_planes=False")
+    return spec.pad_value, spec.goal_value
+
+
 # -- presets: per-family hyper-parameter tables ------------------------------------------
 
 #: map families an agent may be built for: ``grid`` (GridWorld-v0, the 10 x 10 toy maps: the

@@ -81,20 +81,43 @@ class CentreOnAgent(nn.Module):
         return padded[bi, :, rows, cols].permute(0, 3, 1, 2)
 
 
-def trunk_input_shape(obs_shape: Sequence[int], centre: tuple[int, int] | None) -> tuple[int, ...]:
+def trunk_input_shape(obs_shape: Sequence[int], centre: tuple[int, int] | None,
+                      planes: Sequence[int] = ()) -> tuple[int, ...]:
     c, h, w = (int(s) for s in obs_shape)
+    c += len(planes)
     return (c, 2 * h - 1, 2 * w - 1) if centre is not None else (c, h, w)
+
+
+class ValuePlanes(nn.Module):
+    """``(B, C, H, W)`` view -> ``(B, len(values), H, W)`` float: one binary plane per value of
+    channel 0 (``x[:, 0] == v``), for :class:`ConvTrunk` to append to the scaled view.
+
+    A one-hot reading of a view that codes walls, agent and target as grey levels: a
+    convolution tells the target (255) from a wall (128) at once instead of learning a
+    threshold first. Quarter turns commute with it, so SAR and D4 stay exact. Takes uint8
+    views, or float views already scaled to [0, 1].
+    """
+
+    def __init__(self, values: Sequence[int]):
+        super().__init__()
+        self.values = tuple(int(v) for v in values)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        raw = x[:, :1] if x.dtype == torch.uint8 else (x[:, :1] * 255.0).round()
+        return torch.cat([(raw == v) for v in self.values], dim=1).to(torch.float32)
 
 
 class ConvTrunk(nn.Module):
     """uint8 (B, C, H, W) -> float features (B, F); ``centre=(agent_value, pad_value)``
-    re-centres the view on the agent first (:class:`CentreOnAgent`)."""
+    re-centres the view on the agent first (:class:`CentreOnAgent`); ``planes`` adds a
+    binary plane per pixel value (:class:`ValuePlanes`)."""
 
     def __init__(self, obs_shape: Sequence[int], kind: str,
-                 centre: tuple[int, int] | None = None):
+                 centre: tuple[int, int] | None = None, planes: Sequence[int] = ()):
         super().__init__()
         self.centre = CentreOnAgent(obs_shape, *centre) if centre is not None else None
-        shape = trunk_input_shape(obs_shape, centre)
+        self.planes = ValuePlanes(planes) if planes else None
+        shape = trunk_input_shape(obs_shape, centre, planes)
         c = shape[0]
         if kind == "paper":
             self.convs = nn.Sequential(
@@ -114,8 +137,11 @@ class ConvTrunk(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if self.centre is not None:
             x = self.centre(x)
+        planes = self.planes(x) if self.planes is not None else None
         if x.dtype == torch.uint8:
             x = x.to(torch.float32).mul_(1.0 / 255.0)
+        if planes is not None:
+            x = torch.cat([x, planes.to(x.dtype)], dim=1)
         return self.convs(x)
 
 
@@ -141,10 +167,11 @@ class QNetwork(nn.Module):
     """
 
     def __init__(self, obs_shape: Sequence[int], n_actions: int, net: str = "auto",
-                 centre: tuple[int, int] | None = None, dueling: bool = False):
+                 centre: tuple[int, int] | None = None, dueling: bool = False,
+                 planes: Sequence[int] = ()):
         super().__init__()
         kind = resolve_net(net, trunk_input_shape(obs_shape, centre))
-        self.trunk = ConvTrunk(obs_shape, kind, centre)
+        self.trunk = ConvTrunk(obs_shape, kind, centre, planes)
         self.dueling = dueling
         self.head = mlp(self.trunk.out_dim, _dense(kind), n_actions + int(dueling))
 

@@ -197,6 +197,9 @@ def differences(agent_name: str, config: Any) -> list[str]:
             out.append("the built-in dqn has a dueling head; SB3 DQN has none")
         if c.n_step > 1:
             out.append("the built-in dqn uses n-step returns; SB3 DQN is one-step")
+        if getattr(c, "value_planes", False):
+            out.append("the built-in dqn reads binary wall / goal input planes (value_planes); "
+                       "the SB3 model here gets the grey-level view only")
         out.append("SB3 acts uniformly at random for its first learning_starts steps (epsilon is 1 there anyway)")
     else:
         out.append("SB3's twin critics share one conv trunk (ContinuousCritic); the built-in td3 gives "

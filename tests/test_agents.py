@@ -398,6 +398,40 @@ def test_centre_on_agent_commutes_with_rotations_and_mirrors():
     assert (o[:9] == 128).all() and (o[:, :9] == 128).all() and (o[9:, 9:] != 128).all()
 
 
+def test_value_planes_mark_walls_and_goal_and_commute_with_rotations():
+    from harness.augment import transform_obs
+    from harness.nets import ValuePlanes
+
+    rng = np.random.default_rng(1)
+    obs = rng.choice([0, 128, 192, 255], size=(4, 1, 7, 7)).astype(np.uint8)
+    planes = ValuePlanes((128, 255))
+    out = planes(torch.from_numpy(obs)).numpy()
+    assert out.shape == (4, 2, 7, 7)
+    np.testing.assert_array_equal(out[:, 0], obs[:, 0] == 128)
+    np.testing.assert_array_equal(out[:, 1], obs[:, 0] == 255)
+    scaled = torch.from_numpy(obs).float() / 255.0  # a float view reads the same
+    np.testing.assert_array_equal(planes(scaled).numpy(), out)
+    for sym in [(False, 1), (True, 2)]:
+        turned = planes(torch.from_numpy(transform_obs(obs, sym))).numpy()
+        np.testing.assert_array_equal(turned, transform_obs(out, sym))
+
+
+def test_dqn_value_planes_widen_the_first_conv_and_need_the_goal_in_channel_0():
+    env = GridWorldEnv(map="toy-horizontal")
+    obs, _ = env.reset(seed=0)
+    planes = make_agent("dqn", env, seed=0)  # the grid row turns them on
+    plain = make_agent("dqn", env, seed=0, value_planes=False)
+    paper = make_agent("dqn", env, seed=0, preset="paper")
+    assert planes.config.value_planes and not paper.config.value_planes
+    assert plain.q.trunk.convs[0].in_channels == 1 and planes.q.trunk.convs[0].in_channels == 3
+    assert paper.q.trunk.planes is None
+    assert planes.q.trunk.planes.values == (128, 255) and planes.act(obs) in range(4)
+    spec = EnvSpec(action_type="discrete", goal_channel=2)
+    with pytest.raises(ConfigError, match="value_planes=True reads the goal from channel 0"):
+        get_registry().create("agent", "dqn", observation_space=spaces.Box(0, 255, (3, 51, 51), np.uint8),
+                              action_space=spaces.Discrete(8), env_spec=spec, value_planes=True)
+
+
 def _flushed() -> bool:
     return (torch.tensor([1e-40]) * 1.0).item() == 0.0  # a subnormal float32, flushed or not
 
@@ -459,7 +493,7 @@ def test_avoid_steers_clear_of_where_a_moving_vessel_is_going(motion_steps, bloc
 
     from harness.agent import EnvSpec
     from harness.envs.nav_settings import ACTION_DIRECTIONS
-    from plugins.agents.avoid import Avoid
+    from harness_plugins.agents.avoid import Avoid
 
     n = 21
     obs = np.zeros((2, n, n), np.uint8)

@@ -130,7 +130,7 @@ def test_bf16_keeps_hard_copied_targets_in_bf16(name, tmp_path):
     assert all(p.dtype == torch.float32 for p in online.parameters())
     from harness.training import train
 
-    train(agent, env, plans=3, seed=0)
+    train(agent, env, plans=8, seed=0)  # enough transitions for learning_starts whatever the policy
     assert agent.updates > 0
     assert all(p.dtype == want for t in targets for p in t.parameters())
     agent.save(tmp_path / "a.pt")

@@ -53,9 +53,9 @@ def train_keep_best(agent, env, test_env, batches: int, plans: int, augmentation
 # -- grid world ---------------------------------------------------------------------------
 #: dqn with its *defaults*: the `default` preset's grid row (harness_plugins.agents.dqn:
 #: adam 2e-3, no L2, batch 64, dueling + double, target copy every 50 updates, epsilon over
-#: 0.2 of the run to 0.05, update_ratio 0.5), so one update per step here is half an update per
-#: environment step. More plans with fewer updates per step beat more updates on fewer plans
-#: on the grid (measured: 94 % at 1,200 plans x 0.5 updates per step against 60 % at 400 x 2).
+#: 0.3 of the run to 0.05, update_ratio 0.5, binary wall/goal input planes), so one update per
+#: step here is half an update per environment step. More plans with fewer updates per step
+#: beat more updates on fewer plans on the grid (measured: 94 % at 1,200 plans x 0.5 updates per step against 60 % at 400 x 2).
 GRID_BATCHES = 4
 GRID_PLANS = 400  # per batch
 GRID_UPS = 1.0  # x update_ratio 0.5: about 10,500 updates, ~80 s on one core (idle machine)

@@ -134,6 +134,8 @@ def test_sb3_mirrors_the_default_preset_of_the_env_family(discrete_env, continuo
     assert (model.exploration_fraction, model.exploration_final_eps) == (cfg.eps_fraction, cfg.eps_end)
     diffs = " ".join(hsb3.differences("dqn", cfg))
     assert "dueling" in diffs and "Double DQN" in diffs and "L2" not in diffs
+    assert "value_planes" in diffs  # the grid row's input planes have no SB3 counterpart here
+    assert "value_planes" not in " ".join(hsb3.differences("dqn", make_agent("dqn", discrete_env).config))
     # nav rows; --hp overrides reach both sides
     assert hsb3.sb3_dqn(discrete_env, seed=0, hyperparams={"update_ratio": 2.0}).gradient_steps == 2
     assert "update_ratio 1.5" in " ".join(hsb3.differences("dqn", make_agent(

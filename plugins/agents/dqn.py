@@ -38,6 +38,7 @@ from harness.agent import (
     store_target_in,
     to_device,
     view_centre,
+    view_planes,
 )
 from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
 from harness.replay import DEFAULT_CAPACITY, ReplayBuffer, n_step_transitions
@@ -46,12 +47,15 @@ from harness.replay import DEFAULT_CAPACITY, ReplayBuffer, n_step_transitions
 #: change it only with a measurement over seeds (docs/agents.md, "Defaults per map family").
 HYPERPARAMETERS: HyperparameterTable = {
     "default": {
-        # GridWorld-v0 (10 x 10 toy maps): the settings that learned the grid (docs/agents.md);
-        # epsilon over half the run (was 0.2): on resampled layouts, 2 x 400 plans, seeds 0-2,
-        # horizontal RATD 32/45/44.5 % against 13.5/27/28 % (docs/agents.md, "Measured")
+        # GridWorld-v0 (10 x 10 toy maps): the settings that learned the grid (docs/agents.md,
+        # "Measured"). Binary wall/goal input planes (2026-12-21): on resampled layouts,
+        # 2 x 400 plans, seeds 0-2, horizontal RATD 70.5/66/67 % against 9.5/5/20.5 % (the grey
+        # levels alone: the policy did not see the target); epsilon over 0.3 of the run with
+        # them 73.5/79.5/69 % (3 unpaired seeds: a little ahead, not decided; over half the run
+        # had helped without them: 32/45/44.5 against 13.5/27/28 % at 0.2, 2026-12-15).
         "grid": dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True,
-                     double_dqn=True, target_update_interval=50, eps_fraction=0.5,
-                     eps_end=0.05, update_ratio=0.5),
+                     double_dqn=True, target_update_interval=50, eps_fraction=0.3,
+                     eps_end=0.05, update_ratio=0.5, value_planes=True),
         # VesselNav-v0 on real maps (51 x 51 local view). Adam + no L2 + dueling/double +
         # epsilon over 0.2 of the run came from a short search on Halifax, 2 x 100 plans,
         # 1 update per step (docs/agents.md, "Defaults per map family"). lr 1e-3 (was 1e-4)
@@ -88,6 +92,7 @@ class DQNConfig(AgentConfig):
     dueling: bool = hp(False, "dueling head: Q = V + A - mean(A) (Wang et al. 2016)")
     loss: str = hp("mse", "'mse' (the paper's squared TD error) or 'huber'")
     max_grad_norm: float = hp(0.0, "clip the gradient norm to this (0: no clipping)")
+    value_planes: bool = hp(False, "add binary input planes for the wall/land and the goal pixel values (one-hot inputs) beside the grey-level view")
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
     flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast; fast on AMX/AVX512-BF16 CPUs) or 'auto'")
@@ -127,9 +132,10 @@ class DQN(FlushDenormals, BaseAgent):
         self.device = resolve_device(c.device, self.owner)
         self.precision = resolve_precision(c.precision, self.device.type)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
+        planes = view_planes(self.env_spec, c.value_planes, self.owner)
         with seeded_torch(self.seed):  # built on the CPU: the same initial weights on any device
-            self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)
-            self.q_target = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling)
+            self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling, planes)
+            self.q_target = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling, planes)
         self.q.to(self.device)
         self.q_target.to(self.device)
         hard_update(self.q_target, self.q)
