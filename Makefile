@@ -8,6 +8,8 @@ SUITE ?= suites/quick.yaml
 JOBS ?=
 SCALE ?=
 OUT ?=
+# test workers (pytest-xdist): one per core, one torch thread each (tests/conftest.py)
+TEST_WORKERS ?= auto
 
 .PHONY: setup quick report run test lint bench bench-check bench-baseline bench-device compare-sb3 clean help
 
@@ -43,7 +45,7 @@ report: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest -q --durations=10
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup --durations=10
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

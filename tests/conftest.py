@@ -12,6 +12,18 @@ SHARED = Path(os.environ.get("HARNESS_SHARED", REPO_ROOT.parent / "shared"))
 REFERENCE_DATA = SHARED / "reference-data"
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Under pytest-xdist (``make test`` runs ``-n 2`` on 2 cores) each worker keeps to one
+    thread, and so do the processes it starts: two workers of two threads each on two cores
+    run slower than one worker, since torch's threads spin against each other."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+            os.environ[var] = "1"
+        import torch
+
+        torch.set_num_threads(1)
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _isolated_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
     """Every test session gets its own cache directory (maps, planner tables)."""

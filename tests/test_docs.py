@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from filelock import FileLock
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("HARNESS_SHARED", REPO.parent / "shared"))
@@ -201,9 +202,10 @@ def _venv_up_to_date() -> None:
     scripts whose ``#!`` names the temporary folder. Bring it up to date here, by its path."""
     if shutil.which("make") is None or not (REPO / ".venv" / ".installed").exists():
         return
-    stale = subprocess.run(["make", "-q", "setup"], cwd=REPO, capture_output=True, timeout=60)
-    if stale.returncode != 0:
-        subprocess.run(["make", "-s", "setup"], cwd=REPO, check=True, timeout=1800)
+    with FileLock(str(REPO / ".venv" / ".harness-docs-setup.lock"), timeout=1800):  # xdist workers
+        stale = subprocess.run(["make", "-q", "setup"], cwd=REPO, capture_output=True, timeout=60)
+        if stale.returncode != 0:
+            subprocess.run(["make", "-s", "setup"], cwd=REPO, check=True, timeout=1800)
 
 
 @pytest.fixture(scope="module")
@@ -231,9 +233,15 @@ def test_blocks_were_found() -> None:
             assert len(b.skip) >= 10, f"{b.id}: a skip needs a reason (# docs-test: skip — why)"
 
 
-@pytest.mark.parametrize("block", BLOCKS, ids=[b.id for b in BLOCKS])
+@pytest.mark.parametrize("block", [  # one xdist worker per page: its blocks share one namespace
+    pytest.param(b, id=b.id, marks=pytest.mark.xdist_group(f"docs-{b.page.name}")) for b in BLOCKS])
 def test_doc_block_runs(block: Block, docs_root: Path) -> None:
     _run(block, docs_root)
+    if block is [b for b in BLOCKS if b.page == block.page][-1] and _STATUS_BEFORE is not None:
+        # each page's last block checks the checkout too: under xdist the final check below
+        # can run on another worker before this page's blocks have
+        after = _git_status()
+        assert after == _STATUS_BEFORE, f"{block.page.name}'s blocks changed the checkout:\n{after}"
 
 
 # -- figures stated in prose, checked against the code -------------------------------------------

@@ -20,7 +20,8 @@ from harness.agent import make_agent
 from harness.envs.grid_world import GridWorldEnv
 from harness.training import evaluate, train
 
-pytestmark = pytest.mark.slow
+#: one xdist worker runs the module: its module-scoped trained agents are shared by tests
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("learning")]
 
 
 @pytest.fixture(autouse=True, scope="module")
