@@ -3,7 +3,8 @@
 ``net="paper"``: the original VNPLV/CVN CNN — conv 32@4x4/2 -> 64@4x4/2 -> 64@3x3/2 ->
 64@2x2/1 -> dense 1024 -> 256 -> 128 -> 32 -> outputs, ReLU (needs H, W >= 26; 51 x 51 gives
 1,024 flattened features). ``net="small"``: conv 16@3x3/2 -> 32@3x3/2 (padding 1) -> dense 256 ->
-outputs, for tiny grids (GridWorld 10 x 10) where the paper CNN cannot run (0.66 MFLOP
+outputs (``"small-s1"``: the first conv at stride 1, so the cells next to the agent keep
+their own features), for tiny grids (GridWorld 10 x 10) where the paper CNN cannot run (0.66 MFLOP
 per 19 x 19 view; the paper CNN: 13.6 MFLOP per 51 x 51 view).
 
 Views that are not centred on the agent (GridWorld shows the whole grid) can be
@@ -32,14 +33,14 @@ from torch import nn
 
 from harness.errors import ConfigError
 
-NET_CHOICES = ("auto", "paper", "small")
+NET_CHOICES = ("auto", "paper", "small", "small-s1")
 
 PAPER_DENSE = (1024, 256, 128, 32)
 SMALL_DENSE = (256,)
 
 
 def resolve_net(net: str, obs_shape: Sequence[int]) -> str:
-    """``"paper"`` or ``"small"`` for ``net`` and a (C, H, W) observation shape."""
+    """``"paper"``, ``"small"`` or ``"small-s1"`` for ``net`` and a (C, H, W) observation shape."""
     if net not in NET_CHOICES:
         raise ConfigError(f"net must be one of {', '.join(NET_CHOICES)}, got {net!r}")
     if len(obs_shape) != 3:
@@ -128,7 +129,7 @@ class ConvTrunk(nn.Module):
                 nn.Flatten())
         else:
             self.convs = nn.Sequential(
-                nn.Conv2d(c, 16, 3, stride=2, padding=1), nn.ReLU(),
+                nn.Conv2d(c, 16, 3, stride=1 if kind == "small-s1" else 2, padding=1), nn.ReLU(),
                 nn.Conv2d(16, 32, 3, stride=2, padding=1), nn.ReLU(),
                 nn.Flatten())
         with torch.no_grad():

@@ -172,6 +172,16 @@ def test_paper_cnn_shape_and_cost():
     assert 12e6 < flops < 15e6
 
 
+def test_small_s1_keeps_the_first_conv_at_full_resolution():
+    # re-centred 10 x 10 grid view: 19 x 19; "small" halves it twice (5 x 5), "small-s1" once
+    fine, coarse = QNetwork((1, 10, 10), 4, "small-s1", (192, 128)), QNetwork((1, 10, 10), 4, "small", (192, 128))
+    assert [m.stride[0] for m in fine.trunk.convs if isinstance(m, torch.nn.Conv2d)] == [1, 2]
+    assert (fine.trunk.out_dim, coarse.trunk.out_dim) == (32 * 10 * 10, 32 * 5 * 5)
+    assert fine(torch.zeros(2, 1, 10, 10, dtype=torch.uint8)).shape == (2, 4)
+    with pytest.raises(ConfigError, match="net must be one of auto, paper, small, small-s1"):
+        resolve_net("tiny", (1, 10, 10))
+
+
 def test_epsilon_schedule_over_the_first_half():
     agent = build("dqn", preset="paper")  # the paper: 1.0 -> 0.1 over the first half
     eps = []

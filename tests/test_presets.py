@@ -47,8 +47,8 @@ def test_grid_defaults_are_the_table_and_params_override():
     c = a.config
     assert (c.optimizer, c.lr, c.l2, c.batch_size, c.dueling, c.double_dqn) == \
         ("adam", 2e-3, 0.0, 64, True, True)
-    assert (c.target_update_interval, c.eps_fraction, c.eps_end, c.update_ratio, c.value_planes) == \
-        (50, 0.3, 0.05, 0.5, True)
+    assert (c.target_update_interval, c.eps_fraction, c.eps_end, c.update_ratio, c.value_planes, c.gamma) == \
+        (50, 0.3, 0.05, 0.5, True, 0.85)
     b = make_agent("dqn", grid, lr=1e-3)  # params win over the table
     assert b.config.lr == 1e-3 and b.config.optimizer == "adam"
     p = make_agent("dqn", grid, preset="paper")  # the paper's values, by name

@@ -53,9 +53,12 @@ HYPERPARAMETERS: HyperparameterTable = {
         # levels alone: the policy did not see the target); epsilon over 0.3 of the run with
         # them 73.5/79.5/69 % (3 unpaired seeds: a little ahead, not decided; over half the run
         # had helped without them: 32/45/44.5 against 13.5/27/28 % at 0.2, 2026-12-15).
+        # gamma 0.85 (the paper's 0.95 elsewhere; 2026-12-21): 5 seeds 86.5/79/79/82/86 %
+        # (IQM 82.3) against 72.5/74.5/66/59/68 (68.8) at 0.95; 0.99 gave 25/30.5/0
+        # (docs/agents.md, "The grid row's discount factor").
         "grid": dict(optimizer="adam", lr=2e-3, l2=0.0, batch_size=64, dueling=True,
                      double_dqn=True, target_update_interval=50, eps_fraction=0.3,
-                     eps_end=0.05, update_ratio=0.5, value_planes=True),
+                     eps_end=0.05, update_ratio=0.5, value_planes=True, gamma=0.85),
         # VesselNav-v0 on real maps (51 x 51 local view). Adam + no L2 + dueling/double +
         # epsilon over 0.2 of the run came from a short search on Halifax, 2 x 100 plans,
         # 1 update per step (docs/agents.md, "Defaults per map family"). lr 1e-3 (was 1e-4)
@@ -72,7 +75,7 @@ HYPERPARAMETERS: HyperparameterTable = {
 
 @dataclass
 class DQNConfig(AgentConfig):
-    net: str = hp("auto", "network: 'paper' (original CNN), 'small' (tiny grids), 'auto' (paper if H, W >= 36)")
+    net: str = hp("auto", "network: 'paper' (original CNN), 'small' (tiny grids), 'small-s1' (small with a stride-1 first conv), 'auto' (paper if H, W >= 36)")
     gamma: float = hp(0.95, "discount factor (original code)")
     n_step: int = hp(1, "n-step returns within each episode (1: one-step Q-learning, the paper)")
     optimizer: str = hp("rmsprop", "'rmsprop' (the original) or 'adam'")

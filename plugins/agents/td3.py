@@ -74,7 +74,7 @@ HYPERPARAMETERS: HyperparameterTable = {
 
 @dataclass
 class TD3Config(AgentConfig):
-    net: str = hp("auto", "network: 'paper', 'small' or 'auto' (paper if H, W >= 36)")
+    net: str = hp("auto", "network: 'paper', 'small', 'small-s1' (stride-1 first conv) or 'auto' (paper if H, W >= 36)")
     gamma: float = hp(0.95, "discount factor (as dqn/ddpg)")
     actor_lr: float = hp(1e-4, "Adam learning rate of the actor")
     critic_lr: float = hp(1e-3, "Adam learning rate of the critic(s)")
