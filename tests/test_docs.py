@@ -304,7 +304,18 @@ FIGURES = [
                     _summary_ratd("paper-generalization-small", "A2", "sar", "halifax")), 0.05),
     Figure("README.md", r"([\d.]+) % vs ([\d.]+) % without, [\d.]+ % with HER",
            lambda: (_mean_vertical("sar"), _mean_vertical("none")), 0.05),
+    Figure("README.md", r"IQM ([\d.]+) % in `defaults-grid`",
+           lambda: _summary_iqm("defaults-grid", "dqn", "none", "toy-horizontal"), 0.05),
 ]
+
+
+def _summary_iqm(suite: str, label: str, aug: str, test_map: str) -> float:
+    import pandas as pd
+
+    df = pd.read_csv(REPO / "results" / "reference" / suite / "summary.csv")
+    part = df[(df["label"] == label) & (df["augmentation"] == aug) & (df["test_map"] == test_map)]
+    assert len(part) == 1, part
+    return float(part["ratd_iqm"].iloc[0])
 
 
 def _mean_vertical(aug: str) -> float:
