@@ -269,7 +269,8 @@ def _figure_plans() -> dict[str, Any]:
     return out
 
 
-def _summary_ratd(folder: str, label: str, augmentation: str, test_map: str, **where: Any) -> float:
+def _summary_ratd(folder: str, label: str, augmentation: str, test_map: str,
+                  column: str = "ratd_mean", **where: Any) -> float:
     import pandas as pd
 
     df = pd.read_csv(REPO / "results" / "reference" / folder / "summary.csv")
@@ -277,7 +278,7 @@ def _summary_ratd(folder: str, label: str, augmentation: str, test_map: str, **w
     for k, v in where.items():
         m &= df[k] == v
     assert m.sum() == 1, f"{folder}: {m.sum()} summary rows for {label}/{augmentation}/{test_map} {where}"
-    return float(df.loc[m, "ratd_mean"].iloc[0])
+    return float(df.loc[m, column].iloc[0])
 
 
 @dataclass
@@ -305,17 +306,8 @@ FIGURES = [
     Figure("README.md", r"([\d.]+) % vs ([\d.]+) % without, [\d.]+ % with HER",
            lambda: (_mean_vertical("sar"), _mean_vertical("none")), 0.05),
     Figure("README.md", r"IQM ([\d.]+) % in `defaults-grid`",
-           lambda: _summary_iqm("defaults-grid", "dqn", "none", "toy-horizontal"), 0.05),
+           lambda: _summary_ratd("defaults-grid", "dqn", "none", "toy-horizontal", "ratd_iqm"), 0.05),
 ]
-
-
-def _summary_iqm(suite: str, label: str, aug: str, test_map: str) -> float:
-    import pandas as pd
-
-    df = pd.read_csv(REPO / "results" / "reference" / suite / "summary.csv")
-    part = df[(df["label"] == label) & (df["augmentation"] == aug) & (df["test_map"] == test_map)]
-    assert len(part) == 1, part
-    return float(part["ratd_iqm"].iloc[0])
 
 
 def _mean_vertical(aug: str) -> float:
