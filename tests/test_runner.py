@@ -175,13 +175,72 @@ def test_resume_keeps_results_written_before_n_envs_existed(tmp_path):
     assert summary.ran == [] and len(summary.skipped) == 4
 
 
+LEARNER = TOY.replace("{name: random}", "{name: dqn, params: {net: small, learning_starts: 16}}")
+
+
+def test_resume_reruns_cells_whose_agent_defaults_changed_and_keeps_their_old_results(
+        tmp_path, monkeypatch, capsys):
+    """A user who pulls new defaults and resumes gets no mix of old and new hyper-parameters:
+    the cells that ran with the old preset row are rerun, their old folders kept aside."""
+    from harness.registry import get_registry
+
+    out = tmp_path / "out"
+    path = _suite(tmp_path, LEARNER)
+    run_suite(path, out_dir=out, jobs=1, progress=False)
+    dqn_results = sorted((out / "cells").glob("dqn*/result.json"))
+    old = {p.parent.name: p.read_text() for p in dqn_results}
+    assert json.loads(dqn_results[0].read_text())["hyperparameters"]["family"] == "grid"
+    cls = get_registry().get("agent", "dqn")
+    table = {k: {f: dict(v) for f, v in fams.items()} for k, fams in cls.hyperparameter_table.items()}
+    table["default"]["grid"]["gamma"] = 0.5
+    monkeypatch.setattr(cls, "hyperparameter_table", table)
+    summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=True)
+    assert sorted(summary.ran) == sorted(old) and len(summary.skipped) == 2  # greedy kept
+    assert [why for _, why in summary.rerun_changed] == ["gamma 0.85 -> 0.5"] * 2
+    assert "2 finished cell(s) ran with other hyper-parameters" in capsys.readouterr().out
+    for name, text in old.items():
+        assert (out / "superseded" / name / "result.json").read_text() == text
+        rerun = json.loads((out / "cells" / name / "result.json").read_text())
+        assert rerun["hyperparameters"]["values"]["gamma"] == 0.5
+    assert len(pd.read_csv(out / "leaderboard.csv")) == 8  # the superseded cells are not in it
+    again = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False)
+    assert again.ran == [] and again.rerun_changed == []
+
+
+def test_resume_keeps_cells_whose_result_lacks_a_field_added_at_its_default(tmp_path):
+    """A Config field added later counts as having run at its default (value_planes=False
+    here keeps the cell; True, what the grid row sets, does not)."""
+    out = tmp_path / "out"
+    path = _suite(tmp_path, LEARNER.replace("learning_starts: 16", "learning_starts: 16, value_planes: false"))
+    run_suite(path, out_dir=out, jobs=1, progress=False)
+    for p in (out / "cells").glob("dqn*/result.json"):
+        res = json.loads(p.read_text())
+        del res["hyperparameters"]["values"]["value_planes"]
+        p.write_text(json.dumps(res))
+    summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False)
+    assert summary.ran == [] and len(summary.skipped) == 4
+    for p in (out / "cells").glob("dqn*/result.json"):  # results with nothing recorded: kept
+        res = json.loads(p.read_text())
+        del res["hyperparameters"]
+        p.write_text(json.dumps(res))
+    assert run_suite(path, out_dir=out, resume=True, jobs=1, progress=False).ran == []
+    path.write_text(LEARNER)  # the same cells with the grid row's value_planes=True
+    out2 = tmp_path / "out2"
+    run_suite(path, out_dir=out2, jobs=1, progress=False)
+    for p in (out2 / "cells").glob("dqn*/result.json"):
+        res = json.loads(p.read_text())
+        del res["hyperparameters"]["values"]["value_planes"]
+        p.write_text(json.dumps(res))
+    summary = run_suite(path, out_dir=out2, resume=True, jobs=1, progress=False)
+    assert [why for _, why in summary.rerun_changed] == ["value_planes False -> True"] * 2
+
+
 def test_results_do_not_depend_on_jobs_and_record_the_thread_count(tmp_path):
     """A learning agent's cells give the same leaderboard in this process (--jobs 1) and in
     worker processes (--jobs 2): the thread count is 1 either way unless given."""
     import torch
 
-    suite = TOY.replace("{name: random}", "{name: dqn, params: {net: small, learning_starts: 16}}")
-    path = _suite(tmp_path, suite)
+    path = _suite(tmp_path, LEARNER)
     one, two = tmp_path / "one", tmp_path / "two"
     before = torch.get_num_threads()
     torch.set_num_threads(2)  # what torch picks by itself on a 2-core machine

@@ -105,6 +105,9 @@ def run(args: argparse.Namespace) -> int:
     print(format_board(board))
     print(f"\n{len(summary.ran)} cell(s) run, {len(summary.skipped)} kept, {len(summary.failed)} failed "
           f"in {summary.wall_s:.0f} s; results in {summary.out_dir}/ (leaderboard.csv, summary.csv)")
+    if summary.rerun_changed:
+        print(f"{len(summary.rerun_changed)} of the cells run had finished with other hyper-parameters; "
+              f"their old results are in {summary.out_dir}/superseded/")
     if summary.failed:
         print("failed cells (traceback in their result.json; rerun with --resume):", file=sys.stderr)
         for name in summary.failed:

@@ -255,13 +255,16 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
 
 
 def agent_hyperparameters(agent: Any) -> dict[str, Any]:
-    """The values the agent actually ran with (defaults and preset resolved), the preset and
-    the device its networks ran on (``device: auto`` resolved)."""
+    """The values the agent actually ran with (defaults and preset resolved), the preset, the
+    map family whose preset row applied and the device its networks ran on (``device: auto``
+    resolved)."""
     import dataclasses
 
     cfg = getattr(agent, "config", None)
     values = dataclasses.asdict(cfg) if dataclasses.is_dataclass(cfg) else {}
     out = {"preset": getattr(agent, "preset", None), "values": values}
+    if getattr(agent, "family", None) is not None:  # the map family whose preset row applied
+        out["family"] = agent.family
     if getattr(agent, "device", None) is not None:
         out["device"] = str(agent.device)
     return out

@@ -26,6 +26,8 @@ from harness.suite import Cell, EvaluateSpec, Suite, TrainSpec, expand, load_sui
 LOCK_NAME = ".harness.lock"
 #: a file of this name marks a folder of committed reference results: no command writes there
 REFERENCE_MARKER = ".reference"
+#: where ``--resume`` moves finished cells whose agent now resolves to other hyper-parameters
+SUPERSEDED = "superseded"
 
 
 @dataclass
@@ -34,6 +36,9 @@ class RunSummary:
     ran: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     failed: list[str] = field(default_factory=list)
+    #: finished cells that ``resume`` reruns because their agent now resolves to other
+    #: hyper-parameters (a changed preset table or Config default): ``(dirname, what changed)``
+    rerun_changed: list[tuple[str, str]] = field(default_factory=list)
     wall_s: float = 0.0
 
     @property
@@ -46,7 +51,19 @@ def fingerprint(text: str) -> str:
 
 
 def cell_status(out_dir: Path, cell: Cell) -> str | None:
-    """``"ok"``, ``"failed"`` or ``None`` (missing / unreadable: to be run)."""
+    """``"ok"``, ``"failed"`` or ``None`` (missing / unreadable / not this run's: to be run)."""
+    res = _read_result(out_dir, cell)
+    if res is None:
+        return None
+    cfg = res.get("config", {})
+    if res.get("status") == "ok" and (_budget(TrainSpec, cfg.get("train")) != cell.train
+                                      or _budget(EvaluateSpec, cfg.get("evaluate")) != cell.evaluate
+                                      or changed_hyperparameters(res, cell) is not None):
+        return None  # other budgets (another --scale) or hyper-parameters: not this run's result
+    return res.get("status")
+
+
+def _read_result(out_dir: Path, cell: Cell) -> dict[str, Any] | None:
     path = out_dir / "cells" / cell.dirname / "result.json"
     try:
         res = json.loads(path.read_text())
@@ -54,11 +71,60 @@ def cell_status(out_dir: Path, cell: Cell) -> str | None:
         return None
     if not valid_result(res) or res.get("cell") != cell.key:
         return None  # damaged: --resume reruns the cell (and replaces the file)
-    cfg = res.get("config", {})
-    if res.get("status") == "ok" and (_budget(TrainSpec, cfg.get("train")) != cell.train
-                                      or _budget(EvaluateSpec, cfg.get("evaluate")) != cell.evaluate):
-        return None  # written with other budgets (another --scale): not this run's result
-    return res.get("status")
+    return res
+
+
+def changed_hyperparameters(res: dict[str, Any], cell: Cell) -> str | None:
+    """What differs between the hyper-parameters a finished cell ran with
+    (``result.json["hyperparameters"]["values"]``) and those its agent resolves to now, e.g.
+    ``"gamma 0.95 -> 0.85"`` after a preset table changed; ``None`` when they agree or cannot
+    be compared (nothing recorded, an agent without a ``Config`` dataclass, a plugin that is
+    gone). A field the result does not record (added to ``Config`` later) counts as having
+    run at its ``Config`` default, as budgets do."""
+    import dataclasses
+
+    from harness.agent_config import DEFAULT_PRESET, build_config, preset_values
+    from harness.registry import get_registry
+
+    hp = res.get("hyperparameters")
+    stored = hp.get("values") if isinstance(hp, dict) else None
+    if not isinstance(stored, dict) or not stored:
+        return None
+    try:
+        cls = get_registry().get("agent", cell.agent.name)
+        config_cls = getattr(cls, "Config", None)
+        if config_cls is None or not dataclasses.is_dataclass(config_cls):
+            return None
+        family = hp.get("family") or ("grid" if cell.env_kind == "grid" else "nav")
+        params = dict(cell.agent.params)
+        _, base = preset_values(cls, params.pop("preset", DEFAULT_PRESET), family)
+        now = dataclasses.asdict(build_config(config_cls, {**base, **params}, "agent"))
+        defaults = dataclasses.asdict(config_cls())
+    except (HarnessError, TypeError, ValueError):
+        return None  # cannot be resolved now: the run itself will say why
+
+    def plain(value: Any) -> Any:  # tuples and the like as they read back from JSON
+        return json.loads(json.dumps(value, default=str))
+
+    diffs = [f"{name} {plain(stored.get(name, defaults.get(name)))!r} -> {plain(value)!r}"
+             for name, value in now.items()
+             if plain(stored.get(name, defaults.get(name))) != plain(value)]
+    return ", ".join(diffs) if diffs else None
+
+
+def _supersede(out_dir: Path, dirname: str) -> Path:
+    """Move a finished cell's folder to ``superseded/`` (numbered when one is there already),
+    so that rerunning it loses no finished result."""
+    import shutil
+
+    dest_dir = out_dir / SUPERSEDED
+    dest_dir.mkdir(exist_ok=True)
+    dest, n = dest_dir / dirname, 1
+    while dest.exists():
+        n += 1
+        dest = dest_dir / f"{dirname}.{n}"
+    shutil.move(str(out_dir / "cells" / dirname), str(dest))
+    return dest
 
 
 def _budget(model: type, stored: Any) -> Any:
@@ -404,6 +470,11 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
               threads: int | None = None, seeds: list[int] | None = None) -> RunSummary:
     """Run every cell of a suite file (only missing / failed ones with ``resume``).
 
+    ``resume`` keeps a finished cell only when it ran with this run's budgets and with the
+    hyper-parameters its agent resolves to now (:func:`changed_hyperparameters`); one that ran
+    with others (new defaults pulled since) is rerun and its old folder moved to
+    ``superseded/``, listed in ``RunSummary.rerun_changed``.
+
     ``threads``: torch intra-op threads per cell (default ``HARNESS_THREADS``, else 1, for
     every executor and number of jobs). A seed's results are bit-identical only at the same
     thread count (float sums in another order): parallelise with ``jobs`` (cells are
@@ -435,8 +506,20 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
         for cell in cells:
             if resume and cell_status(out, cell) == "ok":
                 summary.skipped.append(cell.dirname)
-            else:
-                todo.append(cell)
+                continue
+            res = _read_result(out, cell) if resume else None
+            changed = changed_hyperparameters(res, cell) if res and res.get("status") == "ok" else None
+            if changed:
+                summary.rerun_changed.append((cell.dirname, changed))
+            todo.append(cell)
+        if summary.rerun_changed:
+            for name, _ in summary.rerun_changed:
+                _supersede(out, name)
+            if progress:
+                name, changed = summary.rerun_changed[0]
+                print(f"--resume: {len(summary.rerun_changed)} finished cell(s) ran with other "
+                      f"hyper-parameters than their agent resolves to now (e.g. {name}: {changed}); "
+                      f"they are rerun, their old results moved to {out / SUPERSEDED}/", flush=True)
         report = _progress_printer(len(todo)) if progress else (lambda e, d: None)
         runner = (_run_local(todo, out, jobs, report, threads) if executor == "local"
                   else _run_ray(todo, out, jobs, ray_address, threads))
