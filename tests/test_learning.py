@@ -171,12 +171,19 @@ def test_halifax_baselines(halifax, action_type):
 HALIFAX_SEEDS = (0, 1, 2)
 
 
+def _halifax_threads() -> int:
+    """Two torch threads in a serial run (the paper CNN gains from them), one under an xdist
+    worker (``make test``): there a second thread only contends with the other worker's test
+    on 2 cores — the Halifax dqn test took 114 - 526 s across three such runs."""
+    return 1 if os.environ.get("PYTEST_XDIST_WORKER") else min(2, os.cpu_count() or 1)
+
+
 def _train_on_halifax(name: str, env, test_env, seed: int) -> tuple[list[float], float]:
     agent = make_agent(name, env, seed=seed)  # the defaults: preset 'default', family 'nav'
     assert (agent.preset, agent.family) == ("default", "nav")
     batches, plans, ups = HALIFAX_BUDGETS[name]
     threads = torch.get_num_threads()
-    torch.set_num_threads(min(2, os.cpu_count() or 1))  # the paper CNN gains from two threads
+    torch.set_num_threads(_halifax_threads())
     try:
         curve = train_keep_best(agent, env, test_env, batches, plans, "none", ups, test_plans=50,
                                 first_plan_seed=1000 * seed)

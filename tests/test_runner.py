@@ -34,6 +34,14 @@ def _suite(tmp_path: Path, text: str = TOY, name: str = "suite.yaml") -> Path:
     return path
 
 
+def _edit_results(out: Path, edit, pattern: str = "*") -> None:
+    """Apply ``edit`` to every ``cells/<pattern>/result.json`` (as a dict) and write it back."""
+    for p in (out / "cells").glob(f"{pattern}/result.json"):
+        res = json.loads(p.read_text())
+        edit(res)
+        p.write_text(json.dumps(res))
+
+
 def _board(out: Path) -> pd.DataFrame:
     df = pd.read_csv(out / "leaderboard.csv")
     return df.drop(columns=["wall_s"]).sort_values(["cell", "test_map"]).reset_index(drop=True)
@@ -167,10 +175,7 @@ def test_resume_keeps_results_written_before_n_envs_existed(tmp_path):
     out = tmp_path / "out"
     path = _suite(tmp_path)
     run_suite(path, out_dir=out, jobs=1, progress=False)
-    for p in (out / "cells").glob("*/result.json"):
-        res = json.loads(p.read_text())
-        del res["config"]["train"]["n_envs"]
-        p.write_text(json.dumps(res))
+    _edit_results(out, lambda res: res["config"]["train"].pop("n_envs"))
     summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False)
     assert summary.ran == [] and len(summary.skipped) == 4
 
@@ -213,24 +218,18 @@ def test_resume_keeps_cells_whose_result_lacks_a_field_added_at_its_default(tmp_
     out = tmp_path / "out"
     path = _suite(tmp_path, LEARNER.replace("learning_starts: 16", "learning_starts: 16, value_planes: false"))
     run_suite(path, out_dir=out, jobs=1, progress=False)
-    for p in (out / "cells").glob("dqn*/result.json"):
-        res = json.loads(p.read_text())
+    def drop_value_planes(res: dict) -> None:
         del res["hyperparameters"]["values"]["value_planes"]
-        p.write_text(json.dumps(res))
+
+    _edit_results(out, drop_value_planes, "dqn*")
     summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False)
     assert summary.ran == [] and len(summary.skipped) == 4
-    for p in (out / "cells").glob("dqn*/result.json"):  # results with nothing recorded: kept
-        res = json.loads(p.read_text())
-        del res["hyperparameters"]
-        p.write_text(json.dumps(res))
+    _edit_results(out, lambda res: res.pop("hyperparameters"), "dqn*")  # nothing recorded: kept
     assert run_suite(path, out_dir=out, resume=True, jobs=1, progress=False).ran == []
     path.write_text(LEARNER)  # the same cells with the grid row's value_planes=True
     out2 = tmp_path / "out2"
     run_suite(path, out_dir=out2, jobs=1, progress=False)
-    for p in (out2 / "cells").glob("dqn*/result.json"):
-        res = json.loads(p.read_text())
-        del res["hyperparameters"]["values"]["value_planes"]
-        p.write_text(json.dumps(res))
+    _edit_results(out2, drop_value_planes, "dqn*")
     summary = run_suite(path, out_dir=out2, resume=True, jobs=1, progress=False)
     assert [why for _, why in summary.rerun_changed] == ["value_planes False -> True"] * 2
 
