@@ -1,8 +1,12 @@
-"""Regenerate the claims tables of docs/results.md from the committed results.
+"""Regenerate the claims tables and the d_max table of docs/results.md from the committed results.
 
 Each block between ``<!-- claims: results/reference/NAME -->`` and ``<!-- /claims -->`` is
 replaced by ``harness claims results/reference/NAME --markdown`` (the suite's claims file
-under suites/). tests/test_docs.py fails when a block is not what this script writes.
+under suites/); each block between ``<!-- dmax-table: results/reference/NAME -->`` and
+``<!-- /dmax-table -->`` by a table of RATD against d_max: per label the IQM over seeds with
+its 95 % stratified-bootstrap interval (summary.csv) and, for learning agents, the RATD of
+each seed (leaderboard.csv). tests/test_docs.py fails when a block is not what this script
+writes.
 
     .venv/bin/python scripts/update_results_doc.py [--check]
 """
@@ -17,6 +21,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 DOC = REPO / "docs" / "results.md"
 BLOCK = re.compile(r"(<!-- claims: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /claims -->)", re.S)
+DMAX_BLOCK = re.compile(r"(<!-- dmax-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dmax-table -->)", re.S)
 
 
 def claims_markdown(folder: str) -> str:
@@ -32,8 +37,49 @@ def claims_markdown(folder: str) -> str:
     return format_claims(evaluate_claims(path, claims), markdown=True) + "\n"
 
 
+def dmax_markdown(folder: str) -> str:
+    """RATD against d_max: a row per d_max, per label (in the suite's order) the IQM [95 % CI]
+    and, for agents that learn, the RATD of each seed."""
+    import pandas as pd
+
+    from harness.registry import get_registry
+
+    path = REPO / folder
+    board, summary = pd.read_csv(path / "leaderboard.csv"), pd.read_csv(path / "summary.csv")
+    import yaml
+
+    suite = yaml.safe_load((path / "suite.yaml").read_text())
+    order = [a.get("label") or a["name"] for a in suite.get("agents", [])]
+    labels = sorted(dict.fromkeys(board["label"]),
+                    key=lambda lab: order.index(lab) if lab in order else len(order))
+    agent_of = dict(zip(board["label"], board["agent"]))
+    reg = get_registry()
+    learns = {lab: bool(reg.info("agent", agent_of[lab]).capabilities.get("learns", False))
+              for lab in labels}
+    seeds = sorted(board["seed"].unique())
+    span = f"{seeds[0]} – {seeds[-1]}" if len(seeds) > 1 else f"{seeds[0]}"
+    head = ["d_max"]
+    for lab in labels:
+        head.append(f"{lab} IQM [95 % CI]")
+        if learns[lab]:
+            head.append(f"{lab} per seed {span}")
+    lines = ["| " + " | ".join(head) + " |",
+             "| " + " | ".join("---:" if "IQM" in h or h == "d_max" else "---" for h in head) + " |"]
+    for d_max in sorted(summary["d_max"].unique()):
+        row = [f"{d_max:g}"]
+        for lab in labels:
+            s = summary[(summary["label"] == lab) & (summary["d_max"] == d_max)].iloc[0]
+            row.append(f"{s.ratd_iqm:.1f} [{s.ratd_iqm_low:.1f}, {s.ratd_iqm_high:.1f}]")
+            if learns[lab]:
+                cells = board[(board["label"] == lab) & (board["d_max"] == d_max)].sort_values("seed")
+                row.append(" / ".join(f"{v:g}" for v in cells["ratd"]))
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def regenerate(text: str) -> str:
-    return BLOCK.sub(lambda m: m.group(1) + claims_markdown(m.group(2)) + m.group(4), text)
+    text = BLOCK.sub(lambda m: m.group(1) + claims_markdown(m.group(2)) + m.group(4), text)
+    return DMAX_BLOCK.sub(lambda m: m.group(1) + dmax_markdown(m.group(2)) + m.group(4), text)
 
 
 def main() -> int:
@@ -48,7 +94,7 @@ def main() -> int:
             return 1
         return 0
     DOC.write_text(new)
-    print(f"{DOC}: {len(BLOCK.findall(new))} claims tables")
+    print(f"{DOC}: {len(BLOCK.findall(new))} claims tables, {len(DMAX_BLOCK.findall(new))} d_max table(s)")
     return 0
 
 
