@@ -264,6 +264,23 @@ def test_rerun_without_resume_and_changed_suite_are_refused(tmp_path, capsys):
     assert "suite file, --scale or --seeds changed" in capsys.readouterr().err
 
 
+def test_resume_accepts_a_suite_whose_comments_and_layout_changed(tmp_path, capsys):
+    """Editing a suite file's comments (or its flow/block layout) leaves its cells as they
+    were: --resume goes on; the folder's suite.yaml then holds the new text."""
+    out = tmp_path / "out"
+    path = _suite(tmp_path)
+    run_suite(path, out_dir=out, jobs=1, progress=False, seeds=[0])
+    edited = "# a note added after the first run\n" + TOY.replace(
+        "evaluate: {plans: 20}", "evaluate:\n  plans: 20   # per test map")
+    path.write_text(edited)
+    summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False, seeds=[0])
+    assert summary.ran == [] and len(summary.skipped) == 2
+    assert (out / "suite.yaml").read_text().startswith("# a note added")
+    capsys.readouterr()  # the --seeds tag still counts, as do the values
+    assert main(["run", str(path), "--out", str(out), "--resume", "--quiet", "--seeds", "1"]) == 2
+    assert "--seeds changed" in capsys.readouterr().err
+
+
 def test_seeds_option_replaces_the_suites_seeds_and_subsets_merge(tmp_path, capsys):
     path = _suite(tmp_path)
     whole, part = tmp_path / "whole", tmp_path / "part"

@@ -159,6 +159,24 @@ class _Lock:
         self._lock.release()
 
 
+def _same_content(old_text: Any, new_text: str) -> bool:
+    """Whether two suite texts differ only in comments and layout (the same YAML data and the
+    same ``--seeds`` / ``--scale`` tags that :func:`prepare_suite` appends as comment lines):
+    editing a suite file's comments does not stop ``--resume``."""
+    import yaml
+
+    def content(text: str) -> tuple[Any, list[str]]:
+        tags = [ln for ln in text.splitlines() if re.match(r"# --(seeds|scale) ", ln)]
+        return yaml.safe_load(text), tags
+
+    if not isinstance(old_text, str):
+        return False
+    try:
+        return content(old_text) == content(new_text)
+    except yaml.YAMLError:
+        return False
+
+
 def _check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
     meta_path = out_dir / "suite.json"
     fp = fingerprint(suite_text)
@@ -169,7 +187,7 @@ def _check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
         except (OSError, ValueError):
             old = None  # damaged suite.json: rewritten below
         has_results = any((out_dir / "cells").glob("*/result.json"))
-        if resume and old not in (None, fp):
+        if resume and old not in (None, fp) and not _same_content(meta.get("suite"), suite_text):
             raise ConfigError(f"the suite file, --scale or --seeds changed since the first run into {out_dir} "
                               "(fingerprint differs); restore them, or run into a new --out DIR")
         if not resume and has_results:
