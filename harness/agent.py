@@ -56,6 +56,7 @@ from harness.agent_config import (
     hp,
     preset_names,
     preset_values,
+    resolve_config,
     view_centre,
     view_planes,
 )
@@ -86,7 +87,7 @@ __all__ = [
     # configuration (harness.agent_config)
     "AgentConfig", "hp", "build_config", "config_fields", "check_range", "check_choice",
     "CENTRE_CHOICES", "view_centre", "view_planes", "FAMILIES", "DEFAULT_PRESET", "PRESET_ALIASES",
-    "HyperparameterTable", "env_family", "preset_names", "preset_values",
+    "HyperparameterTable", "env_family", "preset_names", "preset_values", "resolve_config",
     # torch settings (harness.agent_torch)
     "linear_schedule", "cpu_flags", "cpu_has_fast_bf16", "PRECISIONS", "resolve_precision",
     "autocast", "store_target_in", "configure_torch", "denormals_flushed", "FlushDenormals",

@@ -20,12 +20,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from harness.agent_config import (
-    DEFAULT_PRESET,
     AgentConfig,
     HyperparameterTable,
-    build_config,
     env_family,
-    preset_values,
+    resolve_config,
 )
 from harness.agent_spec import EnvSpec, action_type_of
 from harness.augment import SampleTransform, Transition
@@ -59,14 +57,11 @@ class BaseAgent:
         self.observation_space = observation_space
         self.action_space = action_space
         self.obs_shape = tuple(int(s) for s in observation_space.shape)
-        hyperparams = dict(hyperparams)
         #: the map family the agent is built for ("grid" or "nav", :func:`env_family`)
         self.family = env_family(self.obs_shape, env_spec)
         #: the preset actually used ("default", "paper", ...); ``config`` holds the resolved
         #: values: Config defaults < the preset's values for the family < ``hyperparams``
-        self.preset, base = preset_values(type(self), hyperparams.pop("preset", DEFAULT_PRESET),
-                                          self.family)
-        self.config = build_config(self.Config, {**base, **hyperparams}, self.owner)
+        self.preset, self.config = resolve_config(type(self), self.family, hyperparams, self.owner)
         self._update_carry = max(0.0, 1.0 - float(getattr(self.config, "update_ratio", 1.0)))
         self.action_type = action_type_of(action_space)
         if self.action_type not in self.capabilities["action_types"]:

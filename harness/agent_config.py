@@ -21,7 +21,7 @@ from harness.errors import ConfigError
 __all__ = [
     "CENTRE_CHOICES", "DEFAULT_PRESET", "FAMILIES", "PRESET_ALIASES", "AgentConfig",
     "HyperparameterTable", "build_config", "check_choice", "check_range", "config_fields",
-    "env_family", "hp", "preset_names", "preset_values", "view_centre",
+    "env_family", "hp", "preset_names", "preset_values", "resolve_config", "view_centre",
 ]
 
 # -- hyper-parameters (the one configuration style of harness.config) ----------------------
@@ -112,3 +112,13 @@ def preset_values(agent_cls: type, preset: str, family: str) -> tuple[str, dict[
                           f"(and 'auto' = '{DEFAULT_PRESET}')")
     table: HyperparameterTable = getattr(agent_cls, "hyperparameter_table", {}) or {}
     return name, dict(table.get(name, {}).get(family, {}))
+
+
+def resolve_config(agent_cls: type, family: str, params: Mapping[str, Any], owner: str) -> tuple[str, Any]:
+    """``(preset name, Config)`` an agent of ``agent_cls`` built for ``family`` resolves
+    ``params`` to: Config defaults < the preset's row for the family < ``params`` (its
+    ``preset`` key picks the preset, default :data:`DEFAULT_PRESET`). Bad values are a
+    :class:`ConfigError` naming ``owner``."""
+    hyper = dict(params)
+    preset, base = preset_values(agent_cls, hyper.pop("preset", DEFAULT_PRESET), family)
+    return preset, build_config(agent_cls.Config, {**base, **hyper}, owner)

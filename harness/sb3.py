@@ -42,7 +42,7 @@ from harness.agent import (
     action_type_of,
     build_config,
     env_family,
-    preset_values,
+    resolve_config,
     view_centre,
 )
 from harness.augment import SampleTransform, Transition
@@ -180,8 +180,7 @@ def builtin_config(agent_name: str, env: Any = None, preset: str = "default",
     if env is None:
         return build_config(cls.Config, overrides, f"agent {agent_name!r}")
     family = env_family(env.observation_space.shape, EnvSpec.from_env(env))
-    _, base = preset_values(cls, preset, family)
-    return build_config(cls.Config, {**base, **overrides}, f"agent {agent_name!r}")
+    return resolve_config(cls, family, {**overrides, "preset": preset}, f"agent {agent_name!r}")[1]
 
 
 def differences(agent_name: str, config: Any) -> list[str]:

@@ -397,7 +397,7 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
     loaded — they are cached — so a map without water is refused here)."""
     import dataclasses
 
-    from harness.agent import DEFAULT_PRESET, build_config, preset_values
+    from harness.agent import resolve_config
     from harness.augment import augmentation_parts
     from harness.config import config_fields, validate_params
     from harness.envs.grid_world import GridSettings, GridWorldEnv
@@ -508,10 +508,8 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
             config_cls = getattr(cls, "Config", None)
             if config_cls is None or not dataclasses.is_dataclass(config_cls):
                 continue  # a third-party agent without a Config dataclass checks itself at run time
-            hyper = dict(cell.agent.params)
             try:
-                _, base = preset_values(cls, hyper.pop("preset", DEFAULT_PRESET), family)
-                build_config(config_cls, {**base, **hyper}, who)
+                resolve_config(cls, family, cell.agent.params, who)
             except HarnessError as exc:
                 problems.append((("agents", idx, "params"), str(exc)))
     return problems

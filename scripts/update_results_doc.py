@@ -41,13 +41,12 @@ def dmax_markdown(folder: str) -> str:
     """RATD against d_max: a row per d_max, per label (in the suite's order) the IQM [95 % CI]
     and, for agents that learn, the RATD of each seed."""
     import pandas as pd
+    import yaml
 
     from harness.registry import get_registry
 
     path = REPO / folder
     board, summary = pd.read_csv(path / "leaderboard.csv"), pd.read_csv(path / "summary.csv")
-    import yaml
-
     suite = yaml.safe_load((path / "suite.yaml").read_text())
     order = [a.get("label") or a["name"] for a in suite.get("agents", [])]
     labels = sorted(dict.fromkeys(board["label"]),

@@ -53,12 +53,15 @@ def fingerprint(text: str) -> str:
 def cell_status(out_dir: Path, cell: Cell) -> str | None:
     """``"ok"``, ``"failed"`` or ``None`` (missing / unreadable / not this run's: to be run)."""
     res = _read_result(out_dir, cell)
-    if res is None:
-        return None
+    return None if res is None else _status(res, cell, changed_hyperparameters(res, cell))
+
+
+def _status(res: dict[str, Any], cell: Cell, changed: str | None) -> str | None:
+    """:func:`cell_status` of a readable result whose hyper-parameter change is ``changed``."""
     cfg = res.get("config", {})
     if res.get("status") == "ok" and (_budget(TrainSpec, cfg.get("train")) != cell.train
                                       or _budget(EvaluateSpec, cfg.get("evaluate")) != cell.evaluate
-                                      or changed_hyperparameters(res, cell) is not None):
+                                      or changed is not None):
         return None  # other budgets (another --scale) or hyper-parameters: not this run's result
     return res.get("status")
 
@@ -83,7 +86,7 @@ def changed_hyperparameters(res: dict[str, Any], cell: Cell) -> str | None:
     run at its ``Config`` default, as budgets do."""
     import dataclasses
 
-    from harness.agent_config import DEFAULT_PRESET, build_config, preset_values
+    from harness.agent_config import resolve_config
     from harness.registry import get_registry
 
     hp = res.get("hyperparameters")
@@ -96,9 +99,7 @@ def changed_hyperparameters(res: dict[str, Any], cell: Cell) -> str | None:
         if config_cls is None or not dataclasses.is_dataclass(config_cls):
             return None
         family = hp.get("family") or ("grid" if cell.env_kind == "grid" else "nav")
-        params = dict(cell.agent.params)
-        _, base = preset_values(cls, params.pop("preset", DEFAULT_PRESET), family)
-        now = dataclasses.asdict(build_config(config_cls, {**base, **params}, "agent"))
+        now = dataclasses.asdict(resolve_config(cls, family, cell.agent.params, "agent")[1])
         defaults = dataclasses.asdict(config_cls())
     except (HarnessError, TypeError, ValueError):
         return None  # cannot be resolved now: the run itself will say why
@@ -522,12 +523,12 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
         _check_fingerprint(out, text, resume)
         todo = []
         for cell in cells:
-            if resume and cell_status(out, cell) == "ok":
+            res = _read_result(out, cell) if resume else None
+            changed = changed_hyperparameters(res, cell) if res is not None else None
+            if res is not None and _status(res, cell, changed) == "ok":
                 summary.skipped.append(cell.dirname)
                 continue
-            res = _read_result(out, cell) if resume else None
-            changed = changed_hyperparameters(res, cell) if res and res.get("status") == "ok" else None
-            if changed:
+            if changed and res.get("status") == "ok":
                 summary.rerun_changed.append((cell.dirname, changed))
             todo.append(cell)
         if summary.rerun_changed:
