@@ -78,6 +78,38 @@ def test_committed_reference_results_are_marked_read_only(folder: Path) -> None:
     assert (folder / REFERENCE_MARKER).is_file(), f"{folder} lacks its {REFERENCE_MARKER} marker"
 
 
+def _cells_of_stored_suite(text: str) -> set[str]:
+    """The cell folder names a run's stored suite text expands to, with the ``--seeds`` /
+    ``--scale`` it ran under (appended to the text as comment lines)."""
+    import re
+
+    from harness.runner.engine import parse_seeds, scale_suite
+    from harness.suite import expand, parse_suite
+
+    suite = parse_suite(text, "suite.json")
+    for line in text.splitlines():
+        if m := re.fullmatch(r"# --seeds (\S+)", line):
+            suite = suite.model_copy(update={"seeds": parse_seeds(m[1])})
+        elif m := re.fullmatch(r"# --scale (\S+)", line):
+            suite = scale_suite(suite, float(m[1]))
+    return {cell.dirname for cell in expand(suite)}
+
+
+RUNS_WITH_CELLS = [p for p in REFERENCE_RUNS if (p / "cells").is_dir()]
+
+
+@pytest.mark.parametrize("folder", RUNS_WITH_CELLS, ids=[p.name for p in RUNS_WITH_CELLS])
+def test_committed_reference_results_hold_every_cell_of_their_suite(folder: Path) -> None:
+    """A reference folder is a finished run: an unfinished one installed by mistake would give
+    docs/results.md tables and claims over fewer seeds than its suite names."""
+    import json
+
+    want = _cells_of_stored_suite(json.loads((folder / "suite.json").read_text())["suite"])
+    have = {p.parent.name for p in (folder / "cells").glob("*/result.json")}
+    assert want - have == set(), f"{folder.name}: {len(want - have)} of {len(want)} cells missing"
+    assert have - want == set(), f"{folder.name}: cells its suite does not name: {sorted(have - want)[:3]}"
+
+
 def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
     return {str(p): (p.stat().st_mtime_ns, p.stat().st_size) for p in folder.rglob("*") if p.is_file()}
 
