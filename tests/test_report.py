@@ -92,6 +92,7 @@ def test_result_json_keeps_bounded_per_plan_records_and_provenance(results_dir: 
     for path in results_dir.glob("cells/*/result.json"):
         res = json.loads(path.read_text())
         assert res["packages"]["torch"] and res["packages"]["numpy"]
+        assert res["cpu"]["capability"] and res["cpu"]["model"] and res["cpu"]["cores"] >= 1
         assert isinstance(res["hyperparameters"]["values"], dict)
         for ev in res["evaluation"].values():
             rec = ev["plan_records"]
@@ -142,6 +143,7 @@ def test_report_is_one_valid_self_contained_page(results_dir: Path, tmp_path: Pa
     for res in (json.loads(p.read_text()) for p in results_dir.glob("cells/*/result.json")):
         assert res["dirname"] in page
         assert not res["git_commit"] or res["git_commit"][:10] in page
+        assert f'{res["cpu"]["model"]} {res["cpu"]["capability"]}' in page
 
 
 def test_report_cli_default_path_and_bad_folders(results_dir: Path, tmp_path: Path, capsys) -> None:

@@ -143,6 +143,31 @@ def package_versions() -> dict[str, str]:
     return out
 
 
+def cpu_info() -> dict[str, Any]:
+    """The CPU a result was computed on. torch picks its CPU kernels by instruction set
+    (``capability``: AVX2, AVX512, ...) and they round differently, so the same seed gives
+    another RL run on another CPU (docs/agents.md, "Learning tests")."""
+    import os
+
+    import torch
+
+    info: dict[str, Any] = {"model": platform.processor() or platform.machine(),
+                            "capability": torch.backends.cpu.get_cpu_capability(),
+                            "cores": os.cpu_count()}
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
+            fields = dict(line.split(":", 1) for line in fh.read(20_000).split("\n\n")[0].splitlines()
+                          if ":" in line)
+    except OSError:
+        return info
+    fields = {k.strip(): v.strip() for k, v in fields.items()}
+    if fields.get("model name"):
+        info["model"] = fields["model name"]
+    if fields.get("cpu family") and fields.get("model"):
+        info["family_model"] = f"{fields['cpu family']}/{fields['model']}"
+    return info
+
+
 def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
     """Plans for testing/evaluation depend on the seed, map and env setting — never on the agent,
     so every cell with the same seed is evaluated on the same plans."""
@@ -321,7 +346,8 @@ def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict
 
     base = {"cell": cell.key, "dirname": cell.dirname, "version": __version__,
             "git_commit": git_commit(), "python": platform.python_version(),
-            "packages": package_versions(), "torch_threads": torch.get_num_threads()}
+            "packages": package_versions(), "torch_threads": torch.get_num_threads(),
+            "cpu": cpu_info()}
     try:
         base["config"] = _config(cell, cell.env_kind)
         base["plugins"] = plugin_versions(cell)

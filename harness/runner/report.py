@@ -435,18 +435,20 @@ def _provenance(folder: ResultsFolder) -> str:
         params = cfg.get("agent", {}).get("params", {})
         details = json.dumps({"suite params": params, "resolved": values}, indent=1, default=str)
         pk = res.get("packages") or {}
+        cpu = res.get("cpu") or {}
+        cpu_text = " ".join(str(cpu[k]) for k in ("model", "capability") if cpu.get(k)) or "(not recorded)"
         rows.append(
             "<tr>" + "".join(f"<td>{_e(v)}</td>" for v in (
                 res.get("dirname", res.get("_dir", Path("?")).name), res.get("status"),
                 cfg.get("seed"), cfg.get("cell_seed"), hp.get("preset") or "(not recorded)",
                 res.get("version"), (res.get("git_commit") or "")[:10], res.get("python"),
-                ", ".join(f"{k} {v}" for k, v in pk.items()),
+                ", ".join(f"{k} {v}" for k, v in pk.items()), cpu_text,
                 f"{res.get('wall_s', float('nan')):.0f}"))
             + f"<td><details><summary>{len(values) or len(params)} values</summary>"
               f"<pre>{_e(details)}</pre></details></td></tr>")
     head = "".join(f"<th>{h}</th>" for h in ("cell", "status", "seed", "cell seed", "preset",
                                               "harness", "git commit", "python", "packages",
-                                              "wall s", "hyper-parameters"))
+                                              "CPU", "wall s", "hyper-parameters"))
     return f'<table class="prov"><thead><tr>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>'
 
 
