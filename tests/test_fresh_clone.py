@@ -135,3 +135,21 @@ def test_no_command_writes_into_a_reference_folder(tmp_path: Path, capsys) -> No
     assert main(["plot", str(ref), "--out", str(tmp_path / "figs")]) == 0
     assert main(["report", str(ref), "--out", str(tmp_path / "r.html"), "--episodes", "0"]) == 0
     assert _snapshot(ref) == before and (tmp_path / "r.html").is_file()
+
+
+UNFINISHED_RUNS = sorted(p.parent for p in (REPO_ROOT / "results" / "unfinished").glob("*/suite.json"))
+
+
+@pytest.mark.parametrize("folder", UNFINISHED_RUNS, ids=[p.name for p in UNFINISHED_RUNS])
+def test_unfinished_runs_can_be_resumed(folder: Path) -> None:
+    """results/unfinished/NAME is a stopped run kept for `harness run --resume`: its cells are
+    its suite's, and a finished one belongs in results/reference/ instead."""
+    import json
+
+    from harness.runner.engine import REFERENCE_MARKER
+
+    want = _cells_of_stored_suite(json.loads((folder / "suite.json").read_text())["suite"])
+    have = {p.parent.name for p in (folder / "cells").glob("*/result.json")}
+    assert have - want == set(), f"{folder.name}: cells its suite does not name: {sorted(have - want)[:3]}"
+    assert have != want, f"{folder.name} is finished: install it into results/reference/{folder.name}/"
+    assert not (folder / REFERENCE_MARKER).exists(), "a reference marker would refuse --resume"
