@@ -79,20 +79,9 @@ def test_committed_reference_results_are_marked_read_only(folder: Path) -> None:
 
 
 def _cells_of_stored_suite(text: str) -> set[str]:
-    """The cell folder names a run's stored suite text expands to, with the ``--seeds`` /
-    ``--scale`` it ran under (appended to the text as comment lines)."""
-    import re
+    from harness.runner.engine import stored_suite_cells
 
-    from harness.runner.engine import parse_seeds, scale_suite
-    from harness.suite import expand, parse_suite
-
-    suite = parse_suite(text, "suite.json")
-    for line in text.splitlines():
-        if m := re.fullmatch(r"# --seeds (\S+)", line):
-            suite = suite.model_copy(update={"seeds": parse_seeds(m[1])})
-        elif m := re.fullmatch(r"# --scale (\S+)", line):
-            suite = scale_suite(suite, float(m[1]))
-    return {cell.dirname for cell in expand(suite)}
+    return {cell.dirname for cell in stored_suite_cells(text)}
 
 
 RUNS_WITH_CELLS = [p for p in REFERENCE_RUNS if (p / "cells").is_dir()]

@@ -483,6 +483,21 @@ def prepare_suite(path: str | Path, scale: float | None = None,
     return suite, cells, text
 
 
+def stored_suite_cells(text: str) -> list[Cell]:
+    """The cells a run's stored suite text (``suite.json``'s ``suite``) expands to, with the
+    ``--seeds`` / ``--scale`` it ran under (:func:`prepare_suite` appends them as comment
+    lines): what a finished run holds."""
+    from harness.suite import parse_suite
+
+    suite = parse_suite(text, "suite.json")
+    for line in text.splitlines():
+        if m := re.fullmatch(r"# --seeds (\S+)", line):
+            suite = suite.model_copy(update={"seeds": parse_seeds(m[1])})
+        elif m := re.fullmatch(r"# --scale (\S+)", line):
+            suite = scale_suite(suite, float(m[1]))
+    return expand(suite)
+
+
 def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool = False,
               jobs: int | None = None, executor: str = "local", ray_address: str | None = None,
               progress: bool = True, scale: float | None = None,

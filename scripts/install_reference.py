@@ -1,0 +1,118 @@
+"""Install a finished run as committed reference results.
+
+    .venv/bin/python scripts/install_reference.py results/unfinished/paper-dmax-small
+    .venv/bin/python scripts/install_reference.py results/paper-dmax-small --name paper-dmax-small --keep
+
+Checks that the run holds every cell its stored suite (with its ``--seeds`` / ``--scale``)
+expands to, each finished ``ok`` (else: one line naming how many are missing and the
+``harness run --resume`` that finishes them, exit 2, nothing written). Then builds the
+reference folder beside its destination — ``suite.json``, ``suite.yaml``, each cell's
+``result.json`` (no checkpoints or training logs), ``leaderboard.csv`` / ``summary.csv``
+rebuilt from them, the figures of ``harness plot`` and the read-only ``.reference`` marker —
+and only then swaps it in for ``results/reference/NAME`` (the folder it replaces is removed;
+its ``README.md``, if any, is carried over and named for review). The run folder is deleted
+unless ``--keep``. Afterwards: ``scripts/update_results_doc.py`` for the docs' tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from harness.errors import HarnessError  # noqa: E402
+
+MARKER_TEXT = (
+    "Committed reference results: harness run, plot, leaderboard --write and report never write here.\n"
+    "Run your own with `harness run SUITE --out DIR`; read this one with --out elsewhere.\n"
+)
+
+
+def finished_cells(run: Path) -> list[str]:
+    """The cell folder names of a finished run; a :class:`HarnessError` when it is not one."""
+    from harness.runner.engine import stored_suite_cells
+
+    if not (run / "suite.json").is_file() or not (run / "cells").is_dir():
+        raise HarnessError(f"{run} is not a results folder of `harness run` (no suite.json or cells/)")
+    try:
+        text = json.loads((run / "suite.json").read_text())["suite"]
+    except (ValueError, KeyError, TypeError) as e:
+        raise HarnessError(f"{run}/suite.json is unreadable ({e}); rerun the suite into a new folder") from None
+    names = [cell.dirname for cell in stored_suite_cells(text)]
+    missing = []
+    for name in names:
+        try:
+            ok = json.loads((run / "cells" / name / "result.json").read_text()).get("status") == "ok"
+        except (OSError, ValueError, AttributeError):
+            ok = False
+        if not ok:
+            missing.append(name)
+    if missing:
+        suite = run / "suite.yaml"
+        raise HarnessError(f"{run}: {len(missing)} of {len(names)} cells are not finished (e.g. {missing[0]}); "
+                           f"finish them with `harness run {suite} --resume --out {run}` first")
+    return names
+
+
+def install(run: Path, root: Path, name: str, keep: bool = False) -> Path:
+    """Install finished run ``run`` as ``root/name``; returns that folder."""
+    from harness.runner.engine import REFERENCE_MARKER, _Lock
+    from harness.runner.leaderboard import write_tables
+    from harness.runner.plots import write_figures
+
+    dest = root / name
+    if run.resolve() == dest.resolve():
+        raise HarnessError(f"{run} is already the reference folder; install a run from elsewhere")
+    with _Lock(run):  # refused while a `harness run` still writes there
+        names = finished_cells(run)
+        root.mkdir(parents=True, exist_ok=True)
+        staging, old = root / f".{name}.installing", root / f".{name}.replaced"
+        for leftover in (staging, old):
+            if leftover.exists():
+                shutil.rmtree(leftover)
+        (staging / "cells").mkdir(parents=True)
+        for f in ("suite.json", "suite.yaml"):
+            if (run / f).is_file():
+                shutil.copy2(run / f, staging / f)
+        for cell in names:
+            (staging / "cells" / cell).mkdir()
+            shutil.copy2(run / "cells" / cell / "result.json", staging / "cells" / cell / "result.json")
+        if (dest / "README.md").is_file():
+            shutil.copy2(dest / "README.md", staging / "README.md")
+            print(f"carried over {dest}/README.md: check that it describes this run")
+        write_tables(staging)
+        write_figures(staging)
+        (staging / REFERENCE_MARKER).write_text(MARKER_TEXT)
+        if dest.exists():
+            dest.rename(old)
+        staging.rename(dest)
+        if old.exists():
+            shutil.rmtree(old)
+    if not keep:
+        shutil.rmtree(run)
+    print(f"installed {len(names)} cells into {dest}/{'' if keep else f'; removed {run}'}")
+    return dest
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("run", type=Path, help="a finished `harness run` folder, e.g. results/unfinished/NAME")
+    ap.add_argument("--name", help="reference folder name (default: the run folder's name)")
+    ap.add_argument("--root", type=Path, default=Path("results/reference"),
+                    help="where reference folders live (default: results/reference)")
+    ap.add_argument("--keep", action="store_true", help="keep the run folder after installing it")
+    args = ap.parse_args(argv)
+    try:
+        install(args.run, args.root, args.name or args.run.resolve().name, keep=args.keep)
+    except HarnessError as e:
+        print(f"install_reference: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

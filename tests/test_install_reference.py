@@ -1,0 +1,94 @@
+"""scripts/install_reference.py: a finished run becomes a reference folder; an unfinished one is refused."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import textwrap
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from harness.runner.engine import REFERENCE_MARKER, run_suite
+
+ROOT = Path(__file__).resolve().parents[1]
+SUITE = textwrap.dedent("""\
+    name: install-test
+    seeds: [0, 1]
+    agents:
+      - {name: random}
+      - {name: greedy}
+    augmentations: [none]
+    train_maps: [toy-horizontal]
+    test_maps: [toy-horizontal]
+    train: {batches: 1, plans: 3, test_plans: 3}
+    evaluate: {plans: 10}
+    """)
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("install_reference", ROOT / "scripts" / "install_reference.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp("install")
+    (tmp / "suite.yaml").write_text(SUITE)
+    run = tmp / "run" / "install-test"
+    run_suite(tmp / "suite.yaml", out_dir=run, jobs=1, progress=False)
+    return run
+
+
+def _copy(run: Path, dest: Path) -> Path:
+    import shutil
+
+    shutil.copytree(run, dest)
+    return dest
+
+
+def test_an_unfinished_run_is_refused_in_one_line_and_nothing_is_written(finished_run, tmp_path, capsys):
+    run = _copy(finished_run, tmp_path / "unfinished" / "install-test")
+    victim = next((run / "cells").glob("greedy*"))
+    (victim / "result.json").unlink()
+    root = tmp_path / "reference"
+    assert _script().main([str(run), "--root", str(root)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "1 of 4 cells are not finished" in err and "--resume" in err, err
+    assert not root.exists() and run.is_dir()
+
+
+def test_a_finished_run_is_installed_read_only_and_replaces_the_old_folder(finished_run, tmp_path):
+    from harness.cli import main
+
+    mod = _script()
+    root = tmp_path / "reference"
+    old = root / "install-test"
+    (old / "cells" / "stale-cell").mkdir(parents=True)
+    (old / "README.md").write_text("about this run\n")
+    run = _copy(finished_run, tmp_path / "unfinished" / "install-test")
+    (run / "cells" / "not-in-the-suite").mkdir()  # e.g. a cell from an older suite: not copied
+    assert mod.main([str(run), "--root", str(root)]) == 0
+    assert not run.exists()  # no --keep
+    assert (old / REFERENCE_MARKER).is_file() and (old / "README.md").read_text() == "about this run\n"
+    cells = {p.name for p in (old / "cells").iterdir()}
+    assert cells == {p.name for p in (finished_run / "cells").iterdir()} and len(cells) == 4
+    assert all(sorted(p.name for p in (old / "cells" / c).iterdir()) == ["result.json"] for c in cells)
+    assert pd.read_csv(old / "leaderboard.csv").equals(pd.read_csv(finished_run / "leaderboard.csv"))
+    assert (old / "figures").is_dir() and any((old / "figures").glob("*.png"))
+    assert json.loads((old / "suite.json").read_text()) == json.loads((finished_run / "suite.json").read_text())
+    assert not list(root.glob(".*install-test*"))  # no staging folder left behind
+    assert main(["leaderboard", str(old), "--write"]) == 2  # the marker makes it read-only
+
+
+def test_a_run_in_progress_is_refused(finished_run, tmp_path, capsys):
+    from harness.runner.engine import _Lock
+
+    run = _copy(finished_run, tmp_path / "busy" / "install-test")
+    with _Lock(run):
+        assert _script().main([str(run), "--root", str(tmp_path / "reference")]) == 2
+    assert "another `harness run` is using" in capsys.readouterr().err
+    assert not (tmp_path / "reference" / "install-test").exists()
