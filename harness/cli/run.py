@@ -28,7 +28,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "part of the fingerprint that --resume checks")
     p.add_argument("--dry-run", action="store_true",
                    help="print the cells, the environment steps and updates they imply and an "
-                        "estimated wall time from a short calibration; run and write nothing")
+                        "estimated wall time from a short calibration; run and write nothing "
+                        "(with --resume: only the cells left in --out)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=run)
@@ -91,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
 
         say = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
         print(dry_run(args.suite, jobs=args.jobs, threads=args.threads, scale=args.scale,
-                      seeds=seeds, progress=say))
+                      seeds=seeds, progress=say, resume_out=args.out, resume=args.resume))
         return 0
     summary = run_suite(args.suite, out_dir=args.out, resume=args.resume, jobs=args.jobs,
                         executor=args.executor, ray_address=args.ray_address,

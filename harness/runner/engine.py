@@ -10,7 +10,7 @@ import os
 import re
 import sys
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -179,6 +179,15 @@ def _same_content(old_text: Any, new_text: str) -> bool:
 
 
 def _check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
+    verify_fingerprint(out_dir, suite_text, resume)
+    fp = fingerprint(suite_text)
+    atomic_write_text(out_dir / "suite.json", json.dumps({"fingerprint": fp, "suite": suite_text}, indent=2))
+    atomic_write_text(out_dir / "suite.yaml", suite_text)
+
+
+def verify_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
+    """Refuse (``ConfigError``) a run into ``out_dir`` that would mix suites: another suite
+    text, ``--scale`` or ``--seeds`` under ``resume``, or any results without it."""
     meta_path = out_dir / "suite.json"
     fp = fingerprint(suite_text)
     if meta_path.exists():
@@ -194,8 +203,6 @@ def _check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
         if not resume and has_results:
             raise ConfigError(f"{out_dir} already holds results; use --resume to finish the "
                               "missing cells, or --out DIR for a fresh run")
-    atomic_write_text(meta_path, json.dumps({"fingerprint": fp, "suite": suite_text}, indent=2))
-    atomic_write_text(out_dir / "suite.yaml", suite_text)
 
 
 def _write_failed(out_dir: Path, cell: Cell, error: str) -> None:
@@ -498,6 +505,25 @@ def stored_suite_cells(text: str) -> list[Cell]:
     return expand(suite)
 
 
+def resume_plan(out: Path, cells: Sequence[Cell]) -> tuple[list[Cell], list[str], list[tuple[str, str]]]:
+    """What ``--resume`` does with ``out``'s cells: (the cells to run, the names of the finished
+    ones it keeps, (name, changed hyper-parameters) of finished ones it reruns because their
+    agent resolves to other values now). Reads only."""
+    todo: list[Cell] = []
+    kept: list[str] = []
+    rerun_changed: list[tuple[str, str]] = []
+    for cell in cells:
+        res = _read_result(out, cell)
+        changed = changed_hyperparameters(res, cell) if res is not None else None
+        if res is not None and _status(res, cell, changed) == "ok":
+            kept.append(cell.dirname)
+            continue
+        if changed and res.get("status") == "ok":
+            rerun_changed.append((cell.dirname, changed))
+        todo.append(cell)
+    return todo, kept, rerun_changed
+
+
 def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool = False,
               jobs: int | None = None, executor: str = "local", ray_address: str | None = None,
               progress: bool = True, scale: float | None = None,
@@ -536,16 +562,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     with _Lock(out):
         remove_stale_tmp(out)
         _check_fingerprint(out, text, resume)
-        todo = []
-        for cell in cells:
-            res = _read_result(out, cell) if resume else None
-            changed = changed_hyperparameters(res, cell) if res is not None else None
-            if res is not None and _status(res, cell, changed) == "ok":
-                summary.skipped.append(cell.dirname)
-                continue
-            if changed and res.get("status") == "ok":
-                summary.rerun_changed.append((cell.dirname, changed))
-            todo.append(cell)
+        todo, summary.skipped, summary.rerun_changed = resume_plan(out, cells) if resume else (cells, [], [])
         if summary.rerun_changed:
             for name, _ in summary.rerun_changed:
                 _supersede(out, name)

@@ -32,6 +32,7 @@ import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from harness.suite import Cell, cell_action_type
@@ -243,15 +244,35 @@ def format_estimate(estimates: Sequence[CellEstimate], jobs: int, threads: int,
 
 def dry_run(path: str, jobs: int | None = None, threads: int | None = None,
             scale: float | None = None, seeds: list[int] | None = None,
-            progress: Callable[[str], None] | None = None) -> str:
-    """The ``--dry-run`` report of a suite file (nothing is run or written)."""
+            progress: Callable[[str], None] | None = None,
+            resume_out: str | Path | None = None, resume: bool = False) -> str:
+    """The ``--dry-run`` report of a suite file (nothing is run or written). With ``resume``,
+    only the cells ``harness run --resume`` would run into ``resume_out`` (default
+    ``results/<suite name>``) are estimated: what is left of a stopped run."""
     import os
 
     import torch
 
-    from harness.runner.engine import prepare_suite, resolve_threads
+    from harness.runner.engine import (
+        prepare_suite,
+        resolve_threads,
+        resume_plan,
+        verify_fingerprint,
+    )
 
-    suite, cells, _text = prepare_suite(path, scale=scale, seeds=seeds)
+    suite, cells, text = prepare_suite(path, scale=scale, seeds=seeds)
+    head = ""
+    if resume:
+        out = Path(resume_out) if resume_out else Path("results") / suite.name
+        if (out / "cells").is_dir():
+            verify_fingerprint(out, text, resume=True)
+            todo, kept, changed = resume_plan(out, cells)
+            head = (f"--resume into {out}: {len(kept)} of {len(cells)} cell(s) finished and kept"
+                    + (f", {len(changed)} finished with other hyper-parameters (rerun)" if changed else "")
+                    + f"; {len(todo)} left\n")
+            if not todo:
+                return f"suite {suite.name}: dry run\n{head}nothing left to run"
+            cells = todo
     jobs = jobs or min(len(cells), os.cpu_count() or 1)
     threads = resolve_threads(jobs, threads)
     before = torch.get_num_threads()
@@ -264,4 +285,4 @@ def dry_run(path: str, jobs: int | None = None, threads: int | None = None,
     finally:
         torch.set_num_threads(before)
     return (f"suite {suite.name}: dry run (nothing is trained or written; calibration took "
-            f"{took:.0f} s)\n" + format_estimate(estimates, jobs, threads, load=load))
+            f"{took:.0f} s)\n" + head + format_estimate(estimates, jobs, threads, load=load))
