@@ -44,6 +44,22 @@ def one_torch_thread():
 
 
 @pytest.fixture(scope="session")
+def tiny_classical_suite() -> str:
+    """A suite that runs in seconds (random and greedy, 2 seeds, toy-horizontal: 4 cells), for
+    tests of what the runner does with a results folder rather than of learning."""
+    return (
+        "name: tiny-classical\n"
+        "seeds: [0, 1]\n"
+        "agents: [{name: random}, {name: greedy}]\n"
+        "augmentations: [none]\n"
+        "train_maps: [toy-horizontal]\n"
+        "test_maps: [toy-horizontal]\n"
+        "train: {batches: 1, plans: 3, test_plans: 3}\n"
+        "evaluate: {plans: 10}\n"
+    )
+
+
+@pytest.fixture(scope="session")
 def reference_data() -> Path:
     """``../shared/reference-data``; the test is skipped when it is absent."""
     if not REFERENCE_DATA.is_dir():

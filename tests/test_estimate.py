@@ -109,27 +109,14 @@ def test_calibration_times_acting_and_updates_apart(tmp_path, monkeypatch):
     assert dqn.train_step_s > dqn.eval_step_s
 
 
-RUN = textwrap.dedent("""\
-    name: toy-dry-resume
-    seeds: [0, 1]
-    agents:
-      - {name: random}
-      - {name: greedy}
-    augmentations: [none]
-    train_maps: [toy-horizontal]
-    test_maps: [toy-horizontal]
-    train: {batches: 1, plans: 3, test_plans: 3}
-    evaluate: {plans: 10}
-    """)
 
-
-def test_dry_run_with_resume_estimates_only_the_cells_left(tmp_path, capsys):
+def test_dry_run_with_resume_estimates_only_the_cells_left(tmp_path, capsys, tiny_classical_suite):
     """What is left of a stopped run: the finished cells are kept, not estimated, and the
     results folder is only read."""
     from harness.runner.engine import run_suite
 
     path = tmp_path / "s.yaml"
-    path.write_text(RUN)
+    path.write_text(tiny_classical_suite)
     out = tmp_path / "out"
     run_suite(path, out_dir=out, jobs=1, progress=False)
     missing = next((out / "cells").glob("greedy*"))
@@ -145,10 +132,10 @@ def test_dry_run_with_resume_estimates_only_the_cells_left(tmp_path, capsys):
     assert main(["run", str(path), "--dry-run", "--out", str(out), "--jobs", "1", "--quiet"]) == 0
     assert "4 cell(s)" in capsys.readouterr().out
     # a changed suite is refused as `harness run --resume` refuses it
-    path.write_text(RUN.replace("plans: 10", "plans: 11"))
+    path.write_text(tiny_classical_suite.replace("plans: 10", "plans: 11"))
     assert main(["run", str(path), "--dry-run", "--resume", "--out", str(out)]) == 2
     assert "fingerprint differs" in capsys.readouterr().err
-    path.write_text(RUN)
+    path.write_text(tiny_classical_suite)
     run_suite(path, out_dir=out, jobs=1, progress=False, resume=True)
     assert main(["run", str(path), "--dry-run", "--resume", "--out", str(out), "--quiet"]) == 0
     assert "4 of 4 cell(s) finished and kept; 0 left" in (t := capsys.readouterr().out) and "nothing left" in t

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import textwrap
 from pathlib import Path
 
 import pandas as pd
@@ -13,18 +12,6 @@ import pytest
 from harness.runner.engine import REFERENCE_MARKER, run_suite
 
 ROOT = Path(__file__).resolve().parents[1]
-SUITE = textwrap.dedent("""\
-    name: install-test
-    seeds: [0, 1]
-    agents:
-      - {name: random}
-      - {name: greedy}
-    augmentations: [none]
-    train_maps: [toy-horizontal]
-    test_maps: [toy-horizontal]
-    train: {batches: 1, plans: 3, test_plans: 3}
-    evaluate: {plans: 10}
-    """)
 
 
 def _script():
@@ -35,9 +22,9 @@ def _script():
 
 
 @pytest.fixture(scope="module")
-def finished_run(tmp_path_factory) -> Path:
+def finished_run(tmp_path_factory, tiny_classical_suite) -> Path:
     tmp = tmp_path_factory.mktemp("install")
-    (tmp / "suite.yaml").write_text(SUITE)
+    (tmp / "suite.yaml").write_text(tiny_classical_suite)
     run = tmp / "run" / "install-test"
     run_suite(tmp / "suite.yaml", out_dir=run, jobs=1, progress=False)
     return run
