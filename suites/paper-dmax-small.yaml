@@ -1,8 +1,8 @@
 # A smaller copy of paper-dmax.yaml (five seeds, d_max up to 0.08): about 4 h on 2 cores with
 # --jobs 2 --threads 1 (`--dry-run` on a quiet machine says 2.4 h, too little: a C1 cell took 9 - 16 min at d_max
 # 0.01, 14 - 18 at 0.02, 19 - 25 at 0.04 and 30 - 34 at 0.08 on one core of a 2026 EPYC; A1 and
-# planner-only cells take 1 - 3 min); results/reference/paper-dmax-small/ and docs/results.md
-# come from it (that folder still holds an earlier 3-seed run of other defaults). RATD against the
+# planner-only cells take 1 - 3 min); results/reference/paper-dmax-small/ (5 seeds, 2026-12-22)
+# and docs/results.md come from it. RATD against the
 # maximum origin-destination distance d_max on Halifax for VNPLV (DQN, 0.25 updates per step),
 # CVN (DDPG, 1 update per step) and the planner-only `greedy`. d_max 0.16 and
 # 0.32 are left out to keep the copy short: their plans are 8-16x longer than at 0.02.
