@@ -1,6 +1,7 @@
-# A smaller copy of paper-dmax.yaml (five seeds, d_max up to 0.08): about 4 h on 2 cores with
-# --jobs 2 --threads 1 (`--dry-run` on a quiet machine says 2.4 h, too little: a C1 cell took 9 - 16 min at d_max
-# 0.01, 14 - 18 at 0.02, 19 - 25 at 0.04 and 30 - 34 at 0.08 on one core of a 2026 EPYC; A1 and
+# A smaller copy of paper-dmax.yaml (five seeds, d_max up to 0.08): 2.6 h on 2 cores with
+# --jobs 2 --threads 1 on an almost quiet 2026 EPYC (2026-12-22; `--dry-run` says 2.4 h): a C1
+# cell took 7 - 10 min at d_max 0.01, 9 - 15 at 0.02, 14 - 19 at 0.04 and 16 - 24 at 0.08 on one
+# core (up to 34 min beside other jobs, when the suite took ~4 h); A1 and
 # planner-only cells take 1 - 3 min); results/reference/paper-dmax-small/ (5 seeds, 2026-12-22)
 # and docs/results.md come from it. RATD against the
 # maximum origin-destination distance d_max on Halifax for VNPLV (DQN, 0.25 updates per step),
