@@ -4,6 +4,10 @@
 # greedy's 88.0, Montreal 97.0 against 99.0): 8 batches of 100 plans, the best batch kept by
 # 50 test plans. greedy on the same plans (its cells do not depend on the training budget).
 # Estimate: `harness run suites/long-halifax-x2.yaml --dry-run`; measured: docs/agents.md.
+# Measured 2026-12-22 on a 2-core AVX2 EPYC: a ddpg cell 48 - 52 min on one thread, the
+# suite ~1.8 h with two to three cells side by side (`--dry-run`: 2.4 h, busy machine).
+# Result (results/reference/long-halifax-x2/, docs/agents.md): ddpg 83.7 / 96.3 % against
+# greedy's 88.0 / 99.0 on Halifax / Montreal: not reached; the test RATD levels off by batch 4.
 name: long-halifax-x2
 seeds: [0, 1, 2, 3, 4]
 agents:
