@@ -5,7 +5,9 @@ replaced by ``harness claims results/reference/NAME --markdown`` (the suite's cl
 under suites/); each block between ``<!-- dmax-table: results/reference/NAME -->`` and
 ``<!-- /dmax-table -->`` by a table of RATD against d_max: per label the IQM over seeds with
 its 95 % stratified-bootstrap interval (summary.csv) and, for learning agents, the RATD of
-each seed (leaderboard.csv). tests/test_docs.py fails when a block is not what this script
+each seed (leaderboard.csv); each block between ``<!-- dynamics-table: results/reference/NAME
+-->`` and ``<!-- /dynamics-table -->`` by the RATD IQM [95 % CI] per vessel model x test map
+(rows) and label (columns, in the suite's order). tests/test_docs.py fails when a block is not what this script
 writes.
 
     .venv/bin/python scripts/update_results_doc.py [--check]
@@ -17,11 +19,13 @@ import argparse
 import re
 import sys
 from pathlib import Path
+from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 DOC = REPO / "docs" / "results.md"
 BLOCK = re.compile(r"(<!-- claims: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /claims -->)", re.S)
 DMAX_BLOCK = re.compile(r"(<!-- dmax-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dmax-table -->)", re.S)
+DYN_BLOCK = re.compile(r"(<!-- dynamics-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dynamics-table -->)", re.S)
 
 
 def claims_markdown(folder: str) -> str:
@@ -41,16 +45,12 @@ def dmax_markdown(folder: str) -> str:
     """RATD against d_max: a row per d_max, per label (in the suite's order) the IQM [95 % CI]
     and, for agents that learn, the RATD of each seed."""
     import pandas as pd
-    import yaml
 
     from harness.registry import get_registry
 
     path = REPO / folder
     board, summary = pd.read_csv(path / "leaderboard.csv"), pd.read_csv(path / "summary.csv")
-    suite = yaml.safe_load((path / "suite.yaml").read_text())
-    order = [a.get("label") or a["name"] for a in suite.get("agents", [])]
-    labels = sorted(dict.fromkeys(board["label"]),
-                    key=lambda lab: order.index(lab) if lab in order else len(order))
+    labels = suite_labels(path, board["label"])
     agent_of = dict(zip(board["label"], board["agent"]))
     reg = get_registry()
     learns = {lab: bool(reg.info("agent", agent_of[lab]).capabilities.get("learns", False))
@@ -76,8 +76,37 @@ def dmax_markdown(folder: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def suite_labels(path: Path, labels: Any) -> list[str]:
+    """The labels of a results folder in its suite's agent order."""
+    import yaml
+
+    suite = yaml.safe_load((path / "suite.yaml").read_text())
+    order = [a.get("label") or a["name"] for a in suite.get("agents", [])]
+    return sorted(dict.fromkeys(labels), key=lambda lab: order.index(lab) if lab in order else len(order))
+
+
+def dynamics_markdown(folder: str) -> str:
+    """RATD IQM [95 % CI] per (vessel model, test map) row and label column (summary.csv)."""
+    import pandas as pd
+
+    path = REPO / folder
+    summary = pd.read_csv(path / "summary.csv")
+    labels = suite_labels(path, summary["label"])
+    lines = ["| vessel model | test map | " + " | ".join(f"`{lab}`" for lab in labels) + " |",
+             "| --- | --- | " + " | ".join("---" for _ in labels) + " |"]
+    for (dyn, test_map), rows in summary.groupby(["dynamics", "test_map"], sort=True):
+        by_label = rows.set_index("label")
+        row = [f"`{dyn}`", test_map]
+        for lab in labels:
+            s = by_label.loc[lab]
+            row.append(f"{s.ratd_iqm:.1f} [{s.ratd_iqm_low:.1f}, {s.ratd_iqm_high:.1f}]")
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def regenerate(text: str) -> str:
     text = BLOCK.sub(lambda m: m.group(1) + claims_markdown(m.group(2)) + m.group(4), text)
+    text = DYN_BLOCK.sub(lambda m: m.group(1) + dynamics_markdown(m.group(2)) + m.group(4), text)
     return DMAX_BLOCK.sub(lambda m: m.group(1) + dmax_markdown(m.group(2)) + m.group(4), text)
 
 
@@ -93,7 +122,8 @@ def main() -> int:
             return 1
         return 0
     DOC.write_text(new)
-    print(f"{DOC}: {len(BLOCK.findall(new))} claims tables, {len(DMAX_BLOCK.findall(new))} d_max table(s)")
+    print(f"{DOC}: {len(BLOCK.findall(new))} claims tables, {len(DMAX_BLOCK.findall(new))} d_max table(s), "
+          f"{len(DYN_BLOCK.findall(new))} vessel-model table(s)")
     return 0
 
 
