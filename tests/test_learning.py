@@ -124,7 +124,7 @@ HALIFAX_EVAL = dict(plans=100, seed=12345)
 #: (batches, plans per batch, updates per step) with the agents' *defaults* (the `default`
 #: preset's nav row): the budget of suites/defaults-halifax.yaml. Over its 5 seeds (other
 #: plans than these) dqn gave 61-72 % (its nav row's lr 1e-3, 2026-12-21; 27-68 % with 1e-4),
-#: ddpg 1-76 % (one run of five collapsed), td3 7-77 % (docs/agents.md); random 1-4 %. Here
+#: ddpg 45-84 %, td3 75-90 % (its actor lr 3e-4, 2026-12-22; docs/agents.md); random 1-4 %. Here
 #: (seed 0, 2026-12-15, dqn with the lr-1e-4 row): dqn 64 %, ddpg 67 %, td3 58 %,
 #: random 5 %; 112 / 52 / 185 s on a loaded 2-core machine (td3 is over the ~2-minute budget).
 #: ddpg and td3 train at half an update per step: their nav row's update_ratio 2 makes that

@@ -63,11 +63,18 @@ ACTOR_CRITIC_FIXES: dict[str, Any] = {"l2": 0.0, "actor_l2": 0.0, "random_steps"
 #: (IQM 74.0) against 62/38/77/27/7 % (unpaired cells; docs/agents.md, "More gradient steps")
 NAV_ACTOR_CRITIC: dict[str, Any] = {**ACTOR_CRITIC_FIXES, "update_ratio": 2.0}
 
+#: td3's nav row also triples the actor's learning rate (1e-4 -> 3e-4; ddpg keeps the paper's
+#: 1e-4). On defaults-halifax's budget and cells, 5 seeds, this AVX2 EPYC (2026-12-22):
+#: Halifax RATD 90/81/84/75/79 % (IQM 81.3) against 82/75/79/71/24 % (IQM 75.0) at 1e-4, the
+#: slow seed-4 run no longer below 40 %; 1e-3 gave 91/87/80/73/80 % (82.3), as good; 3e-4 is
+#: the smaller step from the paper's (docs/agents.md, "td3's actor learning rate").
+TD3_NAV: dict[str, Any] = {**NAV_ACTOR_CRITIC, "actor_lr": 3e-4}
+
 #: preset -> map family -> values over TD3Config's defaults. Reviewed table: change it only
 #: with a measurement over seeds (docs/agents.md). GridWorld has discrete actions only, so
 #: td3 runs on the ``nav`` family (a VesselNav view smaller than 26 px would be ``grid``).
 HYPERPARAMETERS: HyperparameterTable = {
-    "default": {"nav": dict(NAV_ACTOR_CRITIC), "grid": dict(ACTOR_CRITIC_FIXES)},
+    "default": {"nav": dict(TD3_NAV), "grid": dict(ACTOR_CRITIC_FIXES)},
     "paper": {},  # the Config defaults: the CVN paper's settings carried over to TD3
 }
 
