@@ -98,6 +98,9 @@ def dynamics_markdown(folder: str) -> str:
         by_label = rows.set_index("label")
         row = [f"`{dyn}`", test_map]
         for lab in labels:
+            if lab not in by_label.index:  # a label not tested on this model and map
+                row.append("—")
+                continue
             s = by_label.loc[lab]
             row.append(f"{s.ratd_iqm:.1f} [{s.ratd_iqm_low:.1f}, {s.ratd_iqm_high:.1f}]")
         lines.append("| " + " | ".join(row) + " |")

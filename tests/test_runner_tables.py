@@ -74,6 +74,19 @@ def test_leaderboard_and_summary_from_results(tmp_path):
     assert len(on_disk) == 6 and (tmp_path / "summary.csv").exists()
 
 
+def test_cells_first_run_under_another_suite_count_as_the_folders(tmp_path):
+    """A cell's key leaves the suite name out, so --resume keeps (and users copy in) cells run
+    under another suite: the tables name the folder's suite and pool their seeds."""
+    (tmp_path / "suite.json").write_text(json.dumps({"fingerprint": "x", "suite": "name: mine\n"}))
+    _write(tmp_path, _result("c1", "A1", "none", 0, {"halifax": (100, 60)}))
+    other = _result("c2", "A1", "none", 1, {"halifax": (100, 80)})
+    other["config"]["suite"] = "an-earlier-run"
+    _write(tmp_path, other)
+    board, summary = write_tables(tmp_path)
+    assert set(board["suite"]) == {"mine"}
+    assert len(summary) == 1 and summary.iloc[0].seeds == 2
+
+
 def test_atomic_write_leaves_old_file_on_failure(tmp_path, monkeypatch):
     target = tmp_path / "x.json"
     atomic_write_text(target, "old")

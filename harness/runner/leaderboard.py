@@ -86,7 +86,23 @@ def read_results(out_dir: str | Path, problems: list[str] | None = None) -> list
     return results
 
 
-def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def folder_suite(out_dir: str | Path) -> str | None:
+    """The name of the suite a results folder was run with (its ``suite.json``), or ``None``.
+
+    A cell's key leaves the suite name out, so a folder may hold cells first run under another
+    suite (kept by ``--resume`` or copied in); its tables name the folder's suite for all."""
+    import yaml
+
+    try:
+        text = json.loads((Path(out_dir) / "suite.json").read_text())["suite"]
+        name = yaml.safe_load(text).get("name")
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, yaml.YAMLError):
+        return None
+    return str(name) if name else None
+
+
+def leaderboard_rows(results: list[dict[str, Any]], suite: str | None = None) -> list[dict[str, Any]]:
+    """One row per finished cell and test map; ``suite`` (the folder's) names every row's suite."""
     rows = []
     for res in results:
         if res.get("status") != "ok":
@@ -99,7 +115,7 @@ def leaderboard_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
             low, high = wilson_interval(succ, n)
             counts = ev.get("outcomes", {})
             rows.append({
-                "suite": cfg["suite"], "agent": cfg["agent"]["name"], "label": cfg["agent"]["display"],
+                "suite": suite or cfg["suite"], "agent": cfg["agent"]["name"], "label": cfg["agent"]["display"],
                 "augmentation": cfg["augmentation"]["name"], "planner": cfg["planners"]["planner"],
                 "simplifier": cfg["planners"]["simplifier"],
                 "train_map": cfg["train_map"].get("label") or cfg["train_map"]["name"],
@@ -151,12 +167,12 @@ def _spl(records: dict[str, Any] | None) -> float:
 
 
 def build_leaderboard(out_dir: str | Path, problems: list[str] | None = None) -> pd.DataFrame:
-    return board_from_results(read_results(out_dir, problems))
+    return board_from_results(read_results(out_dir, problems), folder_suite(out_dir))
 
 
-def board_from_results(results: list[dict[str, Any]]) -> pd.DataFrame:
+def board_from_results(results: list[dict[str, Any]], suite: str | None = None) -> pd.DataFrame:
     """The leaderboard of already-read results, sorted by RATD."""
-    df = pd.DataFrame(leaderboard_rows(results), columns=LEADERBOARD_COLUMNS)
+    df = pd.DataFrame(leaderboard_rows(results, suite), columns=LEADERBOARD_COLUMNS)
     if not df.empty:
         df = df.sort_values(["ratd", "label", "test_map", "seed"], ascending=[False, True, True, True],
                             kind="mergesort").reset_index(drop=True)
@@ -230,7 +246,7 @@ SCENARIO_COLUMNS = ["suite", "label", "augmentation", "planner", "train_map", "t
                     "min_distance_m", "near_miss", "encounters", "give_way", "compliant", "cell"]
 
 
-def scenario_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def scenario_rows(results: list[dict[str, Any]], suite: str | None = None) -> list[dict[str, Any]]:
     """Per-scenario outcomes of every finished cell tested on a scenario set."""
     rows = []
     for res in results:
@@ -240,7 +256,7 @@ def scenario_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
         for test_map, ev in res["evaluation"].items():
             for sc in ev.get("scenarios", ()):
                 rows.append({
-                    "suite": cfg["suite"], "label": cfg["agent"]["display"],
+                    "suite": suite or cfg["suite"], "label": cfg["agent"]["display"],
                     "augmentation": cfg["augmentation"]["name"],
                     "planner": cfg["planners"]["planner"],
                     "train_map": cfg["train_map"].get("label") or cfg["train_map"]["name"],
@@ -253,12 +269,12 @@ def write_tables(out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Rebuild ``leaderboard.csv`` and ``summary.csv`` (and, when a cell was tested on a
     scenario set, ``scenarios.csv``) from the result files, atomically."""
     out_dir = Path(out_dir)
-    results = read_results(out_dir)
-    board = board_from_results(results)
+    results, suite = read_results(out_dir), folder_suite(out_dir)
+    board = board_from_results(results, suite)
     summary = build_summary(board)
     atomic_write_text(out_dir / "leaderboard.csv", board.to_csv(index=False, float_format="%.4g"))
     atomic_write_text(out_dir / "summary.csv", summary.to_csv(index=False, float_format="%.4g"))
-    rows = scenario_rows(results)
+    rows = scenario_rows(results, suite)
     if rows:
         table = pd.DataFrame(rows, columns=SCENARIO_COLUMNS).sort_values(
             ["test_map", "scenario", "label", "augmentation", "seed"], kind="mergesort")

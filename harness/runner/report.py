@@ -488,10 +488,10 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
 
     matplotlib.use("Agg")
     from harness import __version__
-    from harness.runner.leaderboard import board_from_results, build_summary
+    from harness.runner.leaderboard import board_from_results, build_summary, folder_suite
 
     folder = read_folder(path)
-    board = board_from_results(folder.ok)
+    board = board_from_results(folder.ok, folder_suite(folder.path))
     summary = build_summary(board)
     notes = list(folder.problems)
     parts = [f"<h1>vessel-harness report: {_e(board['suite'].iloc[0] if not board.empty else folder.path.name)}</h1>",
