@@ -10,6 +10,7 @@ def register_agents():
     from harness_plugins.agents.dqn import DQN
     from harness_plugins.agents.greedy import Greedy
     from harness_plugins.agents.random_agent import RandomAgent
+    from harness_plugins.agents.residual_td3 import ResidualTD3
     from harness_plugins.agents.td3 import TD3
 
-    return [DQN, DDPG, TD3, RandomAgent, Greedy, Avoid]
+    return [DQN, DDPG, TD3, ResidualTD3, RandomAgent, Greedy, Avoid]

@@ -12,6 +12,14 @@ flattened conv features before their dense layers (``harness.nets``). One update
 Exploration: Gaussian (``noise="gaussian"``, TD3) or Ornstein-Uhlenbeck (``"ou"``, DDPG)
 noise on the actor's action, after ``random_steps`` uniform-random actions (SB3's warm-up).
 
+Residual policy (``prior="greedy"``, off by default; Silver et al. 2018, "Residual Policy
+Learning"; Johannink et al. 2019): the action is ``clip(greedy(s) + tanh(actor(s)), -1, 1)``,
+where ``greedy(s)`` is the ``greedy`` agent's step toward the goal in the view (zero when no
+goal is in view), computed from the observation in every forward pass (acting, the critic
+target, the actor loss), so replay augmentations that rotate or relabel views stay
+consistent. The actor's last layer starts at zero: before learning, the agent is ``greedy``.
+:mod:`harness_plugins.agents.residual_td3` is td3 with this prior.
+
 DDPG is this algorithm with one critic, no delay, no smoothing, OU noise and hard target
 copies — :mod:`harness_plugins.agents.ddpg` is that configuration (as in SB3), so a fix
 lands once. Per-family defaults: :data:`HYPERPARAMETERS` (``harness list --hyperparameters
@@ -46,6 +54,7 @@ from harness.agent import (
     to_device,
     view_centre,
 )
+from harness.errors import ConfigError
 from harness.nets import NET_CHOICES, Actor, Critic, adam, hard_update, param_groups, soft_update
 from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
 
@@ -111,6 +120,7 @@ class TD3Config(AgentConfig):
     centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
     flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
+    prior: str = hp("none", "residual policy: 'none' (the actor's action) or 'greedy' (the actor's tanh output is added to greedy's step toward the goal in view and clipped; the actor's last layer starts at zero)")
     device: str = hp("auto", "where the networks train: 'auto' (CUDA when torch sees a GPU, else the CPU), 'cpu', 'cuda' or 'cuda:N'; the replay stays uint8 in host memory, minibatches move through pinned memory")
 
     def __post_init__(self) -> None:
@@ -119,6 +129,7 @@ class TD3Config(AgentConfig):
         check_choice(o, "target_update", self.target_update, ("hard", "soft"))
         check_choice(o, "noise", self.noise, ("gaussian", "ou"))
         check_choice(o, "precision", self.precision, PRECISIONS)
+        check_choice(o, "prior", self.prior, PRIORS)
         check_device(o, self.device)
         check_range(o, "gamma", self.gamma, 0.0, 1.0)
         check_range(o, "actor_lr", self.actor_lr, 0.0, lo_open=True)
@@ -135,6 +146,31 @@ class TD3Config(AgentConfig):
         check_range(o, "noise_decay_fraction", self.noise_decay_fraction, 0.0, 1.0)
 
     _agent: ClassVar[str] = "td3"
+
+
+#: residual-policy priors (``TD3Config.prior``)
+PRIORS = ("none", "greedy")
+
+
+def greedy_prior(obs: torch.Tensor, goal_channel: int, goal_value: int) -> torch.Tensor:
+    """``greedy``'s continuous action for a batch of agent-centred views, (B, 2) float32.
+
+    The (east, north) vector from the centre pixel to the goal pixels' centroid, scaled so
+    that its larger component is 1 (as ``greedy`` with ``speed=1``); zero where no goal is
+    in view (``greedy`` would act at random there)."""
+    img = obs[:, goal_channel]
+    mask = (img == goal_value).float()
+    h, w = img.shape[-2:]
+    count = mask.sum(dim=(1, 2))
+    rows = torch.arange(h, dtype=torch.float32, device=obs.device)
+    cols = torch.arange(w, dtype=torch.float32, device=obs.device)
+    safe = count.clamp(min=1.0)
+    row_mean = (mask.sum(dim=2) @ rows) / safe
+    col_mean = (mask.sum(dim=1) @ cols) / safe
+    v = torch.stack([col_mean - (w - 1) / 2.0, (h - 1) / 2.0 - row_mean], dim=1)
+    peak = v.abs().amax(dim=1, keepdim=True)
+    ok = (count > 0).unsqueeze(1) & (peak > 0)
+    return torch.where(ok, v / peak.clamp(min=1e-6), torch.zeros_like(v))
 
 
 class OUNoise:
@@ -180,6 +216,14 @@ class TD3(FlushDenormals, BaseAgent):
             self.critics_target = critics()
         for net in (self.actor, self.critics, self.actor_target, self.critics_target):
             net.to(self.device)
+        if c.prior != "none":
+            if self.env_spec.agent_value is not None:
+                raise ConfigError(f"{self.owner}: prior={c.prior!r} needs an agent-centred view "
+                                  "(VesselNav); this environment's view is not; use prior='none'")
+            last = self.actor.head[-1]
+            with torch.no_grad():
+                last.weight.zero_()
+                last.bias.zero_()
         hard_update(self.actor_target, self.actor)
         hard_update(self.critics_target, self.critics)
         self.actor_target.requires_grad_(False)
@@ -193,6 +237,7 @@ class TD3(FlushDenormals, BaseAgent):
         self.torch_gen = torch.Generator().manual_seed(self.seed + 2)
         self.ou = OUNoise(dim, c.ou_theta, c.ou_sigma, c.ou_dt, self.rng)
         self.ou_by_env: dict[int, OUNoise] = {}  # envs 1.. of a vectorised loop (begin_episode_at)
+        self.goal_value = self.env_spec.goal_value
         self.updates = 0
         self.explore_steps = 0  # exploring act() calls so far (the random warm-up counts them)
 
@@ -208,10 +253,19 @@ class TD3(FlushDenormals, BaseAgent):
     def begin_episode(self) -> None:
         self.ou.reset()
 
+    def with_prior(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The actor's tanh ``action`` plus the residual prior of ``obs``, clipped to [-1, 1]
+        (``action`` itself when ``prior='none'``)."""
+        if self.config.prior == "none":
+            return action
+        prior = greedy_prior(obs, self.env_spec.goal_channel, self.goal_value)
+        return (action.float() + prior).clamp(-1.0, 1.0)
+
     def policy(self, obs: np.ndarray) -> np.ndarray:
-        """The actor's action for one observation, without noise."""
+        """The agent's action for one observation, without noise."""
         with torch.inference_mode(), autocast(self.precision, self.device.type):
-            out = self.actor(to_device(np.asarray(obs)[None], self.device)).float()[0]
+            obs_t = to_device(np.asarray(obs)[None], self.device)
+            out = self.with_prior(obs_t, self.actor(obs_t).float())[0]
             return out.cpu().numpy()
 
     def _act(self, obs: np.ndarray, explore: bool = False) -> np.ndarray:
@@ -255,7 +309,8 @@ class TD3(FlushDenormals, BaseAgent):
             rows.append(i)
         if rows:
             with torch.inference_mode(), autocast(self.precision, self.device.type):
-                acts = self.actor(to_device(np.asarray(obs)[rows], self.device)).float().cpu().numpy()
+                obs_t = to_device(np.asarray(obs)[rows], self.device)
+                acts = self.with_prior(obs_t, self.actor(obs_t).float()).cpu().numpy()
             for a, i in zip(acts, rows, strict=True):
                 if explore:
                     if c.noise == "ou":
@@ -275,7 +330,7 @@ class TD3(FlushDenormals, BaseAgent):
         """r + gamma (1 - terminated) min_i Q'_i(s', pi'(s') + clipped noise)."""
         c: TD3Config = self.config
         with torch.no_grad():
-            next_a = self.actor_target(next_obs).float()
+            next_a = self.with_prior(next_obs, self.actor_target(next_obs).float())
             if c.target_noise > 0:  # target-policy smoothing
                 noise = (torch.randn(next_a.shape, generator=self.torch_gen) * c.target_noise
                          ).clamp(-c.target_noise_clip, c.target_noise_clip).to(next_a.device)
@@ -332,7 +387,8 @@ class TD3(FlushDenormals, BaseAgent):
                 p.requires_grad_(False)
             try:
                 pre = self.actor.preactivation(obs).float()
-                q_loss = -critic.q_from_features(feats, torch.tanh(pre)).float().mean()
+                action = self.with_prior(obs, torch.tanh(pre))
+                q_loss = -critic.q_from_features(feats, action).float().mean()
             finally:
                 for p in self.critic0_head:
                     p.requires_grad_(True)

@@ -1,0 +1,88 @@
+"""Residual policy (``TD3Config.prior``, the ``residual-td3`` agent): the prior is greedy's
+action, it commutes with SAR's symmetries, and the untrained agent sails as greedy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from gymnasium import spaces
+
+import harness  # noqa: F401
+from harness.agent import EnvSpec
+from harness.augment import transform_obs, vector_matrix
+from harness.errors import ConfigError
+from harness.registry import get_registry
+from harness_plugins.agents.td3 import greedy_prior
+
+OBS = spaces.Box(0, 255, (1, 51, 51), np.uint8)
+CONTINUOUS = spaces.Box(-1.0, 1.0, (2,), np.float32)
+GOAL = 255
+
+
+@pytest.fixture(autouse=True)
+def _one_thread(one_torch_thread):
+    """One torch thread (conftest.one_torch_thread)."""
+
+
+def build(name: str, spec: EnvSpec | None = None, **hp):
+    return get_registry().create("agent", name, observation_space=OBS, action_space=CONTINUOUS,
+                                 seed=0, env_spec=spec or EnvSpec("continuous"), **hp)
+
+
+def views(n: int, seed: int = 0) -> np.ndarray:
+    """Random land / water views, each with a goal blob somewhere (the last one has none)."""
+    rng = np.random.default_rng(seed)
+    out = np.where(rng.random((n, 1, 51, 51)) < 0.2, 128, 0).astype(np.uint8)
+    for i in range(n - 1):
+        r, c = rng.integers(0, 49, 2)
+        out[i, 0, r:r + rng.integers(1, 3), c:c + rng.integers(1, 3)] = GOAL
+    return out
+
+
+def test_prior_is_greedys_action():
+    greedy = build("greedy")
+    obs = views(40)
+    prior = greedy_prior(torch.from_numpy(obs), 0, GOAL).numpy()
+    for o, p in zip(obs[:-1], prior[:-1], strict=True):
+        np.testing.assert_allclose(p, greedy.act(o), atol=1e-5)
+    assert np.all(prior[-1] == 0)  # no goal in view: no prior
+
+
+@pytest.mark.parametrize("sym", [(flip, k) for flip in (False, True) for k in range(4)])
+def test_prior_commutes_with_the_symmetries_of_sar(sym):
+    obs = views(20, seed=1)
+    prior = greedy_prior(torch.from_numpy(obs), 0, GOAL).numpy()
+    turned = greedy_prior(torch.from_numpy(transform_obs(obs, sym)), 0, GOAL).numpy()
+    np.testing.assert_allclose(turned, prior @ vector_matrix(sym).T, atol=1e-5)
+
+
+def test_untrained_residual_agent_is_greedy_and_then_learns():
+    agent, greedy = build("residual-td3", batch_size=8, learning_starts=8, net="small"), build("greedy")
+    assert agent.config.prior == "greedy"
+    obs = views(12, seed=2)
+    for o in obs[:-1]:
+        np.testing.assert_allclose(agent.act(o), greedy.act(o), atol=1e-6)
+    np.testing.assert_allclose(agent.act(obs[-1]), 0.0, atol=1e-6)
+    rng = np.random.default_rng(3)
+    from harness.augment import Transition
+    agent.observe([Transition(obs[i % 11], rng.uniform(-1, 1, 2).astype(np.float32), 1.0,
+                              obs[(i + 1) % 11], False) for i in range(40)])
+    for _ in range(20):
+        agent.update()
+    moved = [np.abs(agent.act(o) - greedy.act(o)).max() for o in obs[:-1]]
+    assert max(moved) > 1e-4  # the residual learns (gradient flows through the clipped sum)
+
+
+def test_plain_td3_has_no_prior_and_a_random_last_layer():
+    agent = build("td3")
+    assert agent.config.prior == "none"
+    assert agent.actor.head[-1].weight.abs().sum() > 0
+    assert build("td3", prior="greedy").actor.head[-1].weight.abs().sum() == 0
+
+
+def test_prior_needs_an_agent_centred_view():
+    with pytest.raises(ConfigError, match="agent-centred"):
+        build("residual-td3", EnvSpec("continuous", agent_value=5))
+    with pytest.raises(ConfigError, match="prior"):
+        build("td3", prior="avoid")
