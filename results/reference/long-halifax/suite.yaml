@@ -5,7 +5,8 @@
 # kept by 50 test plans, 100 evaluation plans per map, 5 seeds (~50 min of one core per
 # learned agent). ddpg was the learned agent with the best IQM at the short budget when this
 # suite was written, dqn the other default; td3 (best at the short budget since its actor lr
-# 3e-4, 2026-12-22) was added later; greedy on the same plans.
+# 3e-4, 2026-12-22) was added later, and residual-td3 (td3 learning a correction to greedy's
+# action, 2026-12-23); greedy on the same plans.
 # Estimate: `harness run suites/long-halifax.yaml --dry-run`; measured: docs/agents.md.
 # Result (results/reference/long-halifax/, IQM Halifax / Montreal): ddpg 84.0 / 97.0, td3
 # 84.3 / 96.3, dqn 76.0 / 94.3 against greedy's 88.0 / 99.0: not reached (docs/agents.md).
@@ -15,6 +16,7 @@ agents:
   - {name: ddpg}
   - {name: dqn}      # added 2026-12-22: the dqn nav row with lr 1e-3 (docs/agents.md)
   - {name: td3}      # added 2026-12-22: the td3 nav row with actor lr 3e-4 (docs/agents.md)
+  - {name: residual-td3}  # added 2026-12-23: td3 learning a correction to greedy (docs/agents.md)
   - {name: greedy}
   - {name: avoid}    # the classical look-ahead avoider (issue #17): a stronger non-learning reference
 augmentations: [none]
