@@ -9,6 +9,7 @@ agents:
   - {name: dqn}
   - {name: ddpg}
   - {name: td3}
+  - {name: residual-td3}  # added 2026-12-23: td3 learning a correction to greedy (docs/agents.md)
   - {name: greedy}
   - {name: avoid}    # the classical look-ahead avoider (issue #17): a stronger non-learning reference
   - {name: random}
