@@ -10,7 +10,7 @@ from gymnasium import spaces
 
 import harness  # noqa: F401
 from harness.agent import EnvSpec
-from harness.augment import transform_obs, vector_matrix
+from harness.augment import Transition, transform_obs, vector_matrix
 from harness.errors import ConfigError
 from harness.registry import get_registry
 from harness_plugins.agents.td3 import greedy_prior
@@ -65,7 +65,6 @@ def test_untrained_residual_agent_is_greedy_and_then_learns():
         np.testing.assert_allclose(agent.act(o), greedy.act(o), atol=1e-6)
     np.testing.assert_allclose(agent.act(obs[-1]), 0.0, atol=1e-6)
     rng = np.random.default_rng(3)
-    from harness.augment import Transition
     agent.observe([Transition(obs[i % 11], rng.uniform(-1, 1, 2).astype(np.float32), 1.0,
                               obs[(i + 1) % 11], False) for i in range(40)])
     for _ in range(20):

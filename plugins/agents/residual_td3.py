@@ -17,13 +17,9 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from harness.agent import HyperparameterTable, hp
-from harness_plugins.agents.td3 import ACTOR_CRITIC_FIXES, TD3, TD3_NAV, TD3Config
+from harness_plugins.agents.td3 import HYPERPARAMETERS, TD3, TD3Config
 
-#: td3's reviewed table (measured with the prior: docs/agents.md, "Residual td3")
-HYPERPARAMETERS: HyperparameterTable = {
-    "default": {"nav": dict(TD3_NAV), "grid": dict(ACTOR_CRITIC_FIXES)},
-    "paper": {},
-}
+__all__ = ["HYPERPARAMETERS", "ResidualTD3", "ResidualTD3Config"]
 
 
 @dataclass
@@ -38,4 +34,6 @@ class ResidualTD3(TD3):
 
     name: ClassVar[str] = "residual-td3"
     Config: ClassVar[type] = ResidualTD3Config
+    #: td3's reviewed table itself (measured with the prior: docs/agents.md, "residual-td3 at
+    #: 4 x 100 plans"), so a td3 row change reaches both
     hyperparameter_table: ClassVar[HyperparameterTable] = HYPERPARAMETERS

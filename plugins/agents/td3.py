@@ -201,6 +201,9 @@ class TD3(FlushDenormals, BaseAgent):
                  env_spec: EnvSpec | None = None, **hyperparams: Any):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: TD3Config = self.config
+        if c.prior != "none" and self.env_spec.agent_value is not None:
+            raise ConfigError(f"{self.owner}: prior={c.prior!r} needs an agent-centred view "
+                              "(VesselNav); this environment's view is not; use prior='none'")
         self.device = resolve_device(c.device, self.owner)
         self.precision = resolve_precision(c.precision, self.device.type)
         centre = view_centre(self.env_spec, c.centre_view, self.owner)
@@ -216,10 +219,7 @@ class TD3(FlushDenormals, BaseAgent):
             self.critics_target = critics()
         for net in (self.actor, self.critics, self.actor_target, self.critics_target):
             net.to(self.device)
-        if c.prior != "none":
-            if self.env_spec.agent_value is not None:
-                raise ConfigError(f"{self.owner}: prior={c.prior!r} needs an agent-centred view "
-                                  "(VesselNav); this environment's view is not; use prior='none'")
+        if c.prior != "none":  # the residual starts at zero: the untrained agent is the prior
             last = self.actor.head[-1]
             with torch.no_grad():
                 last.weight.zero_()
@@ -237,7 +237,6 @@ class TD3(FlushDenormals, BaseAgent):
         self.torch_gen = torch.Generator().manual_seed(self.seed + 2)
         self.ou = OUNoise(dim, c.ou_theta, c.ou_sigma, c.ou_dt, self.rng)
         self.ou_by_env: dict[int, OUNoise] = {}  # envs 1.. of a vectorised loop (begin_episode_at)
-        self.goal_value = self.env_spec.goal_value
         self.updates = 0
         self.explore_steps = 0  # exploring act() calls so far (the random warm-up counts them)
 
@@ -258,7 +257,7 @@ class TD3(FlushDenormals, BaseAgent):
         (``action`` itself when ``prior='none'``)."""
         if self.config.prior == "none":
             return action
-        prior = greedy_prior(obs, self.env_spec.goal_channel, self.goal_value)
+        prior = greedy_prior(obs, self.env_spec.goal_channel, self.env_spec.goal_value)
         return (action.float() + prior).clamp(-1.0, 1.0)
 
     def policy(self, obs: np.ndarray) -> np.ndarray:
