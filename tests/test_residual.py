@@ -85,3 +85,29 @@ def test_prior_needs_an_agent_centred_view():
         build("residual-td3", EnvSpec("continuous", agent_value=5))
     with pytest.raises(ConfigError, match="prior"):
         build("td3", prior="avoid")
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.5])
+def test_residual_scale_bounds_the_correction(scale):
+    """A saturated actor (tanh = +1 / -1) moves the action exactly residual_scale from greedy's
+    (before the clip), so with scale < 1 the prior's larger component never reverses."""
+    greedy, obs = build("greedy"), views(12, seed=4)[:-1]
+    for sign in (1.0, -1.0):
+        agent = build("residual-td3", net="small", residual_scale=scale)
+        with torch.no_grad():
+            agent.actor.head[-1].bias.fill_(sign * 50.0)
+        for o in obs:
+            g = greedy.act(o)
+            np.testing.assert_allclose(agent.act(o), np.clip(g + sign * scale, -1, 1), atol=1e-5)
+            if scale < 1:
+                big = np.argmax(np.abs(g))
+                assert np.sign(agent.act(o)[big]) == np.sign(g[big])
+
+
+def test_residual_scale_is_checked():
+    with pytest.raises(ConfigError, match=r"residual_scale must be in \(0.0, 1.0\]"):
+        build("residual-td3", residual_scale=0.0)
+    with pytest.raises(ConfigError, match=r"residual_scale must be in"):
+        build("residual-td3", residual_scale=1.5)
+    with pytest.raises(ConfigError, match="prior is 'none'"):
+        build("td3", residual_scale=0.5)

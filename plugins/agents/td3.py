@@ -121,6 +121,7 @@ class TD3Config(AgentConfig):
     flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
     precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
     prior: str = hp("none", "residual policy: 'none' (the actor's action) or 'greedy' (the actor's tanh output is added to greedy's step toward the goal in view and clipped; the actor's last layer starts at zero)")
+    residual_scale: float = hp(1.0, "with a prior, the residual is residual_scale x the actor's tanh output, in (0, 1]: below 1 the residual cannot cancel the prior's larger component, so the step toward the goal never stops (1: the full action range)")
     device: str = hp("auto", "where the networks train: 'auto' (CUDA when torch sees a GPU, else the CPU), 'cpu', 'cuda' or 'cuda:N'; the replay stays uint8 in host memory, minibatches move through pinned memory")
 
     def __post_init__(self) -> None:
@@ -130,6 +131,11 @@ class TD3Config(AgentConfig):
         check_choice(o, "noise", self.noise, ("gaussian", "ou"))
         check_choice(o, "precision", self.precision, PRECISIONS)
         check_choice(o, "prior", self.prior, PRIORS)
+        check_range(o, "residual_scale", self.residual_scale, 0.0, 1.0, lo_open=True)
+        if self.prior == "none" and self.residual_scale != 1.0:
+            raise ConfigError(f"{o}: residual_scale={self.residual_scale} scales the residual "
+                              "of a prior, and prior is 'none'; set prior='greedy' or drop "
+                              "residual_scale")
         check_device(o, self.device)
         check_range(o, "gamma", self.gamma, 0.0, 1.0)
         check_range(o, "actor_lr", self.actor_lr, 0.0, lo_open=True)
@@ -253,12 +259,14 @@ class TD3(FlushDenormals, BaseAgent):
         self.ou.reset()
 
     def with_prior(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """The actor's tanh ``action`` plus the residual prior of ``obs``, clipped to [-1, 1]
-        (``action`` itself when ``prior='none'``)."""
-        if self.config.prior == "none":
+        """``residual_scale`` x the actor's tanh ``action`` plus the residual prior of ``obs``,
+        clipped to [-1, 1] (``action`` itself when ``prior='none'``)."""
+        c: TD3Config = self.config
+        if c.prior == "none":
             return action
         prior = greedy_prior(obs, self.env_spec.goal_channel, self.env_spec.goal_value)
-        return (action.float() + prior).clamp(-1.0, 1.0)
+        residual = action.float() if c.residual_scale == 1.0 else c.residual_scale * action.float()
+        return (residual + prior).clamp(-1.0, 1.0)
 
     def policy(self, obs: np.ndarray) -> np.ndarray:
         """The agent's action for one observation, without noise."""
