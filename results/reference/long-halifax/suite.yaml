@@ -9,7 +9,8 @@
 # action, 2026-12-23); greedy on the same plans.
 # Estimate: `harness run suites/long-halifax.yaml --dry-run`; measured: docs/agents.md.
 # Result (results/reference/long-halifax/, IQM Halifax / Montreal): ddpg 84.0 / 97.0, td3
-# 84.3 / 96.3, dqn 76.0 / 94.3 against greedy's 88.0 / 99.0: not reached (docs/agents.md).
+# 84.3 / 96.3, dqn 76.0 / 94.3, residual-td3 89.7 / 98.3 against greedy's 88.0 / 99.0: at
+# greedy's level only with greedy as the prior, +1.7 / -0.7, not distinguishable (docs/agents.md).
 name: long-halifax
 seeds: [0, 1, 2, 3, 4]
 agents:
@@ -17,6 +18,7 @@ agents:
   - {name: dqn}      # added 2026-12-22: the dqn nav row with lr 1e-3 (docs/agents.md)
   - {name: td3}      # added 2026-12-22: the td3 nav row with actor lr 3e-4 (docs/agents.md)
   - {name: residual-td3}  # added 2026-12-23: td3 learning a correction to greedy (docs/agents.md)
+  - {name: residual-td3, label: residual-td3-s0.5, params: {residual_scale: 0.5}}  # added 2026-12-23: the residual bounded to half the action range (docs/agents.md)
   - {name: greedy}
   - {name: avoid}    # the classical look-ahead avoider (issue #17): a stronger non-learning reference
 augmentations: [none]
