@@ -1,0 +1,147 @@
+#!/usr/bin/env python
+"""Evaluate finished cells on more plans than their suite's ``evaluate.plans``, and compare.
+
+A cell's RATD on 100 plans moves in steps of one point; where two agents are within a point
+or two (``residual-td3`` and ``greedy`` on Montreal) the plans, not the seeds, set the noise.
+This re-evaluates a run's cells, as kept (``best.pt`` for a learning agent; checkpoints are
+not committed with reference results, so rerun the cells first), on N plans of a test map.
+The plans are drawn from the cell's own evaluation seed, so the first ``evaluate.plans`` of
+them are the cell's evaluation plans: the script checks that they give the cell's recorded
+RATD, and every agent with the same seed gets the same N plans (paired comparisons).
+
+    scripts/more_plans.py evaluate SUITE LABEL RUN_DIR MAP PLANS [--seeds 0,1,2,3,4] > A.jsonl
+    scripts/more_plans.py compare A.jsonl B.jsonl    # B - A: IQM difference, P(B > A), plan wins
+
+One JSON line per cell: seed, plans, ratd, outcomes, the per-plan results.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: int,
+                   seeds: list[int] | None = None) -> list[dict[str, Any]]:
+    import torch
+
+    from harness.agent import load_checkpoint, make_agent
+    from harness.registry import get_registry
+    from harness.runner.cell import eval_seed, make_env
+    from harness.suite import cell_action_type, expand, load_suite
+    from harness.training import evaluate
+
+    torch.set_num_threads(1)
+    rows = []
+    cells = [c for c in expand(load_suite(suite)[0])
+             if c.agent.display == label and (seeds is None or c.seed in seeds)]
+    if not cells:
+        raise SystemExit(f"no cell of {suite} has the label {label!r}"
+                         + (f" and a seed in {seeds}" if seeds else ""))
+    for cell in cells:
+        t0 = time.perf_counter()
+        info = get_registry().info("agent", cell.agent.name)
+        tmaps = [m for m in cell.test_maps if m.display == map_name]
+        if not tmaps:
+            raise SystemExit(f"{map_name!r} is not a test map of {suite}")
+        cell_dir = Path(run_dir) / "cells" / cell.dirname
+        result = json.loads((cell_dir / "result.json").read_text())
+        env = make_env(cell, tmaps[0], cell_action_type(cell, set(info.capabilities["action_types"])))
+        try:
+            agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)
+            if info.capabilities.get("learns", False):
+                ckpt = cell_dir / "best.pt"
+                if not ckpt.is_file():
+                    raise SystemExit(f"{ckpt} is missing (checkpoints are not committed with "
+                                     "reference results); rerun the cell into RUN_DIR first")
+                agent.load_state_dict(load_checkpoint(ckpt))
+            ev = evaluate(agent, env, plans=plans, seed=eval_seed(cell, tmaps[0], "evaluate"))
+        finally:
+            env.close()
+        recorded = result["evaluation"][map_name]
+        n = recorded["plans"]
+        first = 100.0 * sum(ev.plan_results[:n]) / n
+        if plans >= n and first != recorded["ratd"]:
+            raise SystemExit(f"{cell.dirname}: its first {n} plans give {first:.1f} % where the "
+                             f"cell recorded {recorded['ratd']} %: not the cell's agent or plans")
+        rows.append({"label": label, "seed": cell.seed, "map": map_name, "plans": ev.plans,
+                     "ratd": ev.ratd, "outcomes": dict(ev.plan_outcomes),
+                     "results": [int(x) for x in ev.plan_results],
+                     "wall_s": round(time.perf_counter() - t0, 1)})
+    return rows
+
+
+def compare(a_rows: list[dict[str, Any]], b_rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """B - A over the seeds both have: IQM difference and P(B > A) with 95 % intervals (the
+    independent stratified bootstrap of ``harness compare``), and per-seed plan wins/losses."""
+    from harness.runner.stats import (
+        independent_bootstrap_ci,
+        iqm_difference,
+        stratified_bootstrap_ci,
+    )
+
+    a = {r["seed"]: r for r in a_rows}
+    b = {r["seed"]: r for r in b_rows}
+    seeds = sorted(set(a) & set(b))
+    if len(seeds) < 2:
+        raise SystemExit(f"A and B share {len(seeds)} seed(s); a comparison needs at least 2")
+    x = np.array([[a[s]["ratd"]] for s in seeds])
+    y = np.array([[b[s]["ratd"]] for s in seeds])
+    paired = [(b[s]["results"], a[s]["results"]) for s in seeds]
+    return {
+        "seeds": seeds,
+        "a": {"ratd": [a[s]["ratd"] for s in seeds], "iqm": stratified_bootstrap_ci(x)},
+        "b": {"ratd": [b[s]["ratd"] for s in seeds], "iqm": stratified_bootstrap_ci(y)},
+        "iqm_difference": independent_bootstrap_ci(x, y, func=iqm_difference),
+        # P(B > A): probability_of_improvement(X, Y) is P(X > Y), so B goes first
+        "p_b_better": independent_bootstrap_ci(y, x),
+        "b_wins": [sum(int(p and not q) for p, q in zip(rb, ra, strict=True)) for rb, ra in paired],
+        "b_losses": [sum(int(q and not p) for p, q in zip(rb, ra, strict=True)) for rb, ra in paired],
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    sys.path.insert(0, str(ROOT))
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    ev = sub.add_parser("evaluate", help="evaluate a label's cells on PLANS plans of MAP")
+    ev.add_argument("suite")
+    ev.add_argument("label")
+    ev.add_argument("run_dir")
+    ev.add_argument("map")
+    ev.add_argument("plans", type=int)
+    ev.add_argument("--seeds", help="comma-separated seeds (default: all of the suite's)")
+    cp = sub.add_parser("compare", help="B - A from two files that `evaluate` wrote")
+    cp.add_argument("a")
+    cp.add_argument("b")
+    args = ap.parse_args(argv)
+    if args.command == "evaluate":
+        seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else None
+        for row in evaluate_cells(args.suite, args.label, args.run_dir, args.map, args.plans, seeds):
+            print(json.dumps(row), flush=True)
+        return 0
+
+    def read(path: str) -> list[dict[str, Any]]:
+        return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+
+    out = compare(read(args.a), read(args.b))
+    fmt = "{:.1f} [{:.1f}, {:.1f}]"
+    print(f"seeds {out['seeds']}")
+    print(f"A: RATD per seed {out['a']['ratd']}, IQM {fmt.format(*out['a']['iqm'])}")
+    print(f"B: RATD per seed {out['b']['ratd']}, IQM {fmt.format(*out['b']['iqm'])}")
+    print("IQM difference B - A: {:+.1f} [{:+.1f}, {:+.1f}]".format(*out["iqm_difference"]))
+    print("P(B > A) = {:.2f} [{:.2f}, {:.2f}]".format(*out["p_b_better"]))
+    print(f"plans B wins / loses against A, per seed: {out['b_wins']} / {out['b_losses']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

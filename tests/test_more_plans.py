@@ -1,0 +1,63 @@
+"""scripts/more_plans.py: re-evaluation on more plans starts with the cell's own plans, and
+its comparison reads B - A."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+REF = ROOT / "results" / "reference" / "long-halifax"
+
+
+def script():
+    spec = importlib.util.spec_from_file_location("more_plans", ROOT / "scripts" / "more_plans.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(autouse=True)
+def _one_thread(one_torch_thread):
+    """One torch thread (conftest.one_torch_thread)."""
+
+
+def greedy_cell(root: Path) -> Path:
+    return next((root / "cells").glob("greedy__none__halifax__s0__*"))
+
+
+@pytest.mark.skipif(not REF.is_dir(), reason="needs the committed long-halifax reference")
+def test_more_plans_begin_with_the_cells_own_plans(tmp_path):
+    mod = script()
+    rows = mod.evaluate_cells(str(ROOT / "suites/long-halifax.yaml"), "greedy", str(REF),
+                              "montreal", 120, seeds=[0])
+    recorded = json.loads((greedy_cell(REF) / "result.json").read_text())["evaluation"]["montreal"]
+    assert rows[0]["plans"] == 120 and len(rows[0]["results"]) == 120
+    assert sum(rows[0]["results"][:100]) == recorded["successes"]
+    # a cell whose recorded RATD its plans do not give is refused
+    run = tmp_path / "run"
+    cell = run / "cells" / greedy_cell(REF).name
+    cell.mkdir(parents=True)
+    shutil.copy(greedy_cell(REF) / "result.json", cell / "result.json")
+    res = json.loads((cell / "result.json").read_text())
+    res["evaluation"]["montreal"]["ratd"] = 50.0
+    (cell / "result.json").write_text(json.dumps(res))
+    with pytest.raises(SystemExit, match="not the cell's agent or plans"):
+        mod.evaluate_cells(str(ROOT / "suites/long-halifax.yaml"), "greedy", str(run),
+                           "montreal", 100, seeds=[0])
+
+
+def test_compare_reads_b_minus_a():
+    mod = script()
+    a = [{"seed": s, "ratd": 80.0 + s, "results": [1, 0, 0, 1]} for s in range(5)]
+    b = [{"seed": s, "ratd": 90.0 + s, "results": [1, 1, 0, 0]} for s in range(5)]
+    out = mod.compare(a, b)
+    assert out["iqm_difference"][0] == pytest.approx(10.0)
+    assert out["p_b_better"][0] == pytest.approx(1.0)  # every B seed above every A seed
+    assert out["b_wins"] == [1] * 5 and out["b_losses"] == [1] * 5
+    back = mod.compare(b, a)
+    assert back["iqm_difference"][0] == pytest.approx(-10.0) and back["p_b_better"][0] == 0.0
