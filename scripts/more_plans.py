@@ -53,7 +53,12 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
         if not tmaps:
             raise SystemExit(f"{map_name!r} is not a test map of {suite}")
         cell_dir = Path(run_dir) / "cells" / cell.dirname
-        result = json.loads((cell_dir / "result.json").read_text())
+        try:
+            result = json.loads((cell_dir / "result.json").read_text())
+            recorded = result["evaluation"][map_name]
+        except (OSError, ValueError, KeyError) as exc:
+            raise SystemExit(f"{cell_dir}: no readable evaluation on {map_name!r} in result.json "
+                             f"({exc!r}); run the suite into RUN_DIR first") from None
         env = make_env(cell, tmaps[0], cell_action_type(cell, set(info.capabilities["action_types"])))
         try:
             agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)
@@ -66,7 +71,6 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
             ev = evaluate(agent, env, plans=plans, seed=eval_seed(cell, tmaps[0], "evaluate"))
         finally:
             env.close()
-        recorded = result["evaluation"][map_name]
         n = recorded["plans"]
         first = 100.0 * sum(ev.plan_results[:n]) / n
         if plans >= n and first != recorded["ratd"]:

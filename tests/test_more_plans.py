@@ -61,3 +61,9 @@ def test_compare_reads_b_minus_a():
     assert out["b_wins"] == [1] * 5 and out["b_losses"] == [1] * 5
     back = mod.compare(b, a)
     assert back["iqm_difference"][0] == pytest.approx(-10.0) and back["p_b_better"][0] == 0.0
+
+
+def test_a_run_without_the_cell_is_a_one_line_error(tmp_path):
+    with pytest.raises(SystemExit, match="no readable evaluation on 'montreal'"):
+        script().evaluate_cells(str(ROOT / "suites/long-halifax.yaml"), "greedy", str(tmp_path),
+                                "montreal", 10, seeds=[0])

@@ -265,8 +265,7 @@ class TD3(FlushDenormals, BaseAgent):
         if c.prior == "none":
             return action
         prior = greedy_prior(obs, self.env_spec.goal_channel, self.env_spec.goal_value)
-        residual = action.float() if c.residual_scale == 1.0 else c.residual_scale * action.float()
-        return (residual + prior).clamp(-1.0, 1.0)
+        return (c.residual_scale * action.float() + prior).clamp(-1.0, 1.0)  # 1.0 * x is x exactly
 
     def policy(self, obs: np.ndarray) -> np.ndarray:
         """The agent's action for one observation, without noise."""
