@@ -9,7 +9,8 @@ The plans are drawn from the cell's own evaluation seed, so the first ``evaluate
 them are the cell's evaluation plans: the script checks that they give the cell's recorded
 RATD, and every agent with the same seed gets the same N plans (paired comparisons).
 
-    scripts/more_plans.py evaluate SUITE LABEL RUN_DIR MAP PLANS [--seeds 0,1,2,3,4] > A.jsonl
+    scripts/more_plans.py evaluate SUITE LABEL RUN_DIR MAP PLANS [--seeds 0,1,2,3,4]
+        [--augmentation sar] > A.jsonl
     scripts/more_plans.py compare A.jsonl B.jsonl    # B - A: IQM difference, P(B > A), plan wins
 
 One JSON line per cell: seed, plans, ratd, outcomes, the per-plan results.
@@ -30,7 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: int,
-                   seeds: list[int] | None = None) -> list[dict[str, Any]]:
+                   seeds: list[int] | None = None,
+                   augmentation: str | None = None) -> list[dict[str, Any]]:
     import torch
 
     from harness.agent import load_checkpoint, make_agent
@@ -43,9 +45,16 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
     rows = []
     cells = [c for c in expand(load_suite(suite)[0])
              if c.agent.display == label and (seeds is None or c.seed in seeds)]
+    augs = sorted({c.augmentation.name for c in cells})
+    if augmentation is not None:
+        cells = [c for c in cells if c.augmentation.name == augmentation]
+    elif len(augs) > 1:
+        raise SystemExit(f"{label!r} has cells with the augmentations {augs} in {suite}; "
+                         "pick one with --augmentation")
     if not cells:
         raise SystemExit(f"no cell of {suite} has the label {label!r}"
-                         + (f" and a seed in {seeds}" if seeds else ""))
+                         + (f" and a seed in {seeds}" if seeds else "")
+                         + (f" and the augmentation {augmentation!r}" if augmentation else ""))
     for cell in cells:
         t0 = time.perf_counter()
         info = get_registry().info("agent", cell.agent.name)
@@ -76,7 +85,8 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
         if plans >= n and first != recorded["ratd"]:
             raise SystemExit(f"{cell.dirname}: its first {n} plans give {first:.1f} % where the "
                              f"cell recorded {recorded['ratd']} %: not the cell's agent or plans")
-        rows.append({"label": label, "seed": cell.seed, "map": map_name, "plans": ev.plans,
+        rows.append({"label": label, "augmentation": cell.augmentation.name,
+                     "seed": cell.seed, "map": map_name, "plans": ev.plans,
                      "ratd": ev.ratd, "outcomes": dict(ev.plan_outcomes),
                      "results": [int(x) for x in ev.plan_results],
                      "wall_s": round(time.perf_counter() - t0, 1)})
@@ -123,13 +133,16 @@ def main(argv: list[str] | None = None) -> int:
     ev.add_argument("map")
     ev.add_argument("plans", type=int)
     ev.add_argument("--seeds", help="comma-separated seeds (default: all of the suite's)")
+    ev.add_argument("--augmentation", help="the cells with this augmentation (needed where the "
+                    "label has cells with more than one)")
     cp = sub.add_parser("compare", help="B - A from two files that `evaluate` wrote")
     cp.add_argument("a")
     cp.add_argument("b")
     args = ap.parse_args(argv)
     if args.command == "evaluate":
         seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else None
-        for row in evaluate_cells(args.suite, args.label, args.run_dir, args.map, args.plans, seeds):
+        for row in evaluate_cells(args.suite, args.label, args.run_dir, args.map, args.plans,
+                                  seeds, args.augmentation):
             print(json.dumps(row), flush=True)
         return 0
 

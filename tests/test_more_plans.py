@@ -67,3 +67,18 @@ def test_a_run_without_the_cell_is_a_one_line_error(tmp_path):
     with pytest.raises(SystemExit, match="no readable evaluation on 'montreal'"):
         script().evaluate_cells(str(ROOT / "suites/long-halifax.yaml"), "greedy", str(tmp_path),
                                 "montreal", 10, seeds=[0])
+
+
+def test_a_label_with_two_augmentations_needs_one_named(tmp_path):
+    suite = tmp_path / "two.yaml"
+    suite.write_text("name: two\nseeds: [0]\nagents: [{name: dqn}]\naugmentations: [none, sar]\n"
+                     "train_maps: [halifax]\ntest_maps: [montreal]\n")
+    with pytest.raises(SystemExit, match=r"augmentations \['none', 'sar'\].*--augmentation"):
+        script().evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10)
+    # naming one selects its cells (here: no run, so the cell's missing result is the error)
+    with pytest.raises(SystemExit, match=r"dqn__sar__halifax__s0.*no readable evaluation"):
+        script().evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10,
+                                augmentation="sar")
+    with pytest.raises(SystemExit, match="and the augmentation 'her'"):
+        script().evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10,
+                                augmentation="her")
