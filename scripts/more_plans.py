@@ -35,10 +35,8 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
                    augmentation: str | None = None) -> list[dict[str, Any]]:
     import torch
 
-    from harness.agent import load_checkpoint, make_agent
-    from harness.registry import get_registry
-    from harness.runner.cell import eval_seed, make_env
-    from harness.suite import cell_action_type, expand, load_suite
+    from harness.runner.cell import eval_seed, kept_agent_env
+    from harness.suite import expand, load_suite
     from harness.training import evaluate
 
     torch.set_num_threads(1)
@@ -57,7 +55,6 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
                          + (f" and the augmentation {augmentation!r}" if augmentation else ""))
     for cell in cells:
         t0 = time.perf_counter()
-        info = get_registry().info("agent", cell.agent.name)
         tmaps = [m for m in cell.test_maps if m.display == map_name]
         if not tmaps:
             raise SystemExit(f"{map_name!r} is not a test map of {suite}")
@@ -68,15 +65,11 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
         except (OSError, ValueError, KeyError) as exc:
             raise SystemExit(f"{cell_dir}: no readable evaluation on {map_name!r} in result.json "
                              f"({exc!r}); run the suite into RUN_DIR first") from None
-        env = make_env(cell, tmaps[0], cell_action_type(cell, set(info.capabilities["action_types"])))
         try:
-            agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)
-            if info.capabilities.get("learns", False):
-                ckpt = cell_dir / "best.pt"
-                if not ckpt.is_file():
-                    raise SystemExit(f"{ckpt} is missing (checkpoints are not committed with "
-                                     "reference results); rerun the cell into RUN_DIR first")
-                agent.load_state_dict(load_checkpoint(ckpt))
+            env, agent = kept_agent_env(cell, tmaps[0], cell_dir)
+        except FileNotFoundError as exc:
+            raise SystemExit(str(exc)) from None
+        try:
             ev = evaluate(agent, env, plans=plans, seed=eval_seed(cell, tmaps[0], "evaluate"))
         finally:
             env.close()
@@ -122,6 +115,32 @@ def compare(a_rows: list[dict[str, Any]], b_rows: list[dict[str, Any]]) -> dict[
     }
 
 
+def positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of plans above 0")
+    return int(text)
+
+
+def seed_list(text: str) -> list[int]:
+    try:
+        return [int(s) for s in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of seeds "
+                                         "(e.g. 0,1,2)") from None
+
+
+def read_rows(path: str) -> list[dict[str, Any]]:
+    """The rows of a file that ``evaluate`` wrote; a one-line error for a missing or bad one."""
+    try:
+        rows = [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+        for row in rows:
+            row["seed"], row["ratd"], row["results"]  # noqa: B018  (the fields compare reads)
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise SystemExit(f"{path}: not a file of `more_plans.py evaluate` rows ({exc!r}); "
+                         "write it with `scripts/more_plans.py evaluate ... > FILE`") from None
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     sys.path.insert(0, str(ROOT))
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -131,8 +150,9 @@ def main(argv: list[str] | None = None) -> int:
     ev.add_argument("label")
     ev.add_argument("run_dir")
     ev.add_argument("map")
-    ev.add_argument("plans", type=int)
-    ev.add_argument("--seeds", help="comma-separated seeds (default: all of the suite's)")
+    ev.add_argument("plans", type=positive_int)
+    ev.add_argument("--seeds", type=seed_list,
+                    help="comma-separated seeds (default: all of the suite's)")
     ev.add_argument("--augmentation", help="the cells with this augmentation (needed where the "
                     "label has cells with more than one)")
     cp = sub.add_parser("compare", help="B - A from two files that `evaluate` wrote")
@@ -140,16 +160,12 @@ def main(argv: list[str] | None = None) -> int:
     cp.add_argument("b")
     args = ap.parse_args(argv)
     if args.command == "evaluate":
-        seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else None
         for row in evaluate_cells(args.suite, args.label, args.run_dir, args.map, args.plans,
-                                  seeds, args.augmentation):
+                                  args.seeds, args.augmentation):
             print(json.dumps(row), flush=True)
         return 0
 
-    def read(path: str) -> list[dict[str, Any]]:
-        return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
-
-    out = compare(read(args.a), read(args.b))
+    out = compare(read_rows(args.a), read_rows(args.b))
     fmt = "{:.1f} [{:.1f}, {:.1f}]"
     print(f"seeds {out['seeds']}")
     print(f"A: RATD per seed {out['a']['ratd']}, IQM {fmt.format(*out['a']['iqm'])}")

@@ -82,3 +82,18 @@ def test_a_label_with_two_augmentations_needs_one_named(tmp_path):
     with pytest.raises(SystemExit, match="and the augmentation 'her'"):
         script().evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10,
                                 augmentation="her")
+
+
+def test_bad_command_lines_are_one_line_errors(tmp_path, capsys):
+    mod = script()
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"seed": 0}\n')
+    for argv in (["compare", str(tmp_path / "missing.jsonl"), str(bad)], ["compare", str(bad), str(bad)]):
+        with pytest.raises(SystemExit, match="not a file of `more_plans.py evaluate` rows"):
+            mod.main(argv)
+    for argv, what in ((["evaluate", "s.yaml", "dqn", "run", "montreal", "0"], "above 0"),
+                       (["evaluate", "s.yaml", "dqn", "run", "montreal", "10", "--seeds", "a,b"],
+                        "comma-separated list of seeds")):
+        with pytest.raises(SystemExit) as exc:
+            mod.main(argv)
+        assert exc.value.code == 2 and what in capsys.readouterr().err

@@ -75,6 +75,31 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
                           **nav, **params, **overrides)
 
 
+
+def kept_agent_env(cell: Cell, map_ref: PluginRef, cell_dir: str | Path, **overrides: Any):
+    """The cell's env on ``map_ref`` (``overrides`` as for :func:`make_env`) and its agent as
+    kept: ``best.pt`` of ``cell_dir`` loaded for a learning agent. Raises FileNotFoundError,
+    naming the checkpoint, where it is missing (checkpoints are not committed with reference
+    results); the env is closed then."""
+    from harness.agent import load_checkpoint, make_agent
+    from harness.registry import get_registry
+
+    info = get_registry().info("agent", cell.agent.name)
+    env = make_env(cell, map_ref, cell_action_type(cell, set(info.capabilities["action_types"])),
+                   **overrides)
+    try:
+        agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)
+        if info.capabilities.get("learns", False):
+            ckpt = Path(cell_dir) / "best.pt"
+            if not ckpt.is_file():
+                raise FileNotFoundError(f"{ckpt} is missing (checkpoints are not committed with "
+                                        "reference results); rerun the cell first")
+            agent.load_state_dict(load_checkpoint(ckpt))
+    except BaseException:
+        env.close()
+        raise
+    return env, agent
+
 def _nav_only_params() -> set[str]:
     import inspect
 

@@ -344,27 +344,13 @@ def render_episode(cell: Any, res: dict[str, Any], map_name: str,
                    max_steps: int = 5_000) -> tuple[bytes, bytes, str]:
     """First and last frame of the cell's first evaluation plan on ``map_name`` (the agent as
     kept: ``best.pt`` loaded), and a caption with the plan's outcome."""
-    from harness.agent import load_checkpoint, make_agent
-    from harness.registry import get_registry
-    from harness.runner.cell import eval_seed, is_multi, make_env
-    from harness.suite import cell_action_type
+    from harness.runner.cell import eval_seed, is_multi, kept_agent_env
 
     if is_multi(cell):
         raise ValueError("episodes of the multi-vessel env are not rendered here")
-    reg = get_registry()
-    info = reg.info("agent", cell.agent.name)
-    action_type = cell_action_type(cell, set(info.capabilities["action_types"]))
     tmap = next(m for m in cell.test_maps if m.display == map_name)
-    env = make_env(cell, tmap, action_type, render_mode="rgb_array")
+    env, agent = kept_agent_env(cell, tmap, res["_dir"], render_mode="rgb_array")
     try:
-        agent = make_agent(cell.agent.name, env, seed=cell.cell_seed, **cell.agent.params)
-        ckpt = Path(res["_dir"]) / "best.pt"
-        if info.capabilities.get("learns", False):
-            if not ckpt.is_file():
-                raise FileNotFoundError(f"{ckpt.name} is not in the cell folder (checkpoints are "
-                                        "not committed with reference results); rerun the cell "
-                                        "to render it")
-            agent.load_state_dict(load_checkpoint(ckpt))
         obs, step_info = env.reset(seed=eval_seed(cell, tmap, "evaluate"))
         agent.begin_episode()
         first = env.render()
