@@ -50,7 +50,8 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
-# Benchmarks (pytest-benchmark; skipped in `make test`, never gating CI). The baseline is a
+# Benchmarks (pytest-benchmark). `make test` runs each body once, untimed and small
+# (--benchmark-disable in pyproject), so a broken benchmark fails CI; timings never gate it. The baseline is a
 # pytest-benchmark storage run: $(BENCH_STORAGE)/<machine-id>/0001_baseline.json, found with
 # --benchmark-compare='*/0001_baseline' (--benchmark-compare takes a run number or name
 # prefix inside --benchmark-storage, any machine-id folder). `make bench-baseline` replaces it.

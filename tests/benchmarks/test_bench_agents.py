@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from _bench import seconds, sized
 from gymnasium import spaces
 
 from harness.agent import EnvSpec, cpu_has_fast_bf16
@@ -78,7 +79,9 @@ def fill(agent, n: int = 2000) -> None:
 
 
 def report(benchmark, label: str, flops_per_call: float | None = None, dtype: str = "fp32") -> None:
-    mean = benchmark.stats.stats.mean
+    mean = seconds(benchmark, "mean")
+    if mean is None:  # untimed (make test)
+        return
     rate = 1.0 / mean
     line = f"\n{label}: {rate:.1f} /s ({mean * 1e3:.2f} ms), {THREADS} thread(s)"
     if flops_per_call:
@@ -143,10 +146,7 @@ def halifax_env():
 
     import harness  # noqa: F401
 
-    try:
-        return gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02)
-    except Exception as exc:  # no map data on this machine
-        pytest.skip(f"halifax unavailable: {exc}")
+    return gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02)
 
 
 def test_bench_training_loop(benchmark, halifax_env):
@@ -154,11 +154,12 @@ def test_bench_training_loop(benchmark, halifax_env):
     from harness.training import train
 
     agent = make_agent("dqn", halifax_env, seed=0)
-    train(agent, halifax_env, 5, seed=0)  # past learning_starts
+    plans = sized(benchmark, 5, 1)
+    train(agent, halifax_env, plans, seed=0)  # past learning_starts
     results = []
 
     def run():
-        results.append(train(agent, halifax_env, 5, seed=len(results) + 1))
+        results.append(train(agent, halifax_env, plans, seed=len(results) + 1))
 
     benchmark.pedantic(run, rounds=3, iterations=1)
     steps = sum(r.steps for r in results)
@@ -179,7 +180,8 @@ def test_bench_env_steps_without_updates(benchmark, halifax_env):
 
     agent = make_agent("dqn", halifax_env, seed=0)
     results = []
-    benchmark.pedantic(lambda: results.append(train(agent, halifax_env, 20, seed=len(results),
+    plans = sized(benchmark, 20, 2)
+    benchmark.pedantic(lambda: results.append(train(agent, halifax_env, plans, seed=len(results),
                                                     updates_per_step=0)), rounds=3, iterations=1)
     steps = sum(r.steps for r in results)
     wall = sum(r.wall_s for r in results)
@@ -198,18 +200,19 @@ def _rss_bytes() -> int:
 
 def test_bench_replay_buffer_memory(benchmark):
     before = _rss_bytes()
-    buf = ReplayBuffer(DEFAULT_CAPACITY, (1, 51, 51), seed=0)
+    capacity = sized(benchmark, DEFAULT_CAPACITY, 2000)
+    buf = ReplayBuffer(capacity, (1, 51, 51), seed=0)
     rng = np.random.default_rng(0)
     chunk = [Transition(rng.integers(0, 256, (1, 51, 51), dtype=np.uint8), int(rng.integers(8)),
                         0.0, rng.integers(0, 256, (1, 51, 51), dtype=np.uint8), False)
              for _ in range(1000)]
-    for _ in range(DEFAULT_CAPACITY // len(chunk)):
+    for _ in range(capacity // len(chunk)):
         buf.extend(chunk)
     grown = _rss_bytes() - before
-    assert len(buf) == DEFAULT_CAPACITY
+    assert len(buf) == capacity
     benchmark(buf.sample, 32)
     report(benchmark, "replay sample(32) from 100k")
-    print(f"replay buffer of {DEFAULT_CAPACITY:,} 51x51 transitions: arrays {buf.nbytes / 1e6:.1f} MB, "
+    print(f"replay buffer of {capacity:,} 51x51 transitions: arrays {buf.nbytes / 1e6:.1f} MB, "
           f"resident growth when full {grown / 1e6:.1f} MB")
     benchmark.extra_info.update(nbytes=buf.nbytes, rss_growth=grown)
-    assert buf.nbytes <= 550e6
+    assert buf.nbytes <= 550e6 * capacity / DEFAULT_CAPACITY

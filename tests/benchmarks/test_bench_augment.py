@@ -15,20 +15,17 @@ from __future__ import annotations
 import gymnasium
 import numpy as np
 import pytest
+from _bench import record_rate, sized
 
 import harness  # noqa: F401  (registers the envs)
 from harness.agent import make_agent
 from harness.augment import Transition, make_augmentation
-from harness.errors import HarnessError
 from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
 
 
 def _record(action_type: str):
-    try:
-        env = gymnasium.make("harness/VesselNav-v0", map="halifax", obstacles=30,
-                             episode="plan", action_type=action_type)
-    except HarnessError as exc:  # pragma: no cover - map data missing
-        pytest.skip(f"halifax unavailable: {exc}")
+    env = gymnasium.make("harness/VesselNav-v0", map="halifax", obstacles=30,
+                         episode="plan", action_type=action_type)
     agent = make_agent("greedy", env, seed=0)
     # the first plan of a few seeds whose greedy episode is longest: a realistic, long episode
     best: list[Transition] = []
@@ -66,8 +63,8 @@ def _bench_augment(benchmark, env, episode, spec):
     aug = make_augmentation(spec)
     aug.bind(env)
     out = benchmark(aug.augment, episode, env)
-    benchmark.extra_info.update(episode_steps=len(episode), stored=len(out),
-                                transitions_per_s=round(len(out) / benchmark.stats.stats.median))
+    benchmark.extra_info.update(episode_steps=len(episode), stored=len(out))
+    record_rate(benchmark, "transitions_per_s", len(out), "median")
     return out
 
 
@@ -92,10 +89,11 @@ def test_bench_replay_extend_augmented_episode(benchmark, discrete_episode):
     aug = make_augmentation("sar+her")
     aug.bind(env)
     batch = aug.augment(episode, env)
-    buf = ReplayBuffer(DEFAULT_CAPACITY, batch[0].obs.shape, seed=0)
+    buf = ReplayBuffer(sized(benchmark, DEFAULT_CAPACITY, 4 * len(batch)), batch[0].obs.shape,
+                       seed=0)
     benchmark(buf.extend, batch)
-    benchmark.extra_info.update(stored=len(batch),
-                                transitions_per_s=round(len(batch) / benchmark.stats.stats.median))
+    benchmark.extra_info["stored"] = len(batch)
+    record_rate(benchmark, "transitions_per_s", len(batch), "median")
     assert len(buf) > 0
 
 
@@ -112,7 +110,7 @@ def test_bench_single_local_view(benchmark, discrete_episode):
 
     view = benchmark(one)
     assert view.shape == episode[0].obs.shape and view.dtype == np.uint8
-    benchmark.extra_info["views_per_s"] = round(1 / benchmark.stats.stats.median)
+    record_rate(benchmark, "views_per_s", 1, "median")
 
 
 def test_bench_dqn_update_steady_state(benchmark):
@@ -129,9 +127,9 @@ def test_bench_dqn_update_steady_state(benchmark):
 
     env = gymnasium.make("harness/GridWorld-v0")
     agent = make_agent("dqn", env, seed=0)
-    train(agent, env, plans=10**6, seed=0, max_steps=200)
+    train(agent, env, plans=10**6, seed=0, max_steps=sized(benchmark, 200, 40))
     benchmark.pedantic(agent.update, rounds=20, iterations=1, warmup_rounds=2)
     tiny = torch.finfo(torch.float32).tiny
     benchmark.extra_info["denormal_weights"] = int(sum(
         ((p.abs() < tiny) & (p != 0)).sum().item() for p in agent.q.parameters()))
-    benchmark.extra_info["updates_per_s"] = round(1 / benchmark.stats.stats.median, 1)
+    record_rate(benchmark, "updates_per_s", 1, "median", digits=1)

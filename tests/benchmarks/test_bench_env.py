@@ -11,24 +11,21 @@ from __future__ import annotations
 import gymnasium
 import numpy as np
 import pytest
+from _bench import record_rate, sized
 
 import harness  # noqa: F401  (registers the envs)
 from harness.envs import views
 from harness.envs.grid_world import GridWorldEnv
+from harness.envs.nav_settings import MAX_STEPS
 from harness.envs.vessel_nav import VesselNavEnv
-from harness.errors import HarnessError
 
-STEPS = 20_000
+STEPS = 20_000  # timed; 300 when the body runs as a test (_bench.sized)
 N_VIEWS = 4096
 
 
 @pytest.fixture(scope="module")
-def halifax():
-    try:
-        env = VesselNavEnv(map="halifax", planner="floyd", simplifier="rdp", obstacles=30)
-    except HarnessError as exc:  # pragma: no cover - map data missing
-        pytest.skip(f"halifax unavailable: {exc}")
-    return env.geomap
+def halifax(halifax_map):
+    return halifax_map
 
 
 def _run(env, actions):
@@ -39,9 +36,8 @@ def _run(env, actions):
             reset()
 
 
-def _rate(benchmark, n, key):
-    best = benchmark.stats.stats.min
-    benchmark.extra_info[key] = round(n / best)
+def _steps(benchmark) -> int:
+    return sized(benchmark, STEPS, 300)
 
 
 def _vessel_env(geomap, wrapped: bool, **kw):
@@ -54,9 +50,10 @@ def _vessel_env(geomap, wrapped: bool, **kw):
 @pytest.mark.parametrize("wrapped", [False, True], ids=["unwrapped", "gymnasium.make"])
 def test_bench_vesselnav_random_discrete(benchmark, halifax, wrapped):
     env = _vessel_env(halifax, wrapped)
-    actions = np.random.default_rng(0).integers(0, 8, STEPS).tolist()
+    n = _steps(benchmark)
+    actions = np.random.default_rng(0).integers(0, 8, n).tolist()
     benchmark.pedantic(_run, args=(env, actions), rounds=5, iterations=1, warmup_rounds=1)
-    _rate(benchmark, STEPS, "steps_per_s")
+    record_rate(benchmark, "steps_per_s", n)
     u = env.unwrapped
     benchmark.extra_info["plans_ended"] = u.plans_ended
 
@@ -64,27 +61,30 @@ def test_bench_vesselnav_random_discrete(benchmark, halifax, wrapped):
 def test_bench_vesselnav_random_continuous(benchmark, halifax):
     env = _vessel_env(halifax, False, action_type="continuous")
     rng = np.random.default_rng(0)
-    actions = list(rng.uniform(-1, 1, (STEPS, 2)).astype(np.float32))
+    n = _steps(benchmark)
+    actions = list(rng.uniform(-1, 1, (n, 2)).astype(np.float32))
     benchmark.pedantic(_run, args=(env, actions), rounds=3, iterations=1, warmup_rounds=1)
-    _rate(benchmark, STEPS, "steps_per_s")
+    record_rate(benchmark, "steps_per_s", n)
 
 
 def test_bench_vesselnav_steps_only(benchmark, halifax):
     """Steps inside one long-lived plan (no re-planning): the per-step cost alone."""
-    env = _vessel_env(halifax, False, max_steps=10**9, goal_box=1, reward_vanish=0.0)
+    env = _vessel_env(halifax, False, max_steps=MAX_STEPS, goal_box=1, reward_vanish=0.0)
     rng = np.random.default_rng(0)
+    n = sized(benchmark, 2000, 100)
 
     def run():
         env.reset(options={"new_plan": True})
         u = env.unwrapped
-        for a in rng.integers(0, 8, 2000).tolist():
+        deltas = u.core.deltas
+        for a in rng.integers(0, 8, n).tolist():
             # evaluate a move and observe, staying put: the per-step work without the plan
-            u._evaluate(u._pos, (u._pos[0] + u._deltas[a][0], u._pos[1] + u._deltas[a][1]),
+            u._evaluate(u._pos, (u._pos[0] + deltas[a][0], u._pos[1] + deltas[a][1]),
                         u._goal)
             u._observe()
 
     benchmark.pedantic(run, rounds=5, iterations=1, warmup_rounds=1)
-    _rate(benchmark, 2000, "steps_per_s")
+    record_rate(benchmark, "steps_per_s", n)
 
 
 @pytest.mark.parametrize("frames", [1, 2, 4])
@@ -92,9 +92,10 @@ def test_bench_vesselnav_moving_traffic(benchmark, halifax, frames):
     """50 moving synthetic vessels (issue "traffic that moves": >= 10,000 random-action
     steps/s on one core), with 1, 2 and 4 stacked frames (what seeing motion costs)."""
     env = _vessel_env(halifax, False, traffic="synthetic", traffic_vessels=50, frames=frames)
-    actions = np.random.default_rng(0).integers(0, 8, STEPS).tolist()
+    n = _steps(benchmark)
+    actions = np.random.default_rng(0).integers(0, 8, n).tolist()
     benchmark.pedantic(_run, args=(env, actions), rounds=5, iterations=1, warmup_rounds=1)
-    _rate(benchmark, STEPS, "steps_per_s")
+    record_rate(benchmark, "steps_per_s", n)
     benchmark.extra_info["plans_ended"] = env.plans_ended
 
 
@@ -103,39 +104,43 @@ def test_bench_vesselnav_dynamics(benchmark, halifax, dynamics):
     """Random actions under each built-in dynamics (issue "dynamics as plugins": nomoto at
     most 20 % more per step than kinematic)."""
     env = _vessel_env(halifax, False, dynamics=dynamics)
-    n = env.action_space.n
-    actions = np.random.default_rng(0).integers(0, n, STEPS).tolist()
+    n = _steps(benchmark)
+    actions = np.random.default_rng(0).integers(0, env.action_space.n, n).tolist()
     benchmark.pedantic(_run, args=(env, actions), rounds=3, iterations=1, warmup_rounds=1)
-    _rate(benchmark, STEPS, "steps_per_s")
+    record_rate(benchmark, "steps_per_s", n)
 
 
 def test_bench_plan_generation(benchmark, halifax):
     env = _vessel_env(halifax, False)
 
+    n = sized(benchmark, 200, 5)
+
     def run():
-        for _ in range(200):
+        for _ in range(n):
             env.reset(options={"new_plan": True})
 
     benchmark.pedantic(run, rounds=5, iterations=1, warmup_rounds=1)
-    _rate(benchmark, 200, "plans_per_s")
+    record_rate(benchmark, "plans_per_s", n)
 
 
 def test_bench_batched_views(benchmark, halifax):
     vm = views.ViewMaker(halifax, size=51, pad=30)
     rng = np.random.default_rng(0)
     water = np.argwhere(~halifax.land)
-    pick = water[rng.integers(0, len(water), N_VIEWS)]
+    n = sized(benchmark, N_VIEWS, 64)
+    pick = water[rng.integers(0, len(water), n)]
     lon, lat = halifax.index_to_lonlat(pick[:, 0], pick[:, 1])
     rows, cols = vm.pixel(lon, lat)
-    out = np.empty((N_VIEWS, 51, 51), np.uint8)
+    out = np.empty((n, 51, 51), np.uint8)
     benchmark(views.local_views, vm.raster, rows, cols, 51, windows=vm.windows, out=out)
-    _rate(benchmark, N_VIEWS, "views_per_s")
+    record_rate(benchmark, "views_per_s", n)
     assert np.array_equal(out, vm.views(lon, lat))
 
 
 def test_bench_gridworld(benchmark):
     env = GridWorldEnv(map="toy-horizontal")
     env.reset(seed=0)
-    actions = np.random.default_rng(0).integers(0, 4, STEPS).tolist()
+    n = _steps(benchmark)
+    actions = np.random.default_rng(0).integers(0, 4, n).tolist()
     benchmark.pedantic(_run, args=(env, actions), rounds=3, iterations=1, warmup_rounds=1)
-    _rate(benchmark, STEPS, "steps_per_s")
+    record_rate(benchmark, "steps_per_s", n)

@@ -20,21 +20,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _bench import record_rate, sized
 
 from harness.envs.multi_vessel import MultiVesselNavEnv
-from harness.errors import HarnessError
+from harness.envs.nav_settings import MAX_STEPS
 
-STEPS = 500
+STEPS = 500  # timed; 20 when the body runs as a test
 
 
 @pytest.fixture(scope="module")
-def halifax():
-    from harness.envs.vessel_nav import VesselNavEnv
-
-    try:
-        return VesselNavEnv(map="halifax").geomap
-    except HarnessError as exc:  # pragma: no cover - map data missing
-        pytest.skip(f"halifax unavailable: {exc}")
+def halifax(halifax_map):
+    return halifax_map
 
 
 def _loop(env: MultiVesselNavEnv, steps: int, seed: int = 0) -> dict[str, int]:
@@ -55,15 +51,15 @@ def _loop(env: MultiVesselNavEnv, steps: int, seed: int = 0) -> dict[str, int]:
 
 def _bench(benchmark, env: MultiVesselNavEnv, steps: int = STEPS) -> None:
     counts: dict[str, int] = {}
+    steps = sized(benchmark, steps, 20)
 
     def run():
         env.reset(seed=0)
         counts.update(_loop(env, steps))
 
     benchmark.pedantic(run, rounds=5, iterations=1, warmup_rounds=1)
-    best = benchmark.stats.stats.min
-    benchmark.extra_info["agent_steps_per_s"] = round(counts["agent_steps"] / best)
-    benchmark.extra_info["vessel_steps_per_s"] = round(counts["vessel_steps"] / best)
+    record_rate(benchmark, "agent_steps_per_s", counts["agent_steps"])
+    record_rate(benchmark, "vessel_steps_per_s", counts["vessel_steps"])
     benchmark.extra_info["agents_per_step"] = round(counts["agent_steps"] / steps, 1)
     benchmark.extra_info["vessels_per_step"] = round(counts["vessel_steps"] / steps, 1)
 
@@ -71,14 +67,14 @@ def _bench(benchmark, env: MultiVesselNavEnv, steps: int = STEPS) -> None:
 def test_bench_steady_50_agents(benchmark, halifax):
     """50 learning vessels, no traffic: 50 views, 50 x 50 vessel pairs per step."""
     env = MultiVesselNavEnv(map=halifax, ego=50, traffic="none", velocity=1e-5,
-                            max_steps=10**9)
+                            max_steps=MAX_STEPS)
     _bench(benchmark, env)
 
 
 def test_bench_steady_10_agents_40_traffic(benchmark, halifax):
     """10 learning vessels among 40 synthetic AIS vessels (50 vessels)."""
     env = MultiVesselNavEnv(map=halifax, ego=10, traffic="synthetic", traffic_vessels=40,
-                            traffic_duration=6 * 3600.0, velocity=1e-5, max_steps=10**9)
+                            traffic_duration=6 * 3600.0, velocity=1e-5, max_steps=MAX_STEPS)
     _bench(benchmark, env)
 
 
@@ -86,7 +82,7 @@ def test_bench_steady_50_traffic_agents(benchmark, halifax):
     """50 synthetic AIS vessels, all of them learning agents (``traffic_agents=True``)."""
     env = MultiVesselNavEnv(map=halifax, ego=0, traffic="synthetic", traffic_vessels=50,
                             traffic_duration=6 * 3600.0, traffic_agents=True, velocity=1e-5,
-                            max_steps=10**9)
+                            max_steps=MAX_STEPS)
     _bench(benchmark, env)
 
 

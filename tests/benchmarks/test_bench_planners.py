@@ -139,7 +139,7 @@ def test_bench_segments_in_water_10k(benchmark, halifax, pairs):
 
 # -- what the authors ran: a textbook Floyd–Warshall in pure Python -----------------------------
 
-def _graph_300() -> tuple[np.ndarray, int]:
+def _graph_300(nodes: int = 300) -> tuple[np.ndarray, int]:
     """A connected 300-node subgraph of the Halifax planning graph (dense weight matrix)."""
     g = PlanningGraph.build(load_map("halifax"))
     m = g.matrix().tocsr()
@@ -147,7 +147,7 @@ def _graph_300() -> tuple[np.ndarray, int]:
     big = int(np.bincount(comp).argmax())
     start = int(np.flatnonzero(comp == big)[0])
     order, seen, frontier = [], {start}, [start]
-    while frontier and len(order) < 300:  # breadth-first: a connected piece
+    while frontier and len(order) < nodes:  # breadth-first: a connected piece
         u = frontier.pop(0)
         order.append(u)
         for v in m.indices[m.indptr[u]:m.indptr[u + 1]]:
@@ -172,9 +172,10 @@ def textbook_floyd_warshall(w: list[list[float]]) -> tuple[list[list[float]], li
 
 
 @pytest.fixture(scope="module")
-def graph300():
-    sub, n = _graph_300()
-    assert n == 300
+def graph300(timing):
+    want = 300 if timing else 40  # untimed (make test): a 40-node piece costs milliseconds
+    sub, n = _graph_300(want)
+    assert n == want
     w = np.where(sub > 0, sub, np.inf)
     np.fill_diagonal(w, 0)
     return sub, w
