@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import fnmatch
 import os
+import time
 from pathlib import Path
 
 import pytest
@@ -10,12 +12,31 @@ import pytest
 REPO_ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("HARNESS_SHARED", REPO_ROOT.parent / "shared"))
 REFERENCE_DATA = SHARED / "reference-data"
+#: ``.ci/run`` sets it: there the reference data must be present and a skip not listed in
+#: :data:`CI_ALLOWED_SKIPS` fails the run (a test that silently stops running guards nothing)
+UNDER_CI = os.environ.get("HARNESS_CI") == "1"
+#: the skips CI may see: (node-id glob, reason glob, why it is expected there)
+CI_ALLOWED_SKIPS = (
+    ("tests/test_docs.py::test_doc_block_runs[[]*", "docs-test: skip — *",
+     "the page marks the block, with its reason"),
+    ("tests/test_devices.py::*", "needs a CUDA GPU*", "CI has no GPU"),
+    ("tests/test_hardening.py::test_read_only_results_folder", "root ignores file permissions",
+     "CI runs as root"),
+    ("tests/test_stats_rliable.py::*", "could not import 'rliable.metrics'*",
+     "rliable is not a dependency (archived); its values are also pinned in the test"),
+    ("tests/test_fresh_clone.py::test_unfinished_runs_can_be_resumed*", "got empty parameter set*",
+     "no stopped run is committed under results/unfinished/"),
+)
+_SESSION_START = time.monotonic()
 
 
 def pytest_configure(config: pytest.Config) -> None:
     """Under pytest-xdist (``make test`` runs ``-n 2`` on 2 cores) each worker keeps to one
     thread, and so do the processes it starts: two workers of two threads each on two cores
     run slower than one worker, since torch's threads spin against each other."""
+    if UNDER_CI and not hasattr(config, "workerinput") and not REFERENCE_DATA.is_dir():
+        raise pytest.UsageError(f"HARNESS_CI=1 but the reference data is missing at "
+                                f"{REFERENCE_DATA}: CI must have ../shared beside the checkout")
     if os.environ.get("PYTEST_XDIST_WORKER"):
         for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
             os.environ[var] = "1"
@@ -84,3 +105,50 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
             f"docs blocks: {counts.get('passed', 0)} ran, {counts.get('failed', 0)} failed, "
             f"{counts.get('skipped', 0)} skipped" + "".join(f"\n  skipped {n} x: {r}"
                                                            for r, n in sorted(reasons.items())))
+    _time_summary(terminalreporter)
+
+
+def _time_summary(terminalreporter) -> None:
+    """One line at the end: the wall time, the summed test time and the slowest tests, so a
+    slow machine says where its time went (``--durations`` prints the longer list above)."""
+    calls: dict[str, float] = {}
+    for reports in terminalreporter.stats.values():
+        for rep in reports:
+            if getattr(rep, "when", None) is not None and hasattr(rep, "duration"):
+                calls[rep.nodeid] = calls.get(rep.nodeid, 0.0) + rep.duration
+    if not calls:
+        return
+    slowest = sorted(calls.items(), key=lambda kv: -kv[1])[:3]
+    terminalreporter.write_line(
+        f"time: {time.monotonic() - _SESSION_START:.0f} s wall, {sum(calls.values()):.0f} s of "
+        f"tests; slowest " + ", ".join(f"{n.split('::', 1)[-1]} {s:.0f} s" for n, s in slowest))
+
+
+def _skip_reason(rep) -> str:
+    if isinstance(rep.longrepr, tuple):
+        return str(rep.longrepr[2]).removeprefix("Skipped: ")
+    return str(rep.longrepr)
+
+
+def unexpected_skips(reports) -> list[str]:
+    """The skipped reports that :data:`CI_ALLOWED_SKIPS` does not list, as ``nodeid: reason``."""
+    out = []
+    for rep in reports:
+        reason = _skip_reason(rep)
+        if not any(fnmatch.fnmatchcase(rep.nodeid, node) and fnmatch.fnmatchcase(reason, why)
+                   for node, why, _ in CI_ALLOWED_SKIPS):
+            out.append(f"{rep.nodeid}: {reason}")
+    return out
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    if not UNDER_CI or hasattr(session.config, "workerinput"):
+        return
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    bad = unexpected_skips(reporter.stats.get("skipped", []) if reporter else [])
+    if bad:
+        reporter.write_line(f"CI: {len(bad)} unexpected skip(s) (tests/conftest.py "
+                            "CI_ALLOWED_SKIPS lists the expected ones):", red=True)
+        for line in bad:
+            reporter.write_line(f"  {line}", red=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED

@@ -372,6 +372,7 @@ def test_fused_rmsprop_equals_torch_rmsprop():
     torch.manual_seed(0)
     a, b = QNetwork((1, 10, 10), 4, "small"), QNetwork((1, 10, 10), 4, "small")
     b.load_state_dict(a.state_dict())
+    start = [p.detach().clone() for p in a.parameters()]
     oa = torch.optim.RMSprop(param_groups(a, 0.001), lr=1e-3, alpha=0.95, eps=1e-7)
     ob = FusedRMSprop(param_groups(b, 0.001), lr=1e-3, alpha=0.95, eps=1e-7)
     x = torch.randint(0, 256, (16, 1, 10, 10), dtype=torch.uint8)
@@ -380,9 +381,8 @@ def test_fused_rmsprop_equals_torch_rmsprop():
             opt.zero_grad()
             (net(x) ** 2).mean().backward()
             opt.step()
-    moved = max((pa - p0).abs().max().item() for pa, p0 in
-                zip(a.parameters(), QNetwork((1, 10, 10), 4, "small").parameters()))
-    assert moved > 1e-3
+    moved = max((pa - p0).abs().max().item() for pa, p0 in zip(a.parameters(), start))
+    assert moved > 1e-3  # against its own starting weights: the optimiser stepped
     for pa, pb in zip(a.parameters(), b.parameters()):
         torch.testing.assert_close(pa, pb, rtol=1e-5, atol=1e-7)
 

@@ -268,10 +268,7 @@ def test_nmea_without_any_time_is_a_clear_error(tmp_path):
 def halifax():
     from harness.maps import load_map
 
-    try:
-        return load_map("halifax")
-    except HarnessError as exc:  # pragma: no cover
-        pytest.skip(f"halifax unavailable: {exc}")
+    return load_map("halifax")
 
 
 def test_synthetic_traffic_sails_water_at_realistic_speeds(halifax, tmp_path):

@@ -171,7 +171,8 @@ def _execute(block: Block, state: PageState, quiet: bool) -> None:
     if block.skip or _needs_shared(block):
         state.done[block.line] = "skipped"
         if not quiet:
-            pytest.skip(block.skip or f"needs ../shared, which is absent ({SHARED})")
+            pytest.skip(f"docs-test: skip — {block.skip}" if block.skip
+                        else f"needs ../shared, which is absent ({SHARED})")
         return
     try:
         if block.lang == "bash":

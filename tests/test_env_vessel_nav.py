@@ -583,10 +583,7 @@ def test_render_rgb_array(geomap):
 
 @pytest.fixture(scope="module")
 def halifax_env():
-    try:
-        return VesselNavEnv(map="halifax", planner="floyd", simplifier="rdp")
-    except HarnessError as exc:  # pragma: no cover - the GSHHG data package is missing
-        pytest.skip(f"halifax map unavailable: {exc}")
+    return VesselNavEnv(map="halifax", planner="floyd", simplifier="rdp")
 
 
 def test_halifax_defaults(halifax_env):

@@ -139,11 +139,13 @@ def test_bad_scale_is_one_line(tmp_path, capsys, scale):
     _refused(tmp_path, capsys, BASE, "--scale", argv=("--scale", scale))
 
 
-def test_ais_resampling_and_synthetic_work_is_bounded(capsys):
-    shared = Path(__file__).resolve().parents[2] / "shared" / "reference-data" / "ais" / "ais_ferry_simple.csv"
-    if shared.is_file():
-        assert main(["ais", "check", str(shared), "--map", "halifax", "--time-step", "0.00001"]) == 2
-        assert "track points (limit 20,000,000)" in capsys.readouterr().err
+def test_ais_resampling_of_a_real_track_is_bounded(capsys, reference_data):
+    track = reference_data / "ais" / "ais_ferry_simple.csv"
+    assert main(["ais", "check", str(track), "--map", "halifax", "--time-step", "0.00001"]) == 2
+    assert "track points (limit 20,000,000)" in capsys.readouterr().err
+
+
+def test_ais_synthetic_work_is_bounded(capsys):
     for duration in ("inf", "nan", "1e12"):
         assert main(["ais", "synth", "--map", "halifax", "--duration", duration, "--out", "x.csv"]) == 2
         err = capsys.readouterr().err.strip()

@@ -15,15 +15,12 @@ from harness.envs import make_multi, multi_vessel_v0
 from harness.envs.multi_vessel import AgentEnv, MultiVesselNavEnv
 from harness.envs.vessel_nav import VesselNavEnv
 from harness.envs.views import GOAL, OBSTACLE, WATER
-from harness.errors import ConfigError, HarnessError
+from harness.errors import ConfigError
 
 
 @pytest.fixture(scope="module")
 def halifax():
-    try:
-        return VesselNavEnv(map="halifax").geomap
-    except HarnessError as exc:  # pragma: no cover
-        pytest.skip(f"halifax unavailable: {exc}")
+    return VesselNavEnv(map="halifax").geomap
 
 
 @pytest.fixture(scope="module")

@@ -158,3 +158,22 @@ def test_results_doc_generalisation_tables_are_generated():
     block = mod.doc_block(repo / "results" / "reference" / "generalization-world-small")
     assert block in (repo / "docs" / "results.md").read_text(), \
         "run scripts/generalisation_gap.py results/reference/generalization-world-small --write-doc docs/results.md"
+
+
+REFERENCE = Path(__file__).resolve().parents[1] / "results" / "reference"
+REFERENCE_FOLDERS = sorted(p.parent for p in REFERENCE.glob("*/cells"))
+
+
+@pytest.mark.parametrize("folder", REFERENCE_FOLDERS, ids=[p.name for p in REFERENCE_FOLDERS])
+def test_committed_tables_are_rebuilt_exactly_from_their_cells(folder: Path) -> None:
+    """A committed leaderboard.csv / summary.csv (/ scenarios.csv) is what its cells give,
+    byte for byte: a hand-edited or stale table fails here (the docs tests compare the docs
+    with these tables, so this closes the chain cells -> tables -> docs)."""
+    from harness.runner.leaderboard import table_texts
+
+    texts, _, _ = table_texts(folder)
+    assert {"leaderboard.csv", "summary.csv"} <= set(texts)
+    for name, text in texts.items():
+        assert (folder / name).read_text() == text, (
+            f"{folder.name}/{name} differs from the table its cells give; rebuild it with "
+            f"harness.runner.leaderboard.write_tables")

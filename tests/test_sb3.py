@@ -25,7 +25,6 @@ from stable_baselines3.common.env_checker import check_env  # noqa: E402
 import harness  # noqa: E402,F401
 from harness import sb3 as hsb3  # noqa: E402
 from harness.agent import make_agent  # noqa: E402
-from harness.errors import HarnessError  # noqa: E402
 from harness.nets import Actor, Critic, QNetwork  # noqa: E402
 from harness.training import evaluate, train  # noqa: E402
 
@@ -38,10 +37,7 @@ def _one_thread(one_torch_thread):
 
 
 def _vessel(**kw):
-    try:
-        return gymnasium.make("harness/VesselNav-v0", map="halifax", obstacles=30, **kw)
-    except HarnessError as exc:  # pragma: no cover - map data missing
-        pytest.skip(f"halifax unavailable: {exc}")
+    return gymnasium.make("harness/VesselNav-v0", map="halifax", obstacles=30, **kw)
 
 
 @pytest.fixture(scope="module")

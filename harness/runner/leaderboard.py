@@ -265,20 +265,29 @@ def scenario_rows(results: list[dict[str, Any]], suite: str | None = None) -> li
     return rows
 
 
-def write_tables(out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Rebuild ``leaderboard.csv`` and ``summary.csv`` (and, when a cell was tested on a
-    scenario set, ``scenarios.csv``) from the result files, atomically."""
+def table_texts(out_dir: str | Path) -> tuple[dict[str, str], pd.DataFrame, pd.DataFrame]:
+    """The CSV files of a results folder as rebuilt from its cells: ``{file name: text}``
+    (``leaderboard.csv``, ``summary.csv`` and, when a cell was tested on a scenario set,
+    ``scenarios.csv``), with the leaderboard and summary frames."""
     out_dir = Path(out_dir)
     results, suite = read_results(out_dir), folder_suite(out_dir)
     board = board_from_results(results, suite)
     summary = build_summary(board)
-    atomic_write_text(out_dir / "leaderboard.csv", board.to_csv(index=False, float_format="%.4g"))
-    atomic_write_text(out_dir / "summary.csv", summary.to_csv(index=False, float_format="%.4g"))
+    texts = {"leaderboard.csv": board.to_csv(index=False, float_format="%.4g"),
+             "summary.csv": summary.to_csv(index=False, float_format="%.4g")}
     rows = scenario_rows(results, suite)
     if rows:
         table = pd.DataFrame(rows, columns=SCENARIO_COLUMNS).sort_values(
             ["test_map", "scenario", "label", "augmentation", "seed"], kind="mergesort")
-        atomic_write_text(out_dir / "scenarios.csv", table.to_csv(index=False, float_format="%.4g"))
+        texts["scenarios.csv"] = table.to_csv(index=False, float_format="%.4g")
+    return texts, board, summary
+
+
+def write_tables(out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Rebuild the folder's tables (:func:`table_texts`) from the result files, atomically."""
+    texts, board, summary = table_texts(out_dir)
+    for name, text in texts.items():
+        atomic_write_text(Path(out_dir) / name, text)
     return board, summary
 
 
