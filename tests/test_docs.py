@@ -5,6 +5,9 @@ How (also in docs/plugins.md, "Documentation that runs"):
   linked read-only in, ``results/`` copied, ``../shared`` linked when present), with ``HOME``
   there too, so nothing a block writes lands in the repository. Blocks of a page run in order
   and share that folder; Python blocks of a page share one namespace, as doctest does.
+- A block followed directly by an ```` ```output ```` block must print what that block shows
+  (doctest's rules: ``...`` stands for any text within a line, a line of only ``...`` for any
+  lines; trailing spaces are ignored; the output may hold more before and after).
 - A block whose lines hold ``# docs-test: skip — <reason>`` is not run and is reported as
   skipped with its reason (``pytest -rs`` lists them; the terminal summary counts them).
 - Small-budget substitutions, applied to the text that runs and nowhere else:
@@ -17,7 +20,9 @@ How (also in docs/plugins.md, "Documentation that runs"):
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 import os
 import re
 import shutil
@@ -52,6 +57,7 @@ class Block:
     lang: str  # "bash" or "python"
     text: str
     skip: str | None = None
+    expect: str | None = None  # the ```output block right after it, if any
 
     @property
     def id(self) -> str:
@@ -77,8 +83,32 @@ def collect_blocks(page: Path) -> list[Block]:
             reasons = [s.group(1).strip() for ln in body if (s := SKIP.search(ln))]
             skip = (reasons[0] or "marked docs-test: skip") if reasons else None
             blocks.append(Block(page, i + 1, RUN_LANGS[lang], text, skip))
+        elif lang == "output" and blocks and blocks[-1].page == page and _adjacent(lines, blocks[-1], i):
+            blocks[-1].expect = "\n".join(body) + "\n"
         i = j + 1
     return blocks
+
+
+def _adjacent(lines: list[str], block: Block, fence_index: int) -> bool:
+    """True when only blank lines separate ``block``'s closing fence from line ``fence_index``."""
+    k = fence_index - 1
+    while k >= 0 and not lines[k].strip():
+        k -= 1
+    return k >= block.line and lines[k].strip().startswith(("```", "~~~")) and \
+        k == block.line + block.text.count("\n")
+
+
+def output_matches(expected: str, actual: str) -> bool:
+    """doctest-style: ``...`` is any text in a line, a line of ``...`` any lines."""
+    parts = []
+    for line in expected.rstrip("\n").splitlines():
+        line = line.rstrip()
+        if line.strip() == "...":
+            parts.append(r"(?:[^\n]*\n)*?")
+        else:
+            parts.append(re.escape(line).replace(r"\.\.\.", r"[^\n]*") + r"\n")
+    actual = "\n".join(ln.rstrip() for ln in actual.splitlines()) + "\n"
+    return re.search("(?m)^" + "".join(parts), actual) is not None
 
 
 BLOCKS = [b for page in PAGES for b in collect_blocks(page)]
@@ -134,16 +164,27 @@ def _run_bash(block: Block, work: Path) -> None:
         pytest.fail(f"{block.id} (bash) exited {out.returncode}\n--- block as run ---\n{script}"
                     f"--- stdout ---\n{out.stdout[-3000:]}\n--- stderr ---\n{out.stderr[-3000:]}",
                     pytrace=False)
+    _check_output(block, out.stdout + out.stderr)
+
+
+def _check_output(block: Block, printed: str) -> None:
+    if block.expect is not None and not output_matches(block.expect, printed):
+        pytest.fail(f"{block.id} printed other than its ```output block says\n--- expected ---\n"
+                    f"{block.expect}--- printed ---\n{printed[-3000:]}", pytrace=False)
 
 
 def _run_python(block: Block, state: PageState) -> None:
     code = compile(substitute(block), f"{block.id}", "exec")
     cwd = os.getcwd()
     os.chdir(state.folder)
+    printed = io.StringIO()
     try:
-        exec(code, state.namespace)  # noqa: S102 - the project's own documentation
+        with contextlib.redirect_stdout(printed):
+            exec(code, state.namespace)  # noqa: S102 - the project's own documentation
     finally:
         os.chdir(cwd)
+        sys.stdout.write(printed.getvalue())
+    _check_output(block, printed.getvalue())
 
 
 def _needs_shared(block: Block) -> bool:
@@ -457,3 +498,20 @@ def test_results_doc_planner_table_matches_the_committed_results() -> None:
             stated = [float(x) for x in cells[k].split("/")]
             assert stated == pytest.approx(list(got["ratd"]), abs=0.051), (label, cells[0])
             assert float(cells[k + 1]) == pytest.approx(iqm(list(got["ratd"])), abs=0.051)
+
+
+def test_output_blocks_match_doctest_style() -> None:
+    printed = "header\nharness 0.1.0: 12 maps\n  halifax  1000 x 750\n  montreal 800 x 400\nend\n"
+    assert output_matches("harness ...: 12 maps\n", printed)
+    assert output_matches("header\n...\nend\n", printed)
+    assert output_matches("  halifax  1000 x 750   \n", printed)
+    assert not output_matches("harness ...: 13 maps\n", printed)
+    assert not output_matches("end\nheader\n", printed)
+    lines = ["```bash", "echo hi", "```", "", "```output", "hi", "```"]
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        page = Path(tmp) / "x.md"
+        page.write_text("\n".join(lines) + "\n")
+        blocks = collect_blocks(page)
+    assert len(blocks) == 1 and blocks[0].expect == "hi\n"
