@@ -26,6 +26,7 @@ import pluggy
 from harness import hookspecs
 from harness.errors import ConfigError, PluginConflictError, PluginNotFoundError
 from harness.kinds import ACTION_TYPES, ENV_KINDS, KINDS, PLUGIN_KINDS  # noqa: F401 (re-exported)
+from harness.names import path_name_problem
 
 ENTRY_POINT_GROUP = "harness"
 
@@ -227,6 +228,11 @@ class Registry:
                                                    problem, kind=kind))
                         continue
                     if name in blocked or f"{kind}:{name}" in blocked:
+                        continue
+                    bad_name = path_name_problem(name)
+                    if bad_name:  # plugin names become part of result folders and files
+                        broken.append(BrokenPlugin(src.distribution, src.version, src.entry_point,
+                                                   f"its name {bad_name}", kind=kind))
                         continue
                     caps, problem = _read_capabilities(obj)
                     problem = problem or _check_capabilities(kind, caps)

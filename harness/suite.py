@@ -71,6 +71,13 @@ def _hint(err: dict[str, Any]) -> str:
         return f"unknown key {err['loc'][-1]!r}; check the spelling against the README's suite schema"
     if err["type"] == "missing":
         return f"required key {err['loc'][-1]!r} is missing"
+    if err["type"] == "string_unicode":
+        return ("holds a character that is not valid Unicode (a lone surrogate such as "
+                "\\udcff); write the value as plain text")
+    if err["type"] == "string_pattern_mismatch":
+        pattern = (err.get("ctx") or {}).get("pattern", "")
+        return (f"{err.get('input')!r} cannot name a results folder (it must match {pattern}: "
+                "letters, digits and _ . + -, no '/', no leading dot); rename it")
     return err["msg"]
 
 

@@ -11,9 +11,12 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, field_validator
 
-__all__ = ["MAX_BATCHES", "MAX_PLANS", "MAX_UPDATES_PER_STEP", "AgentSpec", "EvaluateSpec",
-           "MapRef", "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec", "as_map_ref",
-           "as_ref"]
+from harness.names import MAX_NAME_LENGTH, PATH_NAME_PATTERN, path_name_problem
+
+__all__ = ["MAP_LABEL_PATTERN", "MAX_BATCHES", "MAX_NAME_LENGTH", "MAX_PLANS",
+           "MAX_UPDATES_PER_STEP", "PATH_NAME_PATTERN", "AgentSpec", "EvaluateSpec", "MapRef",
+           "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec", "as_map_ref", "as_ref",
+           "path_name_problem"]
 
 
 class _Strict(BaseModel):
@@ -54,11 +57,16 @@ class TrainSpec(_Strict):
                                           "pass for their actions (1: the paper's one env)")
 
 
-class AgentSpec(_Strict):
-    """One agent entry: a registry name, an optional label and parameters."""
+#: what a map label may be: it names result folders and leaderboard rows
+MAP_LABEL_PATTERN = PATH_NAME_PATTERN
 
-    name: str
-    label: str | None = None
+
+class AgentSpec(_Strict):
+    """One agent entry: a registry name, an optional label and parameters (both become part
+    of the cell's folder name, so both follow :data:`PATH_NAME_PATTERN`)."""
+
+    name: str = Field(pattern=PATH_NAME_PATTERN, max_length=MAX_NAME_LENGTH)
+    label: str | None = Field(None, pattern=PATH_NAME_PATTERN, max_length=MAX_NAME_LENGTH)
     params: dict[str, Any] = Field(default_factory=dict)
     env: dict[str, Any] = Field(default_factory=dict)
     #: restrict this agent to some of the suite's train maps (by label, or name when the map
@@ -78,15 +86,11 @@ class PluginRef(_Strict):
     params: dict[str, Any] = Field(default_factory=dict)
 
 
-#: what a map label may be: it names result folders and leaderboard rows
-MAP_LABEL_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$"
-
-
 class MapRef(PluginRef):
     """A map entry: a registry name, parameters and an optional label (what leaderboards,
     summaries, figures and the report call the map; default: the name)."""
 
-    label: str | None = Field(None, pattern=MAP_LABEL_PATTERN, max_length=64)
+    label: str | None = Field(None, pattern=MAP_LABEL_PATTERN, max_length=MAX_NAME_LENGTH)
 
     @property
     def display(self) -> str:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import sys
 from collections.abc import Sequence
@@ -68,14 +69,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 0
     if args.no_plugin:
-        import os
-
         from harness.registry import BLOCK_ENV, reset_registry
 
         existing = [p for p in os.environ.get(BLOCK_ENV, "").split(",") if p]
         os.environ[BLOCK_ENV] = ",".join(existing + args.no_plugin)
         reset_registry()
     try:
+        out = getattr(args, "out", None)
+        if isinstance(out, (str, os.PathLike)) and out:  # every command's --out: never a reference
+            from harness.runner.reference import refuse_reference
+
+            refuse_reference(out, "--out")
         return int(args.func(args) or 0)
     except HarnessError as exc:
         print(f"harness: error: {exc}", file=sys.stderr)

@@ -117,13 +117,12 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def check_writable(out: Path, option: str) -> None:
-    """Committed reference results (a ``.reference`` file in the folder) are only read."""
-    from harness.runner.engine import REFERENCE_MARKER
+def check_writable(out: Path, option: str, fix: str | None = None) -> None:
+    """Committed reference results (a ``.reference`` file in the folder or above it) are only
+    read (:func:`harness.runner.reference.refuse_reference`)."""
+    from harness.runner.reference import refuse_reference
 
-    if (out / REFERENCE_MARKER).exists():
-        raise ConfigError(f"{out} holds committed reference results ({REFERENCE_MARKER}) and is "
-                          f"never written; write elsewhere with {option}")
+    refuse_reference(out, option, fix=fix)
 
 
 def _results_dir(path: str) -> Path:
@@ -144,7 +143,8 @@ def leaderboard(args: argparse.Namespace) -> int:
     out = _results_dir(args.dir)
     problems: list[str] = []
     if args.write:
-        check_writable(out, "--write")
+        check_writable(out, "--write", fix="leave out --write (printing only reads), or rebuild "
+                                           "the tables of a copy of the folder")
         board, summary = write_tables(out)
         build_leaderboard(out, problems)
     else:  # only read: printing a committed reference folder never modifies it
@@ -160,8 +160,7 @@ def plot(args: argparse.Namespace) -> int:
     from harness.runner.plots import write_figures
 
     out = _results_dir(args.dir)
-    if args.out is None:
-        check_writable(out, "--out DIR")
+    check_writable(Path(args.out) if args.out else out / "figures", "--out DIR")
     for path in write_figures(out, fig_dir=args.out):
         print(path)
     return 0
@@ -212,7 +211,6 @@ def report(args: argparse.Namespace) -> int:
 
     if args.episodes < 0:
         raise ConfigError("--episodes must be 0 or more")
-    if args.out is None and Path(args.dir).is_dir():
-        check_writable(Path(args.dir), "--out FILE.html")
+    check_writable(Path(args.out) if args.out else Path(args.dir) / "report.html", "--out FILE.html")
     print(write_report(args.dir, out=args.out, episodes=args.episodes))
     return 0

@@ -20,12 +20,11 @@ from pydantic import ValidationError
 
 from harness.cache import atomic_write_text
 from harness.errors import ConfigError, HarnessError
+from harness.runner.reference import REFERENCE_MARKER, refuse_reference  # noqa: F401 (re-exported)
 from harness.runner.results import valid_result
 from harness.suite import Cell, EvaluateSpec, Suite, TrainSpec, expand, load_suite
 
 LOCK_NAME = ".harness.lock"
-#: a file of this name marks a folder of committed reference results: no command writes there
-REFERENCE_MARKER = ".reference"
 #: where ``--resume`` moves finished cells whose agent now resolves to other hyper-parameters
 SUPERSEDED = "superseded"
 
@@ -551,9 +550,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     if executor not in ("local", "ray"):
         raise ConfigError(f"unknown executor {executor!r}; use local or ray")
     out = Path(out_dir) if out_dir else Path("results") / suite.name
-    if (out / REFERENCE_MARKER).exists():
-        raise ConfigError(f"{out} holds committed reference results ({REFERENCE_MARKER}) and is "
-                          "never written; run into another folder with --out DIR")
+    refuse_reference(out, "--out DIR")
     threads = resolve_threads(jobs or min(len(cells), os.cpu_count() or 1), threads)
     prepare_out_dir(out)
     jobs = jobs or min(len(cells), os.cpu_count() or 1)

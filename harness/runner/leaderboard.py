@@ -268,7 +268,10 @@ def scenario_rows(results: list[dict[str, Any]], suite: str | None = None) -> li
 def write_tables(out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Rebuild ``leaderboard.csv`` and ``summary.csv`` (and, when a cell was tested on a
     scenario set, ``scenarios.csv``) from the result files, atomically."""
+    from harness.runner.reference import refuse_reference
+
     out_dir = Path(out_dir)
+    refuse_reference(out_dir, fix="rebuild the tables of a copy of the folder")
     results, suite = read_results(out_dir), folder_suite(out_dir)
     board = board_from_results(results, suite)
     summary = build_summary(board)

@@ -52,6 +52,9 @@ def write_figures(out_dir: str | Path, fig_dir: str | Path | None = None) -> lis
 
     out_dir = Path(out_dir)
     fig_dir = Path(fig_dir) if fig_dir is not None else out_dir / "figures"
+    from harness.runner.reference import refuse_reference
+
+    refuse_reference(fig_dir, "--out DIR")
     fig_dir.mkdir(parents=True, exist_ok=True)
     board = build_leaderboard(out_dir)
     if board.empty:

@@ -543,6 +543,9 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
 
 def write_report(path: str | Path, out: str | Path | None = None, episodes: int = 1) -> Path:
     """Write the report of results folder ``path`` (default ``path/report.html``), atomically."""
+    from harness.runner.reference import refuse_reference
+
+    refuse_reference(Path(out) if out else Path(path) / "report.html", "--out FILE.html")
     page, folder = build_report(path, episodes=episodes)
     target = Path(out) if out else folder.path / "report.html"
     target.parent.mkdir(parents=True, exist_ok=True)

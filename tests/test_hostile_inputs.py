@@ -1,0 +1,153 @@
+"""Hostile inputs, round 3: each class of bad input is one line on stderr and exit code 2 (CLI)
+or a ConfigError (Python), nothing is written outside the results folder or half-written inside
+it, and damaged results are left out with a warning rather than crashing a reader."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from harness.cli import main
+from harness.errors import ConfigError
+
+TINY = textwrap.dedent("""\
+    name: hostile
+    seeds: [0]
+    agents:
+      - {name: random}
+    augmentations: [none]
+    train_maps: [toy-horizontal]
+    test_maps: [toy-horizontal]
+    train: {batches: 1, plans: 2, test_plans: 2}
+    evaluate: {plans: 4}
+    """)
+
+NAV = TINY.replace("toy-horizontal", "halifax")
+
+
+def _one_line(capsys, *needles: str) -> str:
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("harness: error: ") and "\n" not in err, err
+    assert "Traceback" not in err
+    for needle in needles:
+        assert needle in err, (needle, err)
+    return err
+
+
+def _refused(tmp_path: Path, capsys, text: str, *needles: str, argv: tuple = ()) -> str:
+    """Run the suite text; assert exit 2, one line naming the problem, nothing written."""
+    path = tmp_path / "suite.yaml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--quiet", "--no-plots", *argv]) == 2
+    err = _one_line(capsys, *needles)
+    assert not out.exists(), "a refused suite must write nothing"
+    return err
+
+
+def _files(root: Path) -> set[str]:
+    return {str(p) for p in root.rglob("*")}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> tuple[Path, Path]:
+    """A finished two-cell run (random, seeds 0 and 1, toy map) to damage or guard."""
+    tmp = tmp_path_factory.mktemp("finished")
+    suite = tmp / "suite.yaml"
+    suite.write_text(TINY.replace("seeds: [0]", "seeds: [0, 1]"))
+    assert main(["run", str(suite), "--out", str(tmp / "out"), "--quiet", "--no-plots"]) == 0
+    return suite, tmp / "out"
+
+
+# -- 1. writes outside the results folder --------------------------------------------------------
+@pytest.mark.parametrize("label", ["../../../../../escaped", "/tmp/hostile-absolute", "a/b",
+                                   "\\udcff", "a\\0b", ".hidden", "", "x" * 65])
+def test_agent_labels_cannot_leave_or_nest_in_the_results_folder(tmp_path, capsys, label):
+    work = tmp_path / "deep" / "er" / "still"
+    work.mkdir(parents=True)
+    before = _files(tmp_path)
+    text = TINY.replace("- {name: random}", f'- {{name: random, label: "{label}"}}')
+    _refused(work, capsys, text, "suite.yaml:4", "agents.0.label")
+    assert _files(tmp_path) == before | {str(work / "suite.yaml")}
+    assert not list(Path("/tmp").glob("hostile-absolute*"))
+
+
+@pytest.mark.parametrize("name", ["../random", "ran/dom", "\\0"])
+def test_agent_names_that_would_be_paths_are_refused(tmp_path, capsys, name):
+    _refused(tmp_path, capsys, TINY.replace("- {name: random}", f'- {{name: "{name}"}}'),
+             "agents.0.name")
+
+
+def test_a_plugin_whose_name_cannot_be_a_folder_is_broken():
+    from harness import hookimpl
+    from harness.registry import Registry
+
+    class Bad:
+        name = "../evil"
+        capabilities = {"action_types": ["discrete"]}
+
+    class Plugin:
+        @staticmethod
+        @hookimpl
+        def register_agents():
+            return [Bad]
+
+    reg = Registry.discover(extra_plugins=[Plugin])
+    assert "../evil" not in reg.names("agent")
+    assert any("cannot name a results folder" in b.error for b in reg.broken)
+    assert "random" in reg.names("agent")
+
+
+# -- 2. the reference guard ----------------------------------------------------------------------
+@pytest.fixture
+def reference(finished, tmp_path) -> Path:
+    ref = tmp_path / "reference" / "X"
+    shutil.copytree(finished[1], ref)
+    (ref / ".reference").write_text("committed\n")
+    return ref
+
+
+@pytest.mark.parametrize("argv", [
+    ["run", "{suite}", "--out", "{ref}/cells/sub"],
+    ["run", "{suite}", "--out", "{ref}/cells/../cells/deeper/still"],
+    ["plot", "{ref}", "--out", "{ref}/figures"],
+    ["plot", "{ref}", "--out", "{ref}/cells/x/figs"],
+    ["report", "{ref}", "--out", "{ref}/report.html", "--episodes", "0"],
+    ["report", "{ref}", "--out", "{cell}/result.json", "--episodes", "0"],
+    ["report", "{ref}", "--episodes", "0"],
+    ["leaderboard", "{ref}", "--write"],
+    ["figures", "vesselnav", "--out", "{ref}/cells/frame.png"],
+    ["ais", "synth", "--map", "halifax", "--out", "{ref}/traffic.csv"],
+])
+def test_no_output_path_inside_a_reference_folder(finished, reference, capsys, argv):
+    cell = next(reference.glob("cells/*"))
+    argv = [a.format(suite=finished[0], ref=reference, cell=cell) for a in argv]
+    before = {p: p.read_bytes() for p in reference.rglob("*") if p.is_file()}
+    assert main(argv) == 2, argv
+    _one_line(capsys, "committed reference results", str(reference))
+    assert {p: p.read_bytes() for p in reference.rglob("*") if p.is_file()} == before
+    assert {p for p in reference.rglob("*")} == {p for p in before} | {
+        p for p in reference.rglob("*") if p.is_dir()}
+
+
+def test_a_symlink_into_a_reference_folder_is_refused(reference, tmp_path, capsys):
+    link = tmp_path / "link"
+    link.symlink_to(reference / "cells")
+    assert main(["plot", str(reference), "--out", str(link / "figs")]) == 2
+    _one_line(capsys, "committed reference results")
+    assert not (reference / "cells" / "figs").exists()
+
+
+def test_library_writers_refuse_reference_folders_too(reference):
+    from harness.runner.leaderboard import write_tables
+    from harness.runner.plots import write_figures
+    from harness.runner.report import write_report
+
+    for call in (lambda: write_tables(reference), lambda: write_figures(reference),
+                 lambda: write_report(reference, out=reference / "cells" / "r.html", episodes=0)):
+        with pytest.raises(ConfigError, match="committed reference results"):
+            call()
