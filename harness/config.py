@@ -56,12 +56,15 @@ __all__ = [
 
 # -- declaring ------------------------------------------------------------------------------
 
-def hp(default: Any, doc: str) -> Any:
-    """A documented parameter: ``lr: float = hp(2.5e-4, "RMSprop learning rate")``."""
+def hp(default: Any, doc: str, *, nonfinite: bool = False) -> Any:
+    """A documented parameter: ``lr: float = hp(2.5e-4, "RMSprop learning rate")``.
+
+    :func:`build_config` refuses NaN and infinities in every number of every field;
+    ``nonfinite=True`` lets this field take them (none of the built-in plugins' does)."""
+    meta = {"doc": doc, **({"nonfinite": True} if nonfinite else {})}
     if isinstance(default, (list, dict, set)):
-        return dataclasses.field(default_factory=lambda: type(default)(default),
-                                 metadata={"doc": doc})
-    return dataclasses.field(default=default, metadata={"doc": doc})
+        return dataclasses.field(default_factory=lambda: type(default)(default), metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
 
 
 @dataclass
@@ -100,7 +103,14 @@ def check_choice(owner: str | None, name: str, value: Any, choices: Sequence[Any
 
 def check_range(owner: str | None, name: str, value: float, lo: float | None = None,
                 hi: float | None = None, *, lo_open: bool = False) -> None:
-    """:class:`ConfigError` unless ``lo <= value <= hi`` (``lo_open``: ``lo < value``)."""
+    """:class:`ConfigError` unless ``lo <= value <= hi`` (``lo_open``: ``lo < value``); NaN
+    and infinities are never in range (a bound of ``None`` is no bound, not infinity)."""
+    try:
+        finite = math.isfinite(value)
+    except TypeError:
+        raise ConfigError(f"{_prefix(owner)}{name} must be a number, got {value!r}") from None
+    if not finite:
+        raise ConfigError(f"{_prefix(owner)}{name} must be a finite number, got {value}")
     bad = (lo is not None and (value <= lo if lo_open else value < lo)) or \
         (hi is not None and value > hi)
     if bad:
@@ -129,11 +139,40 @@ def check_number(name: str, value: Any, *, low: float | None = None, strict: boo
 
 # -- building -------------------------------------------------------------------------------
 
-def _coerce(name: str, value: Any, annotation: Any, owner: str) -> Any:
-    """Light type checking for values from YAML/CLI: ints for floats, lists for tuples."""
+def _nonfinite_path(value: Any) -> str | None:
+    """Where in ``value`` (a number, or lists / mappings of them) a NaN or infinity sits:
+    ``""`` for ``value`` itself, ``"[1]"`` / ``"['a']"`` inside it; ``None`` when nowhere."""
+    stack: list[tuple[Any, str]] = [(value, "")]
+    while stack:  # iterative: YAML caps nesting, but a Python caller may not
+        item, where = stack.pop()
+        if isinstance(item, float) and not math.isfinite(item):
+            return where
+        if isinstance(item, Mapping):
+            stack.extend((v, f"{where}[{k!r}]") for k, v in item.items())
+        elif isinstance(item, (list, tuple)):
+            stack.extend((v, f"{where}[{i}]") for i, v in enumerate(item))
+    return None
+
+
+def _allows_nonfinite(field: dataclasses.Field | None) -> bool:
+    """A field declared with ``hp(..., nonfinite=True)`` takes NaN and infinities."""
+    return bool(field is not None and field.metadata.get("nonfinite"))
+
+
+def _coerce(name: str, value: Any, annotation: Any, owner: str,
+            field: dataclasses.Field | None = None) -> Any:
+    """Light type checking for values from YAML/CLI: ints for floats, lists for tuples. NaN
+    and infinities are refused in every number of every field (``X | None``, sequences and
+    ``Any`` fields too, inside lists and mappings), unless the field allows them
+    (``hp(..., nonfinite=True)``)."""
     ann = annotation
     text = str(ann)
     origin = typing.get_origin(ann)
+    if not _allows_nonfinite(field):
+        where = _nonfinite_path(value)
+        if where is not None:
+            raise ConfigError(f"{owner}: {name}{where} must be a finite number, got "
+                              f"{value if not where else 'NaN or infinity'!r}")
     if ann is bool or text == "bool":
         if isinstance(value, bool):
             return value
@@ -143,7 +182,8 @@ def _coerce(name: str, value: Any, annotation: Any, owner: str) -> Any:
             return float(value)
         raise ConfigError(f"{owner}: {name} must be a number, got {value!r}")
     if ann is int or text == "int":
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or (
+                isinstance(value, float) and not value.is_integer()):
             raise ConfigError(f"{owner}: {name} must be an integer, got {value!r}")
         return int(value)
     if ann is str or text == "str":
@@ -175,7 +215,8 @@ def build_config(config_cls: type, overrides: Mapping[str, Any], owner: str, *,
         raise ConfigError(f"{owner} has no {noun} {', '.join(map(repr, unknown))}; "
                           f"valid: {', '.join(fields) or '(none)'}{hint}")
     hints_map = typing.get_type_hints(config_cls)
-    values = {k: _coerce(k, v, hints_map.get(k, Any), owner) for k, v in overrides.items()}
+    values = {k: _coerce(k, v, hints_map.get(k, Any), owner, fields[k])
+              for k, v in overrides.items()}
     try:
         return config_cls(**values)
     except HarnessError as exc:

@@ -151,3 +151,101 @@ def test_library_writers_refuse_reference_folders_too(reference):
                  lambda: write_report(reference, out=reference / "cells" / "r.html", episodes=0)):
         with pytest.raises(ConfigError, match="committed reference results"):
             call()
+
+
+# -- 3. NaN and infinite hyper-parameters ----------------------------------------------------------
+#: parameters a plugin needs to be built at all (everything else has a default)
+REQUIRED = {("map", "open-water"): {"bbox": [-63.6, -63.5, 44.6, 44.7]}}
+
+
+def _numeric_fields():
+    """(kind, plugin, field) of every float/int field of every built-in plugin's Config."""
+    import typing
+
+    from harness.config import config_fields, plugin_config
+    from harness.registry import KINDS, get_registry
+
+    reg = get_registry()
+    out = []
+    for kind in KINDS:
+        for name in reg.names(kind):
+            if reg.info(kind, name).distribution not in ("vessel-harness", "<local>"):
+                continue
+            config = plugin_config(reg.get(kind, name))
+            if config is None:
+                continue
+            hints = typing.get_type_hints(config)
+            for f in config_fields(config):
+                text = str(hints.get(f.name))
+                if text in ("<class 'float'>", "<class 'int'>", "float | None", "int | None"):
+                    out.append((kind, name, f.name))
+    return out
+
+
+NUMERIC_FIELDS = _numeric_fields()
+
+
+def test_every_plugin_kind_has_numeric_fields_to_check():
+    kinds = {k for k, _, _ in NUMERIC_FIELDS}
+    assert {"agent", "planner", "simplifier", "map", "augmentation", "dynamics"} <= kinds, kinds
+    assert len(NUMERIC_FIELDS) > 100
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), float("-inf")],
+                         ids=["nan", "inf", "-inf"])
+def test_no_numeric_hyper_parameter_of_any_plugin_takes_nan_or_inf(bad):
+    from harness.agent_config import resolve_config
+    from harness.config import validate_params
+    from harness.registry import get_registry
+
+    reg = get_registry()
+    missed = []
+    for kind, name, field in NUMERIC_FIELDS:
+        params = {**REQUIRED.get((kind, name), {}), field: bad}
+        try:
+            if kind == "agent":
+                resolve_config(reg.get(kind, name), "nav", params, f"agent {name!r}")
+            else:
+                validate_params(kind, name, params)
+        except ConfigError as exc:
+            if field not in str(exc):
+                missed.append(f"{kind} {name}.{field}: {exc}")
+        except Exception as exc:  # noqa: BLE001 - a traceback is what this test catches
+            missed.append(f"{kind} {name}.{field}: {type(exc).__name__}: {exc}")
+        else:
+            missed.append(f"{kind} {name}.{field} took {bad}")
+    assert not missed, "\n".join(missed)
+
+
+@pytest.mark.parametrize("agent,param,needle", [
+    ("dqn", "gamma: .nan", "gamma must be a finite number"),
+    ("dqn", "eps_end: .nan", "eps_end must be a finite number"),
+    ("dqn", "target_update_interval: .nan", "target_update_interval must be a finite number"),
+    ("dqn", "buffer_size: .inf", "buffer_size must be a finite number"),
+    ("ddpg", "tau: .nan", "tau must be a finite number"),
+    ("td3", "target_noise: -.inf", "target_noise must be a finite number"),
+])
+def test_nan_hyper_parameters_are_refused_at_load(tmp_path, capsys, agent, param, needle):
+    text = NAV.replace("- {name: random}", f"- {{name: {agent}, params: {{{param}}}}}")
+    if agent != "dqn":
+        text += "env: {action_type: continuous}\n"
+    _refused(tmp_path, capsys, text, "suite.yaml:4", needle)
+
+
+def test_nan_inside_lists_and_mappings_of_plugin_parameters():
+    from harness.config import validate_params
+
+    with pytest.raises(ConfigError, match=r"bbox\[1\] must be a finite number"):
+        validate_params("map", "gshhs", {"bbox": [-63.6, float("nan"), 44.6, 44.7]})
+    with pytest.raises(ConfigError, match=r"penalties\[0\] must be a finite number"):
+        validate_params("planner", "astar", {"penalties": [float("inf")]})
+
+
+def test_check_range_refuses_nan_and_inf_whatever_the_bounds():
+    from harness.config import check_range
+
+    for value in (float("nan"), float("inf")):
+        with pytest.raises(ConfigError, match="finite"):
+            check_range("agent 'x'", "lr", value, 0.0, lo_open=True)
+        with pytest.raises(ConfigError, match="finite"):
+            check_range(None, "anything", value)
