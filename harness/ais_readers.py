@@ -16,6 +16,19 @@ import numpy as np
 
 from harness.ais_data import SYNTHETIC_MMSI, AISData, LoadReport, finish_reports
 from harness.errors import ConfigError
+from harness.files import check_input_file, env_limit
+
+#: largest AIS file any reader opens (CSV or NMEA; a day of a busy port is tens of MB, and
+#: 100 MB of NMEA takes about half a minute to decode); HARNESS_MAX_AIS_BYTES raises it
+MAX_AIS_BYTES = 100_000_000
+
+
+def check_ais_file(path: str | Path) -> int:
+    """The size of AIS file ``path``: a regular file of at most :data:`MAX_AIS_BYTES`
+    (HARNESS_MAX_AIS_BYTES); :class:`ConfigError` otherwise (missing, a FIFO or device, too
+    large)."""
+    return check_input_file(path, "AIS file", env_limit("HARNESS_MAX_AIS_BYTES", MAX_AIS_BYTES),
+                            "HARNESS_MAX_AIS_BYTES=N")
 
 #: canonical column -> accepted header names (lower case), first match wins
 COLUMN_ALIASES: dict[str, tuple[str, ...]] = {
@@ -79,8 +92,7 @@ def read_ais_csv(path: str | Path) -> AISData:
     import pandas as pd
 
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"AIS file {path} not found")
+    check_ais_file(path)
     try:
         frame = pd.read_csv(path, dtype=str, keep_default_na=True, skipinitialspace=True,
                             on_bad_lines="skip", engine="c")
@@ -180,8 +192,7 @@ def read_nmea(path: str | Path) -> AISData:
         raise ConfigError("reading NMEA (!AIVDM) needs the optional package pyais: "
                           "pip install 'vessel-harness[ais]' (or pip install pyais)") from None
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"AIS file {path} not found")
+    check_ais_file(path)
     try:
         text = path.read_text(errors="replace")
     except OSError as exc:
@@ -254,8 +265,7 @@ def read_ais(path: str | Path, format: str = "auto") -> AISData:
     if format not in ("auto", "csv", "nmea"):
         raise ConfigError(f"AIS format must be auto, csv or nmea, got {format!r}")
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"AIS file {path} not found")
+    check_ais_file(path)
     if format == "auto":
         try:
             with open(path, errors="replace") as fh:

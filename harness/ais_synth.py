@@ -72,9 +72,11 @@ def synthetic_traffic(geomap: Any, vessels: int = 50, duration: float = 3600.0, 
     if pattern not in PATTERNS:
         raise ConfigError(f"traffic pattern must be one of {', '.join(map(repr, PATTERNS))}, "
                           f"got {pattern!r}")
-    lo, hi = (float(v) for v in speed_kn)
-    if not 0 < lo <= hi:
-        raise ConfigError(f"speed_kn must be (min, max) knots with 0 < min <= max, got {speed_kn!r}")
+    from harness.envs.nav_settings import check_speed_range
+
+    lo, hi = check_speed_range("speed_kn", speed_kn)  # a leg per report at most: no hang
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
     if isinstance(planner, PathPlanner):
         plan = planner
     else:

@@ -19,6 +19,9 @@ from harness.errors import ConfigError
 
 #: the paper's replay capacity
 DEFAULT_CAPACITY = 100_000
+#: the largest replay capacity (``buffer_size``) an agent may ask for: 100 x the paper's;
+#: 2 x 10 M x 2,601 B = 52 GB of views at full capacity (pages are committed as they fill)
+MAX_CAPACITY = 10_000_000
 
 
 class ReplayBuffer:
@@ -30,8 +33,9 @@ class ReplayBuffer:
 
     def __init__(self, capacity: int, obs_shape: Sequence[int], action_shape: Sequence[int] = (),
                  seed: int = 0, discounts: bool = False):
-        if int(capacity) < 1:
-            raise ConfigError(f"replay capacity must be >= 1, got {capacity}")
+        if not 1 <= int(capacity) <= MAX_CAPACITY:
+            raise ConfigError(f"replay capacity (buffer_size) must be in [1, {MAX_CAPACITY:,}] "
+                              f"transitions, got {capacity:,}")
         self.capacity = int(capacity)
         self.obs_shape = tuple(int(s) for s in obs_shape)
         self.action_shape = tuple(int(s) for s in action_shape)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -434,6 +435,8 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
 
     #: each scenario set's scenarios, built once (an AIS set mines its file on every build)
     built: dict[str, list[Any]] = {}
+    #: each map entry's finest resolution (degrees a pixel; a mix's finest part)
+    resolution: dict[str, float] = {}
     for field_name in ("train_maps", "test_maps"):
         for i, item in enumerate(getattr(suite, field_name)):
             ref = as_ref(item)
@@ -452,7 +455,10 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
                 for name, params in parts or []:  # a mix: each of its maps, as a map entry
                     validate_params("map", name, params)
                 for name, params in parts or [(ref.name, ref.params)]:
-                    load_map(name, **params).require_water()
+                    geomap = load_map(name, **params)
+                    geomap.require_water()
+                    key = _set_key(ref)
+                    resolution[key] = min(resolution.get(key, math.inf), geomap.resolution)
             except HarnessError as exc:
                 problems.append(((field_name, i), named(f"map {ref.name!r}", exc)))
     for i, pair in enumerate(suite.planners):
@@ -470,6 +476,12 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
         except HarnessError as exc:
             problems.append((("augmentations", i), str(exc)))
     grid_keys = {f.name for f in config_fields(GridSettings)}
+    import inspect
+
+    from harness.envs.multi_settings import check_multi_settings
+    from harness.envs.nav_settings import check_step_pixels
+
+    nav_velocity = inspect.signature(VesselNavEnv.__init__).parameters["velocity"].default
     from harness.envs.scenario_env import scenario_problem
 
     for cell in cells:  # each scenario with each env setting: can its traffic be stepped?
@@ -492,14 +504,26 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
         who = f"agent {cell.agent.display!r}"
         idx = agent_index[cell.agent.display]
         env_loc = ("agents", idx, "env") if cell.agent.env else ("env",)
-        if kind == "nav" and not multi and once("env", params):
+        if kind == "nav" and once("env", multi, params):
             try:
-                VesselNavEnv.check_settings(**params)
+                if multi:
+                    check_multi_settings(**params)
+                else:
+                    VesselNavEnv.check_settings(**params)
             except HarnessError as exc:
                 problems.append((env_loc, f"env: {exc}"))
+        if kind == "nav":  # a step in pixels of each map the cell sails
+            velocity = params.get("velocity", nav_velocity)
+            for tmap in (cell.train_map, *cell.test_maps):
+                res = resolution.get(_set_key(tmap))
+                if res is None or not isinstance(velocity, (int, float)) \
+                        or not once("step", velocity, _set_key(tmap)):
+                    continue
+                try:
+                    check_step_pixels(float(velocity), res, tmap.display)
+                except HarnessError as exc:
+                    problems.append((env_loc, f"env: {exc}"))
         elif kind == "grid" and once("grid-env", params):
-            import inspect
-
             allowed = set(inspect.signature(GridWorldEnv.__init__).parameters) - {"self"}
             nav_only = set(inspect.signature(VesselNavEnv.__init__).parameters) - allowed
             unknown = sorted(k for k in params if k not in allowed | nav_only | {"action_type"})

@@ -4,7 +4,6 @@ it, and damaged results are left out with a warning rather than crashing a reade
 
 from __future__ import annotations
 
-import json
 import shutil
 import textwrap
 from pathlib import Path
@@ -249,3 +248,65 @@ def test_check_range_refuses_nan_and_inf_whatever_the_bounds():
             check_range("agent 'x'", "lr", value, 0.0, lo_open=True)
         with pytest.raises(ConfigError, match="finite"):
             check_range(None, "anything", value)
+
+
+# -- 4. settings that would fail at run time are refused at load ---------------------------------
+@pytest.mark.parametrize("env,needle", [
+    ("{kind: multi, d_max: .nan}", "d_max must be a finite number"),
+    ("{kind: multi, traffic_vessels: 1000000000}", "traffic_vessels must be at most 10,000"),
+    ("{traffic: synthetic, traffic_vessels: 1000000000}", "traffic_vessels must be at most 10,000"),
+    ("{kind: multi, velocity: 1.0e+9}", "velocity must be at most 1 degrees"),
+    ("{velocity: 1.0e+9}", "velocity must be at most 1 degrees"),
+    ("{velocity: 0.5}", "pixels a step on map 'halifax'"),
+    ("{kind: multi, velocity: 0.5}", "pixels a step on map 'halifax'"),
+    ("{kind: multi, d_max: 1.0e+9}", "d_max must be at most 10 degrees"),
+    ("{d_max: 1.0e+9}", "d_max must be at most 10 degrees"),
+    ("{kind: multi, d_min: 0.05, d_max: 0.02}", "d_min (0.05) must be smaller than d_max (0.02)"),
+    ("{kind: multi, d_min: [0.01, 0.03], d_max: 0.02}", "d_min (0.03) must be smaller"),
+    ("{kind: multi, ego: 100000}", "ego must be at most 1,000"),
+    ("{kind: multi, egos: 2}", "no parameter 'egos'"),
+    ("{kind: multi, time_step: .inf}", "time_step must be a finite number"),
+    ("{kind: multi, traffic_vessels: 9000, traffic_duration: 86400}", "track points"),
+    ("{traffic: synthetic, traffic_speed: [[1.0e+9, 1.0e+9]]}", "<= 100"),
+    ("{kind: multi, traffic_speed: [[5, 1.0e+9]]}", "<= 100"),
+    ("{traffic_ais: /dev/zero}", "/dev/zero is a character device"),
+    ("{kind: multi, traffic: ais, ais: /dev/zero}", "/dev/zero is a character device"),
+    ("{traffic_ais: /nonexistent/ais.csv}", "AIS file /nonexistent/ais.csv not found"),
+])
+def test_env_settings_that_fail_at_run_time_are_refused_at_load(tmp_path, capsys, env, needle):
+    _refused(tmp_path, capsys, NAV + f"env: {env}\n", "suite.yaml:10", needle)
+
+
+@pytest.mark.parametrize("agent", ["dqn", "td3"])
+def test_replay_capacity_is_bounded_at_load(tmp_path, capsys, agent):
+    text = NAV.replace("- {name: random}", f"- {{name: {agent}, params: {{buffer_size: 1000000000000}}}}")
+    if agent == "td3":
+        text += "env: {action_type: continuous}\n"
+    _refused(tmp_path, capsys, text, "suite.yaml:4", "buffer_size must be in [1, 10000000]")
+
+
+def test_replay_buffer_itself_refuses_a_capacity_beyond_the_cap():
+    from harness.replay import ReplayBuffer
+
+    with pytest.raises(ConfigError, match="10,000,000"):
+        ReplayBuffer(10**12, (51, 51))
+
+
+def test_the_env_runs_the_same_checks_as_the_loader():
+    from harness.envs.multi_vessel import MultiVesselNavEnv
+    from harness.envs.vessel_nav import VesselNavEnv
+
+    with pytest.raises(ConfigError, match="traffic_vessels must be at most"):
+        MultiVesselNavEnv(map="halifax", traffic_vessels=10**9)
+    with pytest.raises(ConfigError, match="pixels a step"):
+        VesselNavEnv(map="halifax", velocity=0.5)
+
+
+def test_a_d_max_larger_than_the_map_says_so_when_no_plan_is_found():
+    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.errors import MapError
+
+    env = VesselNavEnv(map="halifax", d_max=9.0, plan_attempts=1, obstacles=0)
+    with pytest.raises(MapError, match="larger than the map"):
+        for seed in range(5):
+            env.reset(seed=seed)

@@ -118,10 +118,14 @@ class MultiVesselNavEnv(ParallelEnv):
         seed: int | None = None,
         **vessel_params: Any,
     ):
-        unknown = sorted(set(vessel_params) - set(_NAV_PARAMS))
-        if unknown:
-            raise ConfigError(f"MultiVesselNav has no parameter {', '.join(_reprs(unknown))}; "
-                              "see docs/multi-vessel.md for the parameters")
+        from harness.envs.multi_settings import check_multi_settings
+
+        check_multi_settings(  # the checks the suite loader runs, before anything is built
+            ego=ego, traffic=traffic, ais=ais, traffic_vessels=traffic_vessels,
+            traffic_duration=traffic_duration, traffic_speed=traffic_speed,
+            traffic_seed=traffic_seed, time_step=time_step, ais_max_gap=ais_max_gap,
+            ais_max_speed=ais_max_speed, obstacles=obstacles, reward_vessel=reward_vessel,
+            max_cycles=max_cycles, seed=seed, **vessel_params)
         self.n_ego = check_number("ego", ego, low=0, strict=False, integer=True)
         self.episode_mode = check_choice("episode", episode, ("goal", "plan"))
         self.info_format = check_choice("infos", infos, INFO_FORMATS)
@@ -601,7 +605,3 @@ class MultiVesselNavEnv(ParallelEnv):
             return np.zeros((0,) + self.observation_spaces[self.possible_agents[0]].shape, np.uint8)
         patches = [self._vessels[i].goal_patch for i in live[:n_agents]]  # type: ignore[union-attr]
         return self.rasters.views(q, n_agents, patches)
-
-
-def _reprs(names: list[str]) -> list[str]:
-    return [repr(n) for n in names]

@@ -23,7 +23,12 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from harness.envs.nav_settings import ACTION_DIRECTIONS, ACTION_NAMES, NavSettings
+from harness.envs.nav_settings import (
+    ACTION_DIRECTIONS,
+    ACTION_NAMES,
+    NavSettings,
+    check_step_pixels,
+)
 from harness.envs.views import (
     GOAL,
     LAND,
@@ -195,6 +200,7 @@ class NavCore:
         self.planner = _prepared_planner(self.geomap, planner, planner_params, planner_obj)
 
         res = self.resolution = self.geomap.resolution
+        check_step_pixels(s.velocity, res, self.geomap.name)  # the raster is padded by a step
         step_px = s.velocity / res * math.sqrt(2.0)
         self.pad = s.half + 2 + math.ceil(step_px)
         self.md = map_data(self.geomap, self.pad)

@@ -173,6 +173,13 @@ class PlanSampler:
                                  obstacles, attempts=attempt)
             if plan is not None:
                 return plan, px
+        lon0, lon1, lat0, lat1 = core.geomap.bbox
+        across = float(np.hypot(lon1 - lon0, lat1 - lat0))
+        if s.d_max > across:  # destinations fall off the map, not short of water
+            raise MapError(f"no connected origin/destination pair found on map "
+                           f"{core.geomap.name!r} after {s.plan_attempts} attempts: d_max="
+                           f"{s.d_max:g} is larger than the map ({across:.3g} degrees across), so "
+                           f"almost every destination falls off it; use d_max <= {across:.3g}")
         raise MapError(f"no connected origin/destination pair within d_max={s.d_max} found on "
                        f"map {core.geomap.name!r} after {s.plan_attempts} attempts; increase "
                        "d_max or plan_attempts, or check that the map has connected water")

@@ -10,6 +10,7 @@ the checks it is built from. Nothing here builds a map, a planner or a raster.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,7 +21,10 @@ from harness.errors import ConfigError
 
 __all__ = ["OUTCOMES", "PLAN_FAILURES", "ACTION_NAMES", "ACTION_DIRECTIONS", "EPISODE_MODES",
            "VIEW_CHANNELS", "RENDER_MODES", "MAX_OBSTACLES", "MAX_STEPS", "MAX_VIEW",
-           "NavSettings", "check_number", "check_choice", "documented_params"]
+           "MAX_VELOCITY", "MAX_D_MAX", "MAX_STEP_PX", "MAX_TRAFFIC_VESSELS", "MAX_SPEED_KN",
+           "NavSettings", "check_number", "check_choice", "check_speed_range",
+           "check_step_pixels", "check_traffic_reports", "check_traffic_vessels",
+           "documented_params"]
 
 OUTCOMES = ("arrive_target", "arrive_destination", "hit_land", "hit_obstacle",
             "vanish_target", "timeout", "normal", "hit_vessel")
@@ -41,6 +45,63 @@ RENDER_MODES = ("rgb_array",)
 MAX_OBSTACLES = 10_000
 MAX_STEPS = 1_000_000
 MAX_VIEW = 1_001
+#: degrees per axis per step (the default is 0.001) and the largest origin-destination
+#: distance of a plan (default 0.02); on a map, a step is also at most MAX_STEP_PX pixels (the
+#: map raster is padded by one step on every side)
+MAX_VELOCITY = 1.0
+MAX_D_MAX = 10.0
+MAX_STEP_PX = 1_000
+#: moving traffic: vessels (synthetic, or AIS tracks kept) and their speed in knots (the
+#: fastest ships sail ~50 kn; synthetic traffic plans a leg per report at most)
+MAX_TRAFFIC_VESSELS = 10_000
+MAX_SPEED_KN = 100.0
+
+
+def check_speed_range(name: str, value: Any) -> tuple[float, float]:
+    """``[min, max]`` knots with ``0 < min <= max <= MAX_SPEED_KN``; :class:`ConfigError`."""
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        crossed = ("; in a suite's env, write [[min, max]] (a list there crosses the suite)"
+                   if isinstance(value, (int, float)) else "")
+        raise ConfigError(f"{name} must be [min, max] knots, got {value!r}{crossed}") from None
+    if not (0 < lo <= hi <= MAX_SPEED_KN):
+        raise ConfigError(f"{name} must be [min, max] knots with 0 < min <= max <= "
+                          f"{MAX_SPEED_KN:g}, got {value!r}")
+    return lo, hi
+
+
+def check_traffic_vessels(name: str, value: Any) -> int | None:
+    """``None`` or a vessel count in ``[0, MAX_TRAFFIC_VESSELS]``."""
+    if value is None:
+        return None
+    n = check_number(name, value, low=0, strict=False, integer=True)
+    if n > MAX_TRAFFIC_VESSELS:
+        raise ConfigError(f"{name} must be at most {MAX_TRAFFIC_VESSELS:,} vessels, got {n:,}")
+    return n
+
+
+def check_traffic_reports(vessels: int, duration: float, time_step: float) -> None:
+    """The track points ``vessels`` synthetic vessels make over ``duration`` seconds every
+    ``time_step`` seconds stay within the resampling limit (checked at load, not after
+    minutes of planning)."""
+    from harness.ais_data import MAX_RESAMPLED_POINTS
+
+    reports = vessels * (duration / time_step + 1)
+    if reports > MAX_RESAMPLED_POINTS:
+        raise ConfigError(f"{vessels:,} vessels for {duration:g} s every {time_step:g} s make "
+                          f"{reports:,.0f} track points (limit {MAX_RESAMPLED_POINTS:,}); use fewer "
+                          "vessels (traffic_vessels), a shorter traffic_duration or a longer time_step")
+
+
+def check_step_pixels(velocity: float, resolution: float, map_name: str) -> None:
+    """A step of ``velocity`` degrees is at most :data:`MAX_STEP_PX` pixels of a map of
+    ``resolution`` degrees per pixel."""
+    px = velocity * math.sqrt(2.0) / resolution
+    if px > MAX_STEP_PX:
+        raise ConfigError(f"velocity {velocity:g} moves {px:,.0f} pixels a step on map "
+                          f"{map_name!r} ({resolution:g} degrees a pixel), more than "
+                          f"{MAX_STEP_PX:,}; use at most {MAX_STEP_PX * resolution / math.sqrt(2):.3g}")
 
 
 def check_choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
@@ -100,6 +161,12 @@ class NavSettings:
         render_mode = check_render_mode(render_mode)
         velocity = check_number("velocity", velocity, low=0.0)
         d_max = check_number("d_max", d_max, low=0.0)
+        if velocity > MAX_VELOCITY:
+            raise ConfigError(f"velocity must be at most {MAX_VELOCITY:g} degrees per step, got "
+                              f"{velocity:g}")
+        if d_max > MAX_D_MAX:
+            raise ConfigError(f"d_max must be at most {MAX_D_MAX:g} degrees (plans are drawn "
+                              f"within d_max of their origin), got {d_max:g}")
         agent_radius = check_number("agent_radius", agent_radius, low=0.0, strict=False)
         goal_radius = check_number("goal_radius", goal_radius, low=0.0)
         obstacle_radius = check_number("obstacle_radius", obstacle_radius, low=0.0, strict=False)

@@ -17,6 +17,7 @@ collision-risk metrics of docs/environments.md ("Moving traffic").
 from __future__ import annotations
 
 import math
+import os
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any, NamedTuple
@@ -26,6 +27,11 @@ import numpy as np
 from harness.config import check_number
 from harness.envs.multi_moves import first_contact
 from harness.envs.multi_traffic import build_traffic, start_candidates
+from harness.envs.nav_settings import (
+    check_speed_range,
+    check_traffic_reports,
+    check_traffic_vessels,
+)
 from harness.envs.views import GOAL, OBSTACLE, WATER, disc_pixels_many
 from harness.errors import ConfigError
 
@@ -93,16 +99,12 @@ class TrafficSettings:
         if traffic != "ais" and traffic_ais is not None:
             raise ConfigError(f"traffic_ais= is only used with traffic='ais' (got "
                               f"traffic={traffic!r})")
-        vessels = (None if traffic_vessels is None else
-                   check_number("traffic_vessels", traffic_vessels, low=0, strict=False,
-                                integer=True))
-        try:
-            lo, hi = (float(v) for v in traffic_speed)
-        except (TypeError, ValueError):
-            raise ConfigError(f"traffic_speed must be [min, max] knots, got {traffic_speed!r}") from None
-        if not (0 < lo <= hi and math.isfinite(hi)):
-            raise ConfigError(f"traffic_speed must be [min, max] knots with 0 < min <= max, got "
-                              f"{traffic_speed!r}")
+        vessels = check_traffic_vessels("traffic_vessels", traffic_vessels)
+        lo, hi = check_speed_range("traffic_speed", traffic_speed)
+        if isinstance(traffic_ais, (str, os.PathLike)):  # a device or a FIFO never ends
+            from harness.ais_readers import check_ais_file
+
+            check_ais_file(traffic_ais)
         from harness.ais_synth import PATTERNS
 
         if traffic_pattern not in PATTERNS:
@@ -114,12 +116,15 @@ class TrafficSettings:
         n_frames = check_number("frames", frames, low=1, strict=False, integer=True)
         if n_frames > 16:
             raise ConfigError(f"frames must be at most 16 (each is a copy of the view), got {frames}")
+        duration = float(check_number("traffic_duration", traffic_duration, low=0.0))
+        step = float(check_number("time_step", time_step, low=0.0))
+        if traffic == "synthetic":
+            check_traffic_reports(20 if vessels is None else vessels, duration, step)
         return cls(kind=traffic, pattern=traffic_pattern, vessels=vessels,
-                   duration=float(check_number("traffic_duration", traffic_duration, low=0.0)),
-                   speed=(lo, hi),
+                   duration=duration, speed=(lo, hi),
                    seed=int(check_number("traffic_seed", traffic_seed, low=0, strict=False,
                                          integer=True)),
-                   time_step=float(check_number("time_step", time_step, low=0.0)),
+                   time_step=step,
                    frames=int(n_frames),
                    near_miss=float(check_number("near_miss", near_miss, low=0.0)),
                    risk_domain=float(check_number("risk_domain", risk_domain, low=0.0)),

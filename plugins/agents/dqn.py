@@ -41,7 +41,7 @@ from harness.agent import (
     view_planes,
 )
 from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
-from harness.replay import DEFAULT_CAPACITY, ReplayBuffer, n_step_transitions
+from harness.replay import DEFAULT_CAPACITY, MAX_CAPACITY, ReplayBuffer, n_step_transitions
 
 #: preset -> map family -> values over DQNConfig's defaults (the paper's). Reviewed table:
 #: change it only with a measurement over seeds (docs/agents.md, "Defaults per map family").
@@ -112,7 +112,7 @@ class DQNConfig(AgentConfig):
         check_range(o, "lr", self.lr, 0.0, lo_open=True)
         check_range(o, "batch_size", self.batch_size, 1)
         check_range(o, "n_step", self.n_step, 1)
-        check_range(o, "buffer_size", self.buffer_size, 1)
+        check_range(o, "buffer_size", self.buffer_size, 1, MAX_CAPACITY)
         check_range(o, "target_update_interval", self.target_update_interval, 1)
         check_range(o, "update_ratio", self.update_ratio, 0.0, 16.0, lo_open=True)
         check_range(o, "l2", self.l2, 0.0)

@@ -56,7 +56,7 @@ from harness.agent import (
 )
 from harness.errors import ConfigError
 from harness.nets import NET_CHOICES, Actor, Critic, adam, hard_update, param_groups, soft_update
-from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
+from harness.replay import DEFAULT_CAPACITY, MAX_CAPACITY, ReplayBuffer
 
 #: the fixes of issue #12 (docs/agents.md, "Learning with the defaults"): no L2 on either
 #: network and 32 uniform-random warm-up steps (together, in the review, td3 on Halifax went
@@ -148,6 +148,7 @@ class TD3Config(AgentConfig):
         for name in ("n_critics", "policy_delay", "batch_size", "buffer_size",
                      "target_update_interval"):
             check_range(o, name, getattr(self, name), 1)
+        check_range(o, "buffer_size", self.buffer_size, 1, MAX_CAPACITY)
         check_range(o, "n_critics", self.n_critics, 1, 2)
         check_range(o, "noise_decay_fraction", self.noise_decay_fraction, 0.0, 1.0)
 
