@@ -20,7 +20,15 @@ def clean_ais(data: AISData, geomap: Any = None, *, max_speed_kn: float = 50.0) 
     """Drop reports outside ``geomap`` or on its land (when given) and *jumps*: a report
     that implies more than ``max_speed_kn`` knots from the vessel's previous kept report
     (an outlier is dropped, the vessel's next report is compared with the last good one).
-    Counts go to a copy of ``data.report``."""
+    Counts go to a copy of ``data.report``. ``max_speed_kn`` is a finite number of knots > 0
+    (a negative, zero, NaN or infinite limit would turn the filter off silently)."""
+    try:
+        ok_speed = math.isfinite(max_speed_kn) and max_speed_kn > 0
+    except TypeError:
+        ok_speed = False
+    if not ok_speed:
+        raise ConfigError(f"the AIS speed limit (--max-speed, ais_max_speed) must be a finite "
+                          f"number of knots > 0, got {max_speed_kn!r}")
     report = replace(data.report, dropped=dict(data.report.dropped), notes=list(data.report.notes))
     keep = np.ones(len(data), bool)
     if geomap is not None:
@@ -32,7 +40,7 @@ def clean_ais(data: AISData, geomap: Any = None, *, max_speed_kn: float = 50.0) 
         keep = inside & ~land
     d = data.select(keep)
     keep = np.ones(len(d), bool)
-    if len(d) > 1 and max_speed_kn > 0:
+    if len(d) > 1:
         same = d.mmsi[1:] == d.mmsi[:-1]
         dt = np.diff(d.time)
         dist = distance_nm(d.lon[:-1], d.lat[:-1], d.lon[1:], d.lat[1:])

@@ -19,6 +19,7 @@ import yaml
 from pydantic import ValidationError
 
 from harness.errors import ConfigError, HarnessError
+from harness.files import env_limit, read_bounded
 from harness.suite_schema import (
     MAX_BATCHES,
     MAX_PLANS,
@@ -95,40 +96,19 @@ MAX_CELLS = 10_000
 MAX_TOTAL_PLANS = 100_000_000
 
 
-def _limit(env_var: str, default: int) -> int:
-    import os
-
-    raw = os.environ.get(env_var)
-    if raw is None:
-        return default
-    try:
-        value = int(raw)
-    except ValueError:
-        raise ConfigError(f"{env_var} must be an integer, got {raw!r}") from None
-    if value < 1:
-        raise ConfigError(f"{env_var} must be at least 1, got {value}")
-    return value
-
-
 def max_cells() -> int:
-    return _limit("HARNESS_MAX_CELLS", MAX_CELLS)
+    return env_limit("HARNESS_MAX_CELLS", MAX_CELLS)
 
 
 def max_total_plans() -> int:
-    return _limit("HARNESS_MAX_PLANS", MAX_TOTAL_PLANS)
+    return env_limit("HARNESS_MAX_PLANS", MAX_TOTAL_PLANS)
 
 
 def load_suite(path: str | Path, check_plugins: bool = True) -> tuple[Suite, str]:
     """Parse and validate a suite file. Returns the suite and the file's text (fingerprinted)."""
     path = Path(path)
-    try:
-        size = path.stat().st_size
-        if size > MAX_SUITE_BYTES:
-            raise ConfigError(f"suite file {path} is {size:,} bytes; a suite is at most "
-                              f"{MAX_SUITE_BYTES:,} bytes of YAML")
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"cannot read suite file {path}: {exc.strerror or exc}") from None
+    # a FIFO, a device or /dev/zero is refused before it is opened; at most the limit is read
+    raw = read_bounded(path, MAX_SUITE_BYTES, "suite file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

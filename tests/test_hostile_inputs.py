@@ -310,3 +310,103 @@ def test_a_d_max_larger_than_the_map_says_so_when_no_plan_is_found():
     with pytest.raises(MapError, match="larger than the map"):
         for seed in range(5):
             env.reset(seed=seed)
+
+
+# -- 5. hangs ------------------------------------------------------------------------------------
+def test_a_million_seeds_is_refused_at_once(tmp_path, capsys):
+    import time
+
+    t0 = time.perf_counter()
+    _refused(tmp_path, capsys, TINY, "lists 1,000,001 seeds", "HARNESS_MAX_CELLS",
+             argv=("--seeds", "0-1000000"))
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_seed_repeats_are_found_in_linear_time():
+    import time
+
+    from harness.runner.engine import parse_seeds
+
+    t0 = time.perf_counter()
+    assert len(parse_seeds("0-9999")) == 10_000
+    with pytest.raises(ConfigError, match="seed 9998 twice"):
+        parse_seeds("0-9998,9998")
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_seeds_that_push_the_suite_over_the_cell_limit(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("HARNESS_MAX_CELLS", "3")
+    text = TINY.replace("- {name: random}", "- {name: random}\n  - {name: greedy}")
+    _refused(tmp_path, capsys, text, "--seeds makes the suite 4 cells", argv=("--seeds", "0-1"))
+
+
+@pytest.mark.parametrize("speed", ["1e9,1e9", "5,1e9", "nan,nan", "0,5", "inf,inf"])
+def test_synthetic_traffic_speed_is_bounded(tmp_path, capsys, speed):
+    out = tmp_path / "t.csv"
+    assert main(["ais", "synth", "--map", "halifax", "--speed", speed, "--out", str(out)]) == 2
+    _one_line(capsys, "--speed", "<= 100")
+    assert not out.exists()
+
+
+def test_synthetic_traffic_speed_is_bounded_in_the_library_too():
+    from harness.ais import synthetic_traffic
+    from harness.maps import load_map
+
+    with pytest.raises(ConfigError, match="<= 100"):
+        synthetic_traffic(load_map("halifax"), 2, 60.0, speed_kn=(1e9, 1e9))
+
+
+@pytest.mark.parametrize("command", ["show", "check"])
+def test_ais_readers_have_a_file_size_cap(tmp_path, capsys, monkeypatch, command):
+    log = tmp_path / "big.nmea"
+    log.write_text("!AIVDM,1,1,,A,15M67FC000G?ufbE`FepT@3n00Sa,0*5C\n" * 100)
+    monkeypatch.setenv("HARNESS_MAX_AIS_BYTES", "1000")
+    argv = ["ais", command, str(log), "--map", "halifax"]
+    if command == "show":
+        argv += ["--out", str(tmp_path / "t.png")]
+    assert main(argv) == 2
+    _one_line(capsys, "more than the limit of 1,000", "HARNESS_MAX_AIS_BYTES")
+    assert not (tmp_path / "t.png").exists()
+
+
+@pytest.mark.parametrize("what", ["fifo", "/dev/zero", "folder"])
+def test_a_suite_that_is_not_a_regular_file_is_refused_before_it_is_opened(tmp_path, capsys, what):
+    import os
+
+    if what == "fifo":
+        path = tmp_path / "suite.yaml"
+        os.mkfifo(path)  # opening it for reading would block forever
+    elif what == "folder":
+        path = tmp_path
+    else:
+        path = Path(what)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    _one_line(capsys, "not a regular file")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("argv", [
+    ["map", "show", "halifax", "--dpi", "100000"],
+    ["map", "show", "halifax", "--dpi", "0"],
+    ["plan", "halifax", "--from", "-63.57,44.63", "--to", "-63.55,44.64", "--dpi", "100000"],
+])
+def test_dpi_is_bounded(tmp_path, capsys, argv):
+    out = tmp_path / "m.png"
+    assert main([*argv, "--out", str(out)]) == 2
+    _one_line(capsys, "--dpi must be in [1, 600]")
+    assert not out.exists()
+
+
+# -- 8. and 9. smaller CLI problems ----------------------------------------------------------------
+def test_ais_synth_with_a_negative_seed_is_one_line(tmp_path, capsys):
+    assert main(["ais", "synth", "--map", "halifax", "--seed=-1", "--out", str(tmp_path / "t.csv")]) == 2
+    _one_line(capsys, "--seed must be a non-negative integer")
+
+
+@pytest.mark.parametrize("limit", ["-1", "0", "nan", "inf"])
+def test_the_ais_speed_filter_cannot_be_switched_off_by_a_bad_limit(tmp_path, capsys, limit,
+                                                                    reference_data):
+    ais = reference_data / "ais" / "ais_ferry_simple.csv"
+    assert main(["ais", "check", str(ais), "--map", "halifax", f"--max-speed={limit}"]) == 2
+    _one_line(capsys, "must be a finite number of knots > 0")

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.cli.common import add_param_option, parse_params
+from harness.cli.common import add_param_option, check_dpi, parse_params
 from harness.errors import ConfigError
 
 
@@ -86,11 +86,17 @@ def _geomap(args: argparse.Namespace) -> Any:
 
 def synth(args: argparse.Namespace) -> int:
     from harness.ais import synthetic_traffic, write_ais_csv
+    from harness.envs.nav_settings import MAX_SPEED_KN
 
     try:
         lo, hi = (float(v) for v in str(args.speed).split(","))
     except ValueError:
         raise ConfigError(f"--speed must be MIN,MAX knots (e.g. 5,15), got {args.speed!r}") from None
+    if not 0 < lo <= hi <= MAX_SPEED_KN:  # faster, a vessel would plan a leg per report
+        raise ConfigError(f"--speed must be MIN,MAX knots with 0 < MIN <= MAX <= {MAX_SPEED_KN:g}, "
+                          f"got {args.speed!r}")
+    if args.seed < 0:
+        raise ConfigError(f"--seed must be a non-negative integer, got {args.seed}")
     geomap = _geomap(args)
     data = synthetic_traffic(geomap, args.vessels, args.duration, seed=args.seed,
                              speed_kn=(lo, hi), report_interval=args.interval,
@@ -189,8 +195,7 @@ def render_tracks(geomap: Any, tracks: Any, raw: Any = None, dpi: int = 150,
 def show(args: argparse.Namespace) -> int:
     from harness.cache import atomic_write_bytes
 
-    if args.dpi <= 0:
-        raise ConfigError(f"--dpi must be positive, got {args.dpi}")
+    check_dpi(args.dpi)
     geomap, raw, tracks = _load(args)
     png = render_tracks(geomap, tracks, raw=raw if args.raw else None, dpi=args.dpi)
     out = Path(args.out)

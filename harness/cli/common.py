@@ -16,6 +16,18 @@ _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 
+#: the largest ``--dpi`` of the commands that draw (a figure is at most 8 x 17 inches: 600 dpi
+#: is ~50 million pixels, ~200 MB while it is drawn)
+MAX_DPI = 600
+
+
+def check_dpi(dpi: int) -> int:
+    """``--dpi`` in ``[1, MAX_DPI]``; :class:`ConfigError` otherwise."""
+    if not 1 <= dpi <= MAX_DPI:
+        raise ConfigError(f"--dpi must be in [1, {MAX_DPI}], got {dpi}")
+    return dpi
+
+
 def parse_value(text: str) -> Any:
     """A ``--param`` value: YAML (``0.5`` -> float, ``[1, 2]`` -> list, ``true`` -> bool).
 

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from harness.cache import atomic_write_bytes
-from harness.cli.common import add_param_option, parse_params
+from harness.cli.common import add_param_option, check_dpi, parse_params
 from harness.errors import ConfigError
 from harness.maps import GeoMap, load_map
 
@@ -162,8 +162,7 @@ def list_maps(args: argparse.Namespace) -> int:
 def show(args: argparse.Namespace) -> int:
     from harness.registry import get_registry
 
-    if args.dpi <= 0:
-        raise ConfigError(f"--dpi must be positive, got {args.dpi}")
+    check_dpi(args.dpi)
     geomap = _load(args)
     grid = get_registry().info("map", args.name).capabilities.get("env_kind") == "grid"
     out = Path(args.out)

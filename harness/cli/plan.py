@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from harness.cache import atomic_write_bytes
-from harness.cli.common import add_param_option, parse_params
+from harness.cli.common import add_param_option, check_dpi, parse_params
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap, load_map
 from harness.planning import (
@@ -86,8 +86,7 @@ def plan_once(geomap: GeoMap, planner: PathPlanner, simplifier: Simplifier,
 def run(args: argparse.Namespace) -> int:
     if args.compare and not args.out:
         raise ConfigError("--compare draws a figure: give --out FILE.png")
-    if args.dpi <= 0:
-        raise ConfigError(f"--dpi must be positive, got {args.dpi}")
+    check_dpi(args.dpi)
     start, goal = parse_point(args.start, "from"), parse_point(args.goal, "to")
     map_params = parse_params(args.param)
     if args.resolution is not None:

@@ -452,17 +452,31 @@ def scale_suite(suite: Suite, scale: float) -> Suite:
 
 
 def parse_seeds(text: str) -> list[int]:
-    """``--seeds`` syntax: comma-separated seeds and inclusive ranges, e.g. ``0-4`` or ``0,2,7-9``."""
-    seeds: list[int] = []
+    """``--seeds`` syntax: comma-separated seeds and inclusive ranges, e.g. ``0-4`` or
+    ``0,2,7-9``. The count is checked against the cell limit before any range is expanded
+    (``0-1000000`` is one line, not a minute of work), and repeats are found in linear time."""
+    from harness.suite import max_cells
+
+    ranges: list[tuple[int, int]] = []
     for part in text.split(","):
         part = part.strip()
-        m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
+        m = re.fullmatch(r"(\d{1,18})(?:-(\d{1,18}))?", part)
         if not m or (m[2] is not None and int(m[2]) < int(m[1])):
             raise ConfigError(f"--seeds {text!r}: {part!r} is not a seed or a range like 0-4; "
                               "give non-negative integers, e.g. --seeds 0-4 or --seeds 0,3,5")
-        for seed in range(int(m[1]), int(m[2] or m[1]) + 1):
-            if seed in seeds:
-                raise ConfigError(f"--seeds {text!r} lists seed {seed} twice")
+        ranges.append((int(m[1]), int(m[2] or m[1])))
+    count = sum(hi - lo + 1 for lo, hi in ranges)
+    if count > max_cells():
+        raise ConfigError(f"--seeds {text[:60]!r} lists {count:,} seeds, more than the limit of "
+                          f"{max_cells():,} cells of a run; give fewer seeds (HARNESS_MAX_CELLS "
+                          "raises the limit)")
+    seeds: list[int] = []
+    seen: set[int] = set()
+    for lo, hi in ranges:
+        for seed in range(lo, hi + 1):
+            if seed in seen:
+                raise ConfigError(f"--seeds {text[:60]!r} lists seed {seed} twice")
+            seen.add(seed)
             seeds.append(seed)
     return seeds
 
@@ -477,6 +491,12 @@ def prepare_suite(path: str | Path, scale: float | None = None,
             raise ConfigError("--seeds needs at least one seed, e.g. --seeds 0-4")
         suite = suite.model_copy(update={"seeds": list(seeds)})
         text += f"\n# --seeds {','.join(map(str, seeds))}\n"
+        from harness.suite import count_cells, max_cells
+
+        if count_cells(suite) > max_cells():  # counted before any cell is built
+            raise ConfigError(f"--seeds makes the suite {count_cells(suite):,} cells, more than "
+                              f"the limit of {max_cells():,}; give fewer seeds, or raise the "
+                              "limit with HARNESS_MAX_CELLS")
     if scale is not None and scale != 1:
         suite = scale_suite(suite, scale)
         text += f"\n# --scale {scale}\n"
