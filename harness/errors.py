@@ -2,6 +2,24 @@
 
 from __future__ import annotations
 
+import sys
+
+#: the warnings :func:`warn` printed since the command started (:func:`reset_warnings`)
+_WARNED: set[str] = set()
+
+
+def warn(line: str) -> None:
+    """``harness: warning: LINE`` on stderr, once per command however many readers of the
+    command meet the same problem (a damaged cell read by the leaderboard and the figures)."""
+    if line not in _WARNED:
+        _WARNED.add(line)
+        print(f"harness: warning: {line}", file=sys.stderr)
+
+
+def reset_warnings() -> None:
+    """Forget the warnings printed so far (the CLI calls it as each command starts)."""
+    _WARNED.clear()
+
 
 class HarnessError(Exception):
     """A problem the user can fix; the message names the problem and the fix."""

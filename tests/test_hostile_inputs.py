@@ -4,6 +4,7 @@ it, and damaged results are left out with a warning rather than crashing a reade
 
 from __future__ import annotations
 
+import json
 import shutil
 import textwrap
 from pathlib import Path
@@ -410,3 +411,175 @@ def test_the_ais_speed_filter_cannot_be_switched_off_by_a_bad_limit(tmp_path, ca
     ais = reference_data / "ais" / "ais_ferry_simple.csv"
     assert main(["ais", "check", str(ais), "--map", "halifax", f"--max-speed={limit}"]) == 2
     _one_line(capsys, "must be a finite number of knots > 0")
+
+
+# -- 6. memory -------------------------------------------------------------------------------------
+def _png_header_only(path: Path, width: int, height: int) -> None:
+    """A valid PNG header claiming ``width`` x ``height`` grey pixels (the data is not there:
+    nothing may decode it)."""
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr)
+                     + chunk(b"IDAT", zlib.compress(b"\0" * 64)) + chunk(b"IEND", b""))
+
+
+def _bounded(code: str, limit_gb: float = 2.0, timeout: float = 60):
+    """Run ``code`` in a fresh interpreter under an address-space limit (a regression fails
+    instead of taking the machine down)."""
+    import subprocess
+    import sys
+
+    prelude = (f"import resource; resource.setrlimit(resource.RLIMIT_AS, ({int(limit_gb * 2**30)},"
+               f" {int(limit_gb * 2**30)}))\n")
+    return subprocess.run([sys.executable, "-c", prelude + textwrap.dedent(code)],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_an_image_map_is_sized_from_its_header_before_decoding(tmp_path):
+    png = tmp_path / "huge.png"
+    _png_header_only(png, 32_000, 32_000)
+    res = _bounded(f"""
+        from harness.errors import HarnessError
+        from harness.maps import load_map
+        try:
+            load_map("image", path={str(png)!r}, bbox="0,1,0,1")
+        except HarnessError as exc:
+            print("REFUSED", exc)
+        """)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "REFUSED" in res.stdout and "1,024,000,000 pixels, more than max_pixels" in res.stdout
+
+
+def test_an_npy_map_is_sized_from_its_header_too(tmp_path):
+    import numpy as np
+
+    from harness.errors import MapError
+    from harness.maps import load_map
+
+    np.save(tmp_path / "m.npy", np.zeros((300, 300), bool))
+    with pytest.raises(MapError, match="90,000 pixels, more than max_pixels"):
+        load_map("image", path=str(tmp_path / "m.npy"), bbox="0,1,0,1", max_pixels=1000)
+
+
+@pytest.mark.parametrize("threads", ["100000", "0"])
+def test_threads_are_capped(tmp_path, capsys, threads):
+    _refused(tmp_path, capsys, TINY, "--threads", "[1, 256]", argv=("--threads", threads))
+
+
+def test_jobs_are_capped(tmp_path, capsys):
+    _refused(tmp_path, capsys, TINY, "--jobs must be in [1, 256]", argv=("--jobs", "100000"))
+
+
+def test_result_and_suite_records_linked_to_dev_zero_are_damaged_not_read(finished, tmp_path, capsys):
+    suite, src = finished
+    out = tmp_path / "out"
+    shutil.copytree(src, out)
+    victim = sorted(out.glob("cells/*/result.json"))[0]
+    victim.unlink()
+    victim.symlink_to("/dev/zero")
+    (out / "suite.json").unlink()
+    (out / "suite.json").symlink_to("/dev/zero")
+    assert main(["leaderboard", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert f"harness: warning: {victim}" in err and "character device" in err
+    assert main(["run", str(suite), "--out", str(out), "--resume", "--quiet", "--no-plots"]) == 0
+    assert "1 cell(s) run, 1 kept" in capsys.readouterr().out
+    assert not victim.is_symlink() and json.loads(victim.read_text())["status"] == "ok"
+
+
+def test_a_claims_file_that_is_a_device_is_refused(finished, capsys):
+    assert main(["claims", str(finished[1]), "--claims", "/dev/zero"]) == 2
+    _one_line(capsys, "claims file /dev/zero is a character device")
+
+
+# -- 7. damaged result.json: one schema for every reader -----------------------------------------
+def _ev(r):
+    return r["evaluation"]["toy-horizontal"]
+
+
+DAMAGE = {
+    "plans 0": lambda r: _ev(r).update(plans=0, successes=0),
+    "plans 1e400": lambda r: _ev(r).update(plans=10**400),
+    "counts as strings": lambda r: _ev(r).update(outcomes={"hit_land": "3"}),
+    "successes as string": lambda r: _ev(r).update(successes="3"),
+    "negative outcome count": lambda r: _ev(r).update(outcomes={"hit_land": -1}),
+    "outcome above plans": lambda r: _ev(r).update(outcomes={"timeout": 10**6}),
+    "agent without name": lambda r: r["config"]["agent"].pop("name"),
+    "env a string": lambda r: r["config"].update(env="abc"),
+    "wall_s a string": lambda r: r.update(wall_s="x"),
+    "wall_s NaN": lambda r: r.update(wall_s=float("nan")),
+    "plan_records an int": lambda r: _ev(r).update(plan_records=5),
+    "plan_records ragged": lambda r: _ev(r)["plan_records"].update(planned=[1.0]),
+    "risk a string": lambda r: _ev(r).update(risk="x"),
+    "training_curve a dict": lambda r: r.update(training_curve={"a": 1}),
+    "training_curve of strings": lambda r: r.update(training_curve=["x"]),
+    "nested 100,000 deep": None,
+}
+
+
+@pytest.fixture(scope="module")
+def damaged(finished, tmp_path_factory) -> dict[str, tuple[Path, Path]]:
+    """One copy of the finished run per kind of damage, its first cell damaged."""
+    root = tmp_path_factory.mktemp("damaged")
+    out = {}
+    for i, (name, damage) in enumerate(DAMAGE.items()):
+        folder = root / f"d{i}"
+        shutil.copytree(finished[1], folder)
+        victim = sorted(folder.glob("cells/*/result.json"))[0]
+        if damage is None:
+            victim.write_text("[" * 100_000 + "]" * 100_000)
+        else:
+            res = json.loads(victim.read_text())
+            damage(res)
+            victim.write_text(json.dumps(res))
+        out[name] = (folder, victim)
+    return out
+
+
+@pytest.mark.parametrize("damage", list(DAMAGE))
+def test_every_reader_leaves_a_damaged_cell_out_with_a_warning(damaged, capsys, damage):
+    folder, victim = damaged[damage]
+    for argv in (["leaderboard", str(folder)], ["leaderboard", str(folder), "--summary"],
+                 ["compare", str(folder), "random", "random", "--min-seeds", "1"]):
+        assert main(argv) == 0, (argv, capsys.readouterr().err)
+        err = capsys.readouterr().err
+        assert "Traceback" not in err
+        assert err.count(f"harness: warning: {victim}") == 1 and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("damage", ["plans 0", "negative outcome count", "training_curve a dict",
+                                    "plan_records ragged"])
+def test_plot_and_report_leave_a_damaged_cell_out(damaged, tmp_path, capsys, damage):
+    folder, victim = damaged[damage]
+    assert main(["plot", str(folder), "--out", str(tmp_path / "figs")]) == 0
+    assert f"harness: warning: {victim}" in capsys.readouterr().err
+    assert main(["report", str(folder), "--out", str(tmp_path / "r.html"), "--episodes", "0"]) == 0
+    page = (tmp_path / "r.html").read_text()
+    assert f"cell {victim.parent.name}: result.json is damaged" in page
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_the_schema_holds_for_every_committed_result():
+    from harness.runner.results import result_problem
+
+    paths = sorted(Path(__file__).resolve().parents[1].glob("results/**/cells/*/result.json"))
+    if not paths:
+        pytest.skip("no committed results")
+    bad = [(p, result_problem(json.loads(p.read_text()))) for p in paths[::7]]
+    assert not [b for b in bad if b[1]], bad[:3]
+
+
+def test_resume_reruns_a_cell_with_negative_counts(damaged, tmp_path, capsys, finished):
+    folder, victim = damaged["negative outcome count"]
+    out = tmp_path / "out"
+    shutil.copytree(folder, out)
+    victim = out / victim.relative_to(folder)
+    assert main(["run", str(finished[0]), "--out", str(out), "--resume", "--quiet", "--no-plots"]) == 0
+    assert "1 cell(s) run, 1 kept" in capsys.readouterr().out
+    outcomes = json.loads(victim.read_text())["evaluation"]["toy-horizontal"]["outcomes"]
+    assert all(v >= 0 for v in outcomes.values())

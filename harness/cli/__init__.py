@@ -11,7 +11,7 @@ import re
 import sys
 from collections.abc import Sequence
 
-from harness.errors import HarnessError
+from harness.errors import HarnessError, reset_warnings
 
 #: sub-command modules, in the order ``harness --help`` shows them
 COMMANDS = ["listing", "maps", "plan", "run", "ais", "figures", "new_plugin"]
@@ -74,6 +74,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         existing = [p for p in os.environ.get(BLOCK_ENV, "").split(",") if p]
         os.environ[BLOCK_ENV] = ",".join(existing + args.no_plugin)
         reset_registry()
+    reset_warnings()
     try:
         out = getattr(args, "out", None)
         if isinstance(out, (str, os.PathLike)) and out:  # every command's --out: never a reference

@@ -77,11 +77,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.runner.engine import run_suite
+    from harness.runner.engine import check_jobs, resolve_threads, run_suite
     from harness.runner.leaderboard import format_board, write_tables
 
-    if args.jobs is not None and args.jobs < 1:
-        raise ConfigError("--jobs must be at least 1")
+    check_jobs(args.jobs)
+    resolve_threads(args.jobs or 1, args.threads)  # --threads 100000: one line before loading
     if args.scale is not None and not args.scale > 0:
         raise ConfigError("--scale must be a positive number")
     from harness.runner.engine import parse_seeds
@@ -141,17 +141,13 @@ def leaderboard(args: argparse.Namespace) -> int:
     )
 
     out = _results_dir(args.dir)
-    problems: list[str] = []
-    if args.write:
+    if args.write:  # a damaged cell is one warning line on stderr (leaderboard.read_results)
         check_writable(out, "--write", fix="leave out --write (printing only reads), or rebuild "
                                            "the tables of a copy of the folder")
         board, summary = write_tables(out)
-        build_leaderboard(out, problems)
     else:  # only read: printing a committed reference folder never modifies it
-        board = build_leaderboard(out, problems)
+        board = build_leaderboard(out)
         summary = build_summary(board)
-    for line in problems:
-        print(f"harness: warning: {line}", file=sys.stderr)
     print(summary.to_string(index=False) if args.summary else format_board(board, max_rows=10_000))
     return 0
 

@@ -392,8 +392,7 @@ def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict
 
 def _finished_elsewhere(path: Path) -> dict[str, Any] | None:
     """The ``ok`` result another process wrote for this cell meanwhile, if any."""
-    try:
-        res = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-    return res if isinstance(res, dict) and res.get("status") == "ok" else None
+    from harness.runner.results import read_result
+
+    res, _ = read_result(path)
+    return res if res is not None and res.get("status") == "ok" else None

@@ -233,12 +233,16 @@ class Claim:
 
 
 def load_claims(path: str | Path) -> list[Claim]:
+    from harness.files import read_bounded
+    from harness.suite import MAX_SUITE_BYTES
+
     path = Path(path)
+    raw = read_bounded(path, MAX_SUITE_BYTES, "claims file")  # not a FIFO, not /dev/zero
     try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise ConfigError(f"cannot read claims file {path}: {exc.strerror or exc}") from None
-    except yaml.YAMLError as exc:
+        data = yaml.safe_load(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"claims file {path} is not UTF-8 text (byte {exc.start})") from None
+    except (yaml.YAMLError, RecursionError) as exc:
         raise ConfigError(f"{path}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
     items = data.get("claims") if isinstance(data, dict) else None
     if not isinstance(items, list) or not items:

@@ -21,7 +21,7 @@ from pydantic import ValidationError
 from harness.cache import atomic_write_text
 from harness.errors import ConfigError, HarnessError
 from harness.runner.reference import REFERENCE_MARKER, refuse_reference  # noqa: F401 (re-exported)
-from harness.runner.results import valid_result
+from harness.runner.results import MAX_SUITE_RECORD_BYTES, read_result
 from harness.suite import Cell, EvaluateSpec, Suite, TrainSpec, expand, load_suite
 
 LOCK_NAME = ".harness.lock"
@@ -66,13 +66,9 @@ def _status(res: dict[str, Any], cell: Cell, changed: str | None) -> str | None:
 
 
 def _read_result(out_dir: Path, cell: Cell) -> dict[str, Any] | None:
-    path = out_dir / "cells" / cell.dirname / "result.json"
-    try:
-        res = json.loads(path.read_text())
-    except (OSError, ValueError):  # unreadable, not JSON, not UTF-8
-        return None
-    if not valid_result(res) or res.get("cell") != cell.key:
-        return None  # damaged: --resume reruns the cell (and replaces the file)
+    res, _ = read_result(out_dir / "cells" / cell.dirname / "result.json")
+    if res is None or res.get("cell") != cell.key:
+        return None  # missing or damaged (harness.runner.results): --resume reruns the cell
     return res
 
 
@@ -189,14 +185,17 @@ def verify_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
     text, ``--scale`` or ``--seeds`` under ``resume``, or any results without it."""
     meta_path = out_dir / "suite.json"
     fp = fingerprint(suite_text)
-    if meta_path.exists():
-        try:
-            meta = json.loads(meta_path.read_text())
-            old = meta.get("fingerprint") if isinstance(meta, dict) else None
-        except (OSError, ValueError):
-            old = None  # damaged suite.json: rewritten below
+    if meta_path.exists() or meta_path.is_symlink():
+        from harness.files import read_json
+
+        try:  # bounded: a suite.json linked to /dev/zero is damaged, not read to the end
+            meta = read_json(meta_path, MAX_SUITE_RECORD_BYTES, "suite record")
+        except HarnessError:
+            meta = None  # damaged suite.json: rewritten below
+        old = meta.get("fingerprint") if isinstance(meta, dict) else None
         has_results = any((out_dir / "cells").glob("*/result.json"))
-        if resume and old not in (None, fp) and not _same_content(meta.get("suite"), suite_text):
+        if resume and old not in (None, fp) and not _same_content((meta or {}).get("suite"),
+                                                                  suite_text):
             raise ConfigError(f"the suite file, --scale or --seeds changed since the first run into {out_dir} "
                               "(fingerprint differs); restore them, or run into a new --out DIR")
         if not resume and has_results:
@@ -254,6 +253,17 @@ def _progress_printer(total: int) -> Callable[[str, dict[str, Any]], None]:
 #: grid, 60 plans, 1572 steps at 1 thread, 1692 at 2); a fixed default keeps `--jobs 1`,
 #: `--jobs 2` and Ray on the same leaderboard.
 DEFAULT_THREADS = 1
+#: the most torch threads per cell and parallel cells (``--threads``, ``HARNESS_THREADS``,
+#: ``--jobs``): each thread and each worker process costs memory whatever the cores
+MAX_THREADS = 256
+MAX_JOBS = 256
+
+
+def check_jobs(jobs: int | None) -> int | None:
+    """``--jobs`` in ``[1, MAX_JOBS]`` (or ``None``); :class:`ConfigError` otherwise."""
+    if jobs is not None and not 1 <= jobs <= MAX_JOBS:
+        raise ConfigError(f"--jobs must be in [1, {MAX_JOBS}], got {jobs}")
+    return jobs
 
 
 def resolve_threads(jobs: int, threads: int | None = None) -> int:
@@ -266,8 +276,9 @@ def resolve_threads(jobs: int, threads: int | None = None) -> int:
         except ValueError:
             raise ConfigError(f"HARNESS_THREADS must be a positive integer, got {raw!r}") from None
     if threads is not None:
-        if threads < 1:
-            raise ConfigError(f"--threads (HARNESS_THREADS) must be at least 1, got {threads}")
+        if not 1 <= threads <= MAX_THREADS:
+            raise ConfigError(f"--threads (HARNESS_THREADS) must be in [1, {MAX_THREADS}], got "
+                              f"{threads}")
         return int(threads)
     return DEFAULT_THREADS
 
@@ -566,6 +577,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     ``seeds`` replaces the suite's seed list (e.g. five seeds of a one-seed try-out suite);
     cell folders do not depend on the list, so runs over seed subsets merge.
     """
+    check_jobs(jobs)
     suite, cells, text = prepare_suite(path, scale=scale, seeds=seeds)
     if executor not in ("local", "ray"):
         raise ConfigError(f"unknown executor {executor!r}; use local or ray")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -64,26 +63,31 @@ def _dynamics(env: dict[str, Any], env_kind: str) -> str | None:
 
 
 def read_results(out_dir: str | Path, problems: list[str] | None = None) -> list[dict[str, Any]]:
-    """Every readable, well-formed ``cells/*/result.json``. A damaged one is left out (and
-    named in ``problems`` when given); ``--resume`` reruns that cell."""
-    from harness.runner.results import valid_result
+    """Every readable ``cells/*/result.json`` that fits the schema (:mod:`harness.runner
+    .results`). A damaged one is left out, named in ``problems`` when given, else in a one-line
+    warning on stderr (:func:`harness.errors.warn`); ``--resume`` reruns that cell."""
+    from harness.errors import warn
+    from harness.runner.results import read_result
 
     results = []
     for path in sorted(Path(out_dir).glob("cells/*/result.json")):
-        try:
-            res = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
+        res, problem = read_result(path)
+        if res is None:
+            line = (f"{path}: not a result of `harness run` (damaged: {_brief(problem)}); left "
+                    "out, `harness run --resume` reruns the cell")
             if problems is not None:
-                problems.append(f"{path}: unreadable ({type(exc).__name__}); left out, "
-                                "`harness run --resume` reruns the cell")
-            continue
-        if not valid_result(res):
-            if problems is not None:
-                problems.append(f"{path}: not a result of `harness run` (damaged); left out, "
-                                "`harness run --resume` reruns the cell")
+                problems.append(line)
+            else:
+                warn(line)
             continue
         results.append(res)
     return results
+
+
+def _brief(text: str | None, limit: int = 160) -> str:
+    """One line of at most ``limit`` characters."""
+    line = " ".join(str(text).split())
+    return line if len(line) <= limit else line[:limit - 3] + "..."
 
 
 def folder_suite(out_dir: str | Path) -> str | None:
@@ -93,10 +97,12 @@ def folder_suite(out_dir: str | Path) -> str | None:
     suite (kept by ``--resume`` or copied in); its tables name the folder's suite for all."""
     import yaml
 
+    from harness.runner.results import read_suite_record
+
     try:
-        text = json.loads((Path(out_dir) / "suite.json").read_text())["suite"]
-        name = yaml.safe_load(text).get("name")
-    except (OSError, ValueError, KeyError, TypeError, AttributeError, yaml.YAMLError):
+        text = read_suite_record(out_dir)
+        name = yaml.safe_load(text).get("name") if text is not None else None
+    except (ValueError, TypeError, AttributeError, yaml.YAMLError, RecursionError):
         return None
     return str(name) if name else None
 

@@ -29,6 +29,7 @@ import pandas as pd
 
 from harness.cache import atomic_write_text
 from harness.errors import ConfigError
+from harness.runner.results import read_result, read_suite_record
 
 #: outcome -> colour of its end points on the failure maps
 OUTCOME_COLOURS = {
@@ -69,33 +70,28 @@ def read_folder(path: str | Path) -> ResultsFolder:
     problems: list[str] = []
     suite_text = None
     meta = path / "suite.json"
-    try:
-        suite_text = json.loads(meta.read_text())["suite"]
-    except FileNotFoundError:
+    if not (meta.exists() or meta.is_symlink()):
         problems.append("suite.json is missing: the suite file and cell rendering are not available")
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        problems.append(f"suite.json is damaged ({type(exc).__name__}); the suite file is not shown")
+    else:
+        suite_text = read_suite_record(path)
+        if suite_text is None:
+            problems.append("suite.json is damaged; the suite file is not shown")
     results = []
     for cell_dir in sorted(p for p in cells_dir.iterdir() if p.is_dir()):
         res_path = cell_dir / "result.json"
-        try:
-            res = json.loads(res_path.read_text())
-            if not isinstance(res, dict):
-                raise ValueError("not a JSON object")
-        except FileNotFoundError:
+        if not (res_path.exists() or res_path.is_symlink()):
             problems.append(f"cell {cell_dir.name}: no result.json (never finished; "
                             "`harness run SUITE --resume --out DIR` runs it)")
             continue
-        except (OSError, ValueError) as exc:
-            problems.append(f"cell {cell_dir.name}: result.json is damaged ({exc}); "
+        res, problem = read_result(res_path)  # the one schema (harness.runner.results)
+        if res is None:
+            line = " ".join(str(problem).split())[:300]
+            problems.append(f"cell {cell_dir.name}: result.json is damaged ({line}); "
                             "`harness run SUITE --resume --out DIR` reruns it")
             continue
         if res.get("status") != "ok":
             problems.append(f"cell {cell_dir.name}: {res.get('status', 'no status')} — "
                             f"{str(res.get('error', 'no error recorded'))[:300]}")
-        elif not isinstance(res.get("evaluation"), dict) or not isinstance(res.get("config"), dict):
-            problems.append(f"cell {cell_dir.name}: result.json lacks its evaluation or config")
-            continue
         res["_dir"] = cell_dir
         results.append(res)
     if not results and not problems:

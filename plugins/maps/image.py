@@ -18,26 +18,57 @@ import numpy as np
 
 from harness.config import PluginConfig, configure, hp
 from harness.errors import MapError
+from harness.files import check_input_file
 from harness.maps import DEFAULT_MAX_PIXELS, GeoMap, MapSource, check_bbox, raster_shape
 
 #: relative difference allowed between the pixel width and height implied by bbox
 ASPECT_TOLERANCE = 0.01
 
 
-def read_mask_values(path: Path) -> np.ndarray:
-    """The file's pixel values as a 2-D float array (images scaled to [0, 1])."""
-    if not path.is_file():
+def image_shape(path: Path) -> tuple[int, int]:
+    """``(height, width)`` of an image or ``.npy`` file from its header, without decoding its
+    pixels (a 1 MB PNG may hold 32,000 x 32,000 of them)."""
+    check_input_file(path, "image file")
+    if path.suffix.lower() == ".npy":
+        try:
+            arr = np.load(path, mmap_mode="r", allow_pickle=False)
+        except (OSError, ValueError, EOFError) as exc:
+            raise MapError(f"cannot read {path} as a .npy array ({exc})") from None
+        if arr.ndim != 2 or arr.size == 0:
+            raise MapError(f"{path} holds an array of shape {arr.shape}; need a 2-D land mask")
+        return int(arr.shape[0]), int(arr.shape[1])
+    from PIL import Image, UnidentifiedImageError
+
+    limit, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None  # the size is what we ask
+    try:
+        with Image.open(path) as im:  # lazy: reads the header only
+            return int(im.height), int(im.width)
+    except (OSError, ValueError, UnidentifiedImageError) as exc:
+        raise MapError(f"cannot read the size of {path} from its header ({exc}); give a PNG, "
+                       "JPEG, TIFF or BMP image or a .npy array") from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = limit
+
+
+def read_bright(path: Path, threshold: float, max_pixels: int) -> np.ndarray:
+    """Which pixels of the file are *bright* (above ``threshold``: for images the grey value
+    scaled to [0, 1], for ``.npy`` the raw value), as a boolean array. The pixel count is read
+    from the header and refused above ``max_pixels`` before anything is decoded, and no copy of
+    the pixels larger than the boolean mask is made."""
+    if not path.exists():
         raise MapError(f"image file {path} not found; pass --param path=FILE.png (or .npy)")
+    h, w = image_shape(path)
+    if h * w > max_pixels:
+        raise MapError(f"{path} is {w:,} x {h:,} = {h * w:,} pixels, more than max_pixels "
+                       f"({max_pixels:,}); downsample the image (or raise max_pixels)")
     if path.suffix.lower() == ".npy":
         try:
             arr = np.load(path, allow_pickle=False)
         except (OSError, ValueError, EOFError) as exc:
             raise MapError(f"cannot read {path} as a .npy array ({exc})") from None
-        if arr.ndim != 2 or arr.size == 0:
-            raise MapError(f"{path} holds an array of shape {arr.shape}; need a 2-D land mask")
         if not (arr.dtype == bool or np.issubdtype(arr.dtype, np.number)):
             raise MapError(f"{path} holds {arr.dtype} values; need numbers or booleans")
-        return arr.astype(np.float64)
+        return np.asarray(arr > threshold)
     import cv2
 
     img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
@@ -47,8 +78,11 @@ def read_mask_values(path: Path) -> np.ndarray:
         if img.shape[2] == 4:
             img = img[:, :, :3]
         img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY) if img.shape[2] == 3 else img[:, :, 0]
+    if np.issubdtype(img.dtype, np.integer) and img.dtype.itemsize <= 2:
+        top = int(np.iinfo(img.dtype).max)  # a table of the 256 or 65,536 grey levels
+        return (np.arange(top + 1, dtype=np.float64) / top > threshold)[img]
     scale = float(np.iinfo(img.dtype).max) if np.issubdtype(img.dtype, np.integer) else 1.0
-    return img.astype(np.float64) / scale
+    return img / scale > threshold
 
 
 @dataclass
@@ -100,8 +134,7 @@ class ImageMap(MapSource):
     def build(self) -> GeoMap:
         import cv2
 
-        values = read_mask_values(self.path)
-        bright = values > self.threshold
+        bright = read_bright(self.path, self.threshold, self.max_pixels)
         land = bright if self.land_is == "light" else ~bright
         lon_min, lon_max, lat_min, lat_max = self.bbox
         h, w = land.shape
