@@ -144,6 +144,23 @@ class Suite(_Strict):
             seen.append(key)
         return items
 
+    @field_validator("env")
+    @classmethod
+    def _no_repeated_settings(cls, env: dict[str, Any]) -> dict[str, Any]:
+        """A list crosses the suite: a value listed twice would run two cells into one folder
+        (the same cell key), and with --jobs 2 two workers would write it at once."""
+        for key, values in env.items():
+            if not isinstance(values, list):
+                continue
+            seen: set[str] = set()
+            for value in values:
+                text = json.dumps(value, sort_keys=True, default=str)
+                if text in seen:
+                    raise ValueError(f"env {key} lists {value!r} twice; a list crosses the suite, "
+                                     "so each of its values must be unique")
+                seen.add(text)
+        return env
+
     @field_validator("train_maps", "test_maps")
     @classmethod
     def _one_map_per_label(cls, items: list[Any], info: Any) -> list[Any]:

@@ -583,3 +583,122 @@ def test_resume_reruns_a_cell_with_negative_counts(damaged, tmp_path, capsys, fi
     assert "1 cell(s) run, 1 kept" in capsys.readouterr().out
     outcomes = json.loads(victim.read_text())["evaluation"]["toy-horizontal"]["outcomes"]
     assert all(v >= 0 for v in outcomes.values())
+
+
+# -- 8. tracebacks -------------------------------------------------------------------------------
+@pytest.mark.parametrize("doc,needle", [
+    ('{"type": "FeatureCollection", "features": [[1, 2]]}', "must be a JSON object"),
+    ('{"type": "FeatureCollection", "features": ' + "[" * 50_000 + "]" * 50_000 + "}",
+     "nested too deeply"),
+    ('{"type": "Polygon", "coordinates": [[[[0, 0]]]]}', "list of [lon, lat] positions"),
+    ('{"type": "MultiPolygon", "coordinates": 7}', "must be a list"),
+    ('{"type": "GeometryCollection", "geometries": {"a": 1}}', "must be a list"),
+])
+def test_malformed_geojson_is_one_line(tmp_path, capsys, doc, needle):
+    path = tmp_path / "land.geojson"
+    path.write_text(doc)
+    out = tmp_path / "m.png"
+    assert main(["map", "show", "shapefile", "-p", f"path={path}", "-p", "bbox=0,1,0,1",
+                 "--out", str(out)]) == 2
+    _one_line(capsys, "GeoJSON", needle)
+    assert not out.exists()
+
+
+def test_ray_that_cannot_start_is_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    ray = pytest.importorskip("ray")
+
+    def refuse(*args, **kwargs):
+        raise ConnectionError("Could not find any running Ray instance")
+
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", refuse)
+    _refused(tmp_path, capsys, TINY, "--executor ray: could not start", "ConnectionError",
+             argv=("--executor", "ray"))
+
+
+@pytest.mark.parametrize("env_id", ["harness/GridWorld-v0", "harness/VesselNav-v0"])
+@pytest.mark.parametrize("options", [[1, 2], "plan", {1: 2}, {"plan": [1, 2]}])
+def test_reset_options_must_be_a_dict(env_id, options):
+    import gymnasium
+
+    import harness  # noqa: F401 - registers the envs
+
+    kwargs = {"map": "halifax", "obstacles": 0} if "Vessel" in env_id else {}
+    env = gymnasium.make(env_id, **kwargs).unwrapped
+    with pytest.raises(ValueError, match=r"reset\(options="):
+        env.reset(seed=0, options=options)
+    env.reset(seed=0, options=None)
+
+
+def test_multi_vessel_reset_options_must_be_a_dict():
+    from harness.envs.multi_vessel import MultiVesselNavEnv
+
+    env = MultiVesselNavEnv(map="halifax", ego=1, traffic="none")
+    with pytest.raises(ValueError, match=r"reset\(options="):
+        env.reset(seed=0, options=[1, 2])
+
+
+# -- 9. smaller silent problems ------------------------------------------------------------------
+@pytest.mark.parametrize("env", ["{d_max: [0.02, 0.02]}", "{obstacles: [3, 5, 3]}",
+                                 "{traffic_speed: [[5, 15], [5, 15]]}"])
+def test_repeated_values_in_a_crossed_env_list_are_refused(tmp_path, capsys, env):
+    _refused(tmp_path, capsys, NAV + f"env: {env}\n", "suite.yaml:10", "twice", "unique")
+
+
+@pytest.mark.parametrize("action", ["complex-array", "complex-list", "strings"])
+def test_a_non_real_continuous_action_is_refused_not_cut(action):
+    import numpy as np
+
+    from harness.envs.vessel_nav import VesselNavEnv
+
+    value = {"complex-array": np.array([0.5 + 1j, 0.1]), "complex-list": [0.5j, 0.0],
+             "strings": ["a", "b"]}[action]
+    env = VesselNavEnv(map="halifax", obstacles=0, action_type="continuous")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="real numbers"):
+        env.step(value)
+    env.step(np.array([0.5, 0.1]))
+
+
+@pytest.mark.parametrize("edit,line,needle", [
+    (("- {name: random}", "- {name: random}\n  - {name: nosuch}"), 5, "unknown agent 'nosuch'"),
+    (("augmentations: [none]", "augmentations: [none, bogus]"), 5, "unknown augmentation"),
+    (("train_maps: [toy-horizontal]", "train_maps: [toy-horizontal, atlantis]"), 6, "unknown map"),
+    (("- {name: random}", "- {name: random}\n  - {name: td3}"), 5, "combinations that cannot work"),
+    (("- {name: random}", "- {name: random, train_maps: [halifax]}"), 4, "not in the suite's"),
+])
+def test_plugin_and_combination_errors_name_file_and_line(tmp_path, capsys, edit, line, needle):
+    _refused(tmp_path, capsys, TINY.replace(*edit), f"suite.yaml:{line}:", needle)
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc")
+def test_a_killed_worker_fails_only_the_cell_it_held(tmp_path):
+    """(~20 s: two pools of two spawned workers) kill -9 of one worker of --jobs 2."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    suite = tmp_path / "s.yaml"
+    suite.write_text(TINY.replace("seeds: [0]", "seeds: [0, 1, 2, 3]").replace(
+        "plans: 2, test_plans", "plans: 10000, test_plans"))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "harness.cli", "run", str(suite), "--out",
+                             str(out), "--jobs", "2", "--quiet", "--no-plots"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def workers() -> list[int]:
+        kids = [int(k) for t in Path(f"/proc/{proc.pid}/task").glob("*/children")
+                for k in t.read_text().split()]
+        return [k for k in kids if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes()]
+
+    deadline = time.time() + 90
+    while time.time() < deadline and len(list(out.glob("cells/*"))) < 2:
+        time.sleep(0.1)
+    time.sleep(0.3)
+    os.kill(workers()[0], signal.SIGKILL)
+    _, err = proc.communicate(timeout=180)
+    status = [json.loads(p.read_text())["status"] for p in sorted(out.glob("cells/*/result.json"))]
+    assert sorted(status) == ["failed", "ok", "ok", "ok"], (status, err[-2000:])
+    assert proc.returncode == 1

@@ -25,7 +25,14 @@ from gymnasium import spaces
 
 from harness.config import PluginConfig, build_config, hp
 from harness.envs.render import render_grid_frame
-from harness.envs.views import GRID_AGENT, GRID_FREE, GRID_TARGET, GRID_WALL, discrete_action
+from harness.envs.views import (
+    GRID_AGENT,
+    GRID_FREE,
+    GRID_TARGET,
+    GRID_WALL,
+    discrete_action,
+    reset_options,
+)
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap, MapSource
 
@@ -276,6 +283,7 @@ class GridWorldEnv(gym.Env):
         return random.Random((self._plan_seed << 64) | episode)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        options = reset_options(options)
         if seed is None and self._default_seed is not None and not self._seeded:
             seed = self._default_seed
         super().reset(seed=seed)
@@ -283,7 +291,6 @@ class GridWorldEnv(gym.Env):
             self._plan_seed = int(self.np_random.integers(0, 2**63 - 1))
             self._seeded = True
             self._episode = 0
-        options = options or {}
         if "plan" in options:
             p = dict(options["plan"])
             self.set_plan(p["agent"], p["target"], p.get("layout"))

@@ -19,6 +19,8 @@ from typing import Any
 import gymnasium
 import numpy as np
 
+from harness.envs.views import reset_options
+
 __all__ = ["MixedMapEnv"]
 
 
@@ -54,7 +56,7 @@ class MixedMapEnv(gymnasium.Env):
         return self.names[self._active]
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        options = dict(options or {})
+        options = reset_options(options)
         if seed is not None:
             # one plan stream per map, each from its own seed derived from this one
             children = np.random.SeedSequence(int(seed)).generate_state(len(self.envs), dtype=np.uint32)

@@ -48,7 +48,7 @@ from harness.envs.nav_plans import Plan, PlanSampler, first_waypoint
 from harness.envs.nav_settings import PLAN_FAILURES, check_choice, check_number, check_render_mode
 from harness.envs.render import render_multi_frame
 from harness.envs.vessel_nav import VesselNavEnv
-from harness.envs.views import GOAL, LAND, OBSTACLE, WATER
+from harness.envs.views import GOAL, LAND, OBSTACLE, WATER, reset_options
 from harness.errors import ConfigError
 
 __all__ = ["MultiVesselNavEnv", "AgentEnv", "Vessel", "OUTCOMES", "INFO_FORMATS", "ROLES",
@@ -265,7 +265,7 @@ class MultiVesselNavEnv(ParallelEnv):
             self._episode_index = 0
             self._plan_counter = 0
             self.plan_sampler.reseed(self._plan_seed, drop_pending=True)
-        options = dict(options or {})
+        options = reset_options(options)
         e = self._episode_index
         self._episode_index += 1
         rng = np.random.default_rng(np.random.SeedSequence(self._plan_seed, spawn_key=(1 << 20, e)))

@@ -38,6 +38,7 @@ from harness.envs.views import (
     disc_stamp_flat,
     discrete_action,
     pad_raster,
+    real_array,
 )
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap, MapSource
@@ -316,10 +317,10 @@ class NavCore:
         if self.deltas:
             return self.deltas[discrete_action(action, ACTION_NAMES)]
         try:
-            arr = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"invalid action {action!r}: expected 2 numbers (v_east, v_north) "
-                             "in [-1, 1]") from None
+            arr = real_array(action)
+        except ValueError:
+            raise ValueError(f"invalid action {action!r}: expected 2 real numbers (v_east, "
+                             "v_north) in [-1, 1]") from None
         if arr.shape != (2,):
             raise ValueError(f"invalid action of shape {arr.shape}: expected (2,) = "
                              "(v_east, v_north) in [-1, 1]")

@@ -20,6 +20,7 @@ from typing import Any
 import gymnasium
 import numpy as np
 
+from harness.envs.views import reset_options
 from harness.scenarios import Scenario, scenario_time_step, target_tracks
 
 __all__ = ["ScenarioEnv", "SCENARIO_FIXED", "scenario_env_kwargs", "scenario_problem"]
@@ -122,7 +123,7 @@ class ScenarioEnv(gymnasium.Env):
         return self._limits[i]
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        options = dict(options or {})
+        options = reset_options(options)
         if seed is not None:
             self._seed, self._started = int(seed), False
         if not self._started:

@@ -51,7 +51,7 @@ from harness.envs.nav_settings import (
 )
 from harness.envs.nav_traffic import PlanTraffic, TrafficSettings, plan_risk
 from harness.envs.render import render_vessel_frame
-from harness.envs.views import GOAL, LAND, OBSTACLE, WATER
+from harness.envs.views import GOAL, LAND, OBSTACLE, WATER, real_array, reset_options
 from harness.errors import ConfigError
 from harness.maps import GeoMap, MapSource
 from harness.planning import PathPlanner, Simplifier, intermediate_goal
@@ -508,8 +508,8 @@ class VesselNavEnv(gym.Env):
         its plan."""
         if seed is None and self._default_seed is not None and not self._seeded:
             seed = self._default_seed
+        options = reset_options(options)
         super().reset(seed=seed)
-        options = options or {}
         if seed is not None or not self._seeded:
             # the plan sequence depends on this seed only (one generator per plan id)
             self.plan_sampler.reseed(int(self.np_random.integers(0, 2**63 - 1)))
@@ -595,7 +595,7 @@ class VesselNavEnv(gym.Env):
             if not 0 <= a < space.n or a != action:
                 raise ValueError(f"invalid action {action!r}: expected an integer in [0, {space.n})")
             return a
-        arr = np.asarray(action, dtype=float).reshape(-1)
+        arr = real_array(action).reshape(-1)  # a complex action is refused, not cut to its real part
         if arr.shape != space.shape or not np.isfinite(arr).all() or np.abs(arr).max() > 1.0 + 1e-6:
             raise ValueError(f"invalid action {arr.tolist()}: expected {space.shape[0]} finite "
                              "numbers in [-1, 1]")

@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import math
 import operator
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -175,6 +176,34 @@ class ViewMaker:
         if raster is None:
             return local_views(self.raster, rows, cols, self.size, windows=self.windows)
         return local_views(raster, rows, cols, self.size)
+
+
+def real_array(action: Any, what: str = "action") -> np.ndarray:
+    """``action`` as a float64 array, or ValueError: complex numbers are refused (numpy would
+    keep their real part and drop the rest silently), so are strings and other non-numbers."""
+    try:
+        arr = np.asarray(action)
+        if arr.dtype.kind == "c":
+            raise ValueError
+        return np.asarray(arr, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"invalid {what} {action!r}: expected real numbers") from None
+
+
+def reset_options(options: Any, keys: tuple[str, ...] = ()) -> dict[str, Any]:
+    """``reset(options=...)`` as a new dict: ``None`` or a mapping with string keys (gymnasium's
+    ``options: dict[str, Any] | None``); a ``"plan"`` entry must be a mapping too. A list or
+    other value is a ValueError saying so, not an AttributeError deep in ``reset``."""
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping) or not all(isinstance(k, str) for k in options):
+        raise ValueError(f"reset(options=...) must be None or a dict with string keys "
+                         f"(e.g. {{'plan': {{...}}}}), got {type(options).__name__} {str(options)[:60]}")
+    for key in ("plan", *keys):
+        if key in options and not isinstance(options[key], Mapping):
+            raise ValueError(f"reset(options={{'{key}': ...}}) must be a dict, got "
+                             f"{type(options[key]).__name__}")
+    return dict(options)
 
 
 def discrete_action(action: Any, names: tuple[str, ...]) -> int:

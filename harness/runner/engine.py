@@ -11,7 +11,6 @@ import re
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -300,74 +299,9 @@ def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
         finally:
             torch.set_num_threads(before)
         return
-    import multiprocessing as mp
-    import queue as queue_mod
+    from harness.runner.pool import run_pool
 
-    ctx = mp.get_context("spawn")
-    threads = resolve_threads(jobs, threads)
-    # a plain queue inherited by the workers (no manager process: nothing of a run may outlive
-    # it, and a manager survives a kill -9 of the parent)
-    events = ctx.Queue()
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
-                             initargs=(threads, dict(os.environ), events, os.getpid())) as pool:
-        relay = _QueueProgress(None)
-        pending: dict[Future, Cell] = {pool.submit(run_cell, c, out_dir, relay): c for c in cells}
-        while pending:
-            done, _ = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-            while True:  # in-cell progress from the workers
-                try:
-                    report("cell_progress", events.get_nowait())
-                except queue_mod.Empty:
-                    break
-            for fut in done:
-                cell = pending.pop(fut)
-                try:
-                    yield cell, fut.result()
-                except Exception as exc:  # the worker died (killed, out of memory)
-                    yield cell, {"status": "failed", "error": f"worker died: {exc!r}"}
-
-
-#: in a worker: the progress queue it inherited (set by :func:`_init_worker`)
-_WORKER_EVENTS: Any = None
-
-
-class _QueueProgress:
-    """Picklable progress callback: workers put in-cell progress on the queue they inherited."""
-
-    def __init__(self, events) -> None:
-        self.events = events
-
-    def __call__(self, data: dict[str, Any]) -> None:
-        with contextlib.suppress(Exception):  # progress must never break a cell
-            (self.events or _WORKER_EVENTS).put_nowait(data)
-
-
-def _die_with_parent() -> None:
-    """Linux: a worker gets SIGKILL when the `harness run` process dies, so a killed run never
-    leaves workers behind that write into the output directory later."""
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-            import signal
-
-            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
-
-
-def _init_worker(threads: int, environ: dict[str, str], events: Any = None,
-                 parent_pid: int | None = None) -> None:
-    global _WORKER_EVENTS
-    _die_with_parent()
-    if parent_pid is not None and os.getppid() != parent_pid:
-        os._exit(1)  # the parent died while this worker started, before the death signal was set
-    _WORKER_EVENTS = events
-    os.environ.update(environ)
-    from harness.agent import configure_torch
-
-    # a dedicated training process: flush denormals process-wide *before* torch starts its
-    # intra-op threads, so they inherit it (docs/agents.md, "Measured")
-    configure_torch(num_threads=threads, flush_denormal=True)
+    yield from run_pool(cells, out_dir, jobs, resolve_threads(jobs, threads), report)
 
 
 def _ray_cell(cell: Cell, out_dir: str, threads: int) -> dict[str, Any]:
@@ -379,19 +313,36 @@ def _ray_cell(cell: Cell, out_dir: str, threads: int) -> dict[str, Any]:
     return run_cell(cell, out_dir)
 
 
-def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None,
-             threads: int = DEFAULT_THREADS) -> Iterable[tuple[Cell, dict[str, Any]]]:
+def start_ray(jobs: int, address: str | None) -> bool:
+    """Connect to (``address``) or start a local Ray; ``True`` when this call started it (the
+    run shuts it down). A Ray that is missing or cannot start is one :class:`ConfigError`,
+    raised before the output folder is touched."""
     try:
         import ray
     except ImportError:
         raise ConfigError("--executor ray needs Ray: pip install 'vessel-harness[ray]'") from None
-    started = False
-    if not ray.is_initialized():
-        kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": max(1, jobs)}
+    if ray.is_initialized():
+        return False
+    kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": max(1, jobs)}
+    try:
         ray.init(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False,
                  runtime_env={"env_vars": {k: v for k, v in os.environ.items()
                                            if k.startswith("HARNESS_")}}, **kwargs)
-        started = True
+    except Exception as exc:  # noqa: BLE001 - Ray raises many types (ConnectionError, RuntimeError, ...)
+        where = f"the cluster at --ray-address {address}" if address else "a local Ray"
+        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+        raise ConfigError(f"--executor ray: could not start {where} ({type(exc).__name__}: "
+                          f"{reason}); use --executor local, or check the address") from None
+    return True
+
+
+def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None,
+             threads: int = DEFAULT_THREADS, started: bool | None = None
+             ) -> Iterable[tuple[Cell, dict[str, Any]]]:
+    import ray
+
+    if started is None:
+        started = start_ray(jobs, address)
     try:
         remote = ray.remote(num_cpus=threads)(_ray_cell)
         refs = {remote.remote(c, str(out_dir), threads): c for c in cells}
@@ -584,8 +535,17 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     out = Path(out_dir) if out_dir else Path("results") / suite.name
     refuse_reference(out, "--out DIR")
     threads = resolve_threads(jobs or min(len(cells), os.cpu_count() or 1), threads)
-    prepare_out_dir(out)
     jobs = jobs or min(len(cells), os.cpu_count() or 1)
+    # Ray first: a cluster that cannot start leaves no output folder behind
+    ray_started = start_ray(jobs, ray_address) if executor == "ray" else False
+    try:
+        prepare_out_dir(out)
+    except BaseException:
+        if ray_started:
+            import ray
+
+            ray.shutdown()
+        raise
     summary = RunSummary(out)
     t0 = time.perf_counter()
     with _Lock(out):
@@ -602,7 +562,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
                       f"they are rerun, their old results moved to {out / SUPERSEDED}/", flush=True)
         report = _progress_printer(len(todo)) if progress else (lambda e, d: None)
         runner = (_run_local(todo, out, jobs, report, threads) if executor == "local"
-                  else _run_ray(todo, out, jobs, ray_address, threads))
+                  else _run_ray(todo, out, jobs, ray_address, threads, started=ray_started))
         try:
             for cell, res in runner:
                 status = res.get("status", "failed")

@@ -9,7 +9,6 @@ cut out (a hole covered by another polygon stays land).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -30,40 +29,67 @@ _SHAPE_PARTS = (".shp", ".shx", ".dbf", ".prj", ".cpg")
 Polygon = tuple[np.ndarray, list[np.ndarray]]
 
 
-def _polygons_from_geojson_geometry(geom: dict[str, Any] | None, out: list[Polygon]) -> None:
-    if not geom:
-        return
-    kind = geom.get("type")
-    if kind == "Polygon":
-        rings = geom.get("coordinates") or []
-        if rings:
-            out.append((np.asarray(rings[0], float)[:, :2],
-                        [np.asarray(r, float)[:, :2] for r in rings[1:]]))
-    elif kind == "MultiPolygon":
-        for poly in geom.get("coordinates") or []:
-            _polygons_from_geojson_geometry({"type": "Polygon", "coordinates": poly}, out)
-    elif kind == "GeometryCollection":
-        for g in geom.get("geometries") or []:
-            _polygons_from_geojson_geometry(g, out)
-    elif kind == "Feature":
-        _polygons_from_geojson_geometry(geom.get("geometry"), out)
-    elif kind == "FeatureCollection":
-        for f in geom.get("features") or []:
-            _polygons_from_geojson_geometry(f, out)
+#: the largest GeoJSON file read (a world coastline at full resolution is ~150 MB)
+MAX_GEOJSON_BYTES = 500_000_000
+
+
+def _ring(points: Any) -> np.ndarray:
+    """A ring's (N, 2) lon/lat array; :class:`ValueError` unless it is a list of positions."""
+    arr = np.asarray(points, float)
+    if arr.ndim != 2 or arr.shape[1] < 2 or not np.isfinite(arr[:, :2]).all():
+        raise ValueError(f"a ring must be a list of [lon, lat] positions, got an array of shape "
+                         f"{arr.shape}")
+    return arr[:, :2]
+
+
+def _polygons_from_geojson_geometry(geom: Any, out: list[Polygon]) -> None:
+    """Append the polygons of a GeoJSON object (geometry, feature or collection) to ``out``.
+    Iterative, so nesting depth costs no stack; a member that is not an object (``features:
+    [[1, 2]]``) is a :class:`TypeError` naming it."""
+    stack = [geom]
+    while stack:
+        geom = stack.pop()
+        if not geom:
+            continue
+        if not isinstance(geom, dict):
+            raise TypeError(f"a geometry or feature must be a JSON object, got {str(geom)[:40]}")
+        kind = geom.get("type")
+        if kind == "Polygon":
+            rings = geom.get("coordinates") or []
+            if not isinstance(rings, list):
+                raise TypeError(f"Polygon coordinates must be a list of rings, got {str(rings)[:40]}")
+            if rings:
+                out.append((_ring(rings[0]), [_ring(r) for r in rings[1:]]))
+        elif kind == "MultiPolygon":
+            polys = geom.get("coordinates") or []
+            if not isinstance(polys, list):
+                raise TypeError(f"MultiPolygon coordinates must be a list, got {str(polys)[:40]}")
+            stack.extend({"type": "Polygon", "coordinates": p} for p in reversed(polys))
+        elif kind in ("GeometryCollection", "FeatureCollection"):
+            items = geom.get("geometries" if kind == "GeometryCollection" else "features") or []
+            if not isinstance(items, list):
+                raise TypeError(f"{kind} members must be a list, got {str(items)[:40]}")
+            stack.extend(reversed(items))
+        elif kind == "Feature":
+            stack.append(geom.get("geometry"))
 
 
 def read_geojson(path: Path) -> tuple[list[Polygon], str | None]:
     """Polygons and the CRS named in the file (``None``: lon/lat)."""
+    from harness.errors import HarnessError
+    from harness.files import read_json
+
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        doc = read_json(path, MAX_GEOJSON_BYTES, "GeoJSON file")
+    except HarnessError as exc:
         raise MapError(f"cannot read GeoJSON {path}: {exc}") from None
     if not isinstance(doc, dict):
         raise MapError(f"GeoJSON {path} is not a JSON object")
     crs = None
     crs_member = doc.get("crs")
     if isinstance(crs_member, dict):
-        crs = (crs_member.get("properties") or {}).get("name")
+        props = crs_member.get("properties")
+        crs = props.get("name") if isinstance(props, dict) else None
     polys: list[Polygon] = []
     try:
         _polygons_from_geojson_geometry(doc, polys)
