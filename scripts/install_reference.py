@@ -17,7 +17,6 @@ unless ``--keep``. Afterwards: ``scripts/update_results_doc.py`` for the docs' t
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import sys
 from pathlib import Path
@@ -35,21 +34,18 @@ MARKER_TEXT = (
 def finished_cells(run: Path) -> list[str]:
     """The cell folder names of a finished run; a :class:`HarnessError` when it is not one."""
     from harness.runner.engine import stored_suite_cells
+    from harness.runner.results import read_result, read_suite_record
 
     if not (run / "suite.json").is_file() or not (run / "cells").is_dir():
         raise HarnessError(f"{run} is not a results folder of `harness run` (no suite.json or cells/)")
-    try:
-        text = json.loads((run / "suite.json").read_text())["suite"]
-    except (ValueError, KeyError, TypeError) as e:
-        raise HarnessError(f"{run}/suite.json is unreadable ({e}); rerun the suite into a new folder") from None
+    text = read_suite_record(run)
+    if text is None:
+        raise HarnessError(f"{run}/suite.json is unreadable; rerun the suite into a new folder")
     names = [cell.dirname for cell in stored_suite_cells(text)]
     missing = []
     for name in names:
-        try:
-            ok = json.loads((run / "cells" / name / "result.json").read_text()).get("status") == "ok"
-        except (OSError, ValueError, AttributeError):
-            ok = False
-        if not ok:
+        res, _ = read_result(run / "cells" / name / "result.json")  # the readers' one schema
+        if res is None or res.get("status") != "ok":
             missing.append(name)
     if missing:
         suite = run / "suite.yaml"

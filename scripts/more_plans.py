@@ -59,12 +59,13 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
         if not tmaps:
             raise SystemExit(f"{map_name!r} is not a test map of {suite}")
         cell_dir = Path(run_dir) / "cells" / cell.dirname
-        try:
-            result = json.loads((cell_dir / "result.json").read_text())
-            recorded = result["evaluation"][map_name]
-        except (OSError, ValueError, KeyError) as exc:
+        from harness.runner.results import read_result
+
+        result, problem = read_result(cell_dir / "result.json")  # the readers' one schema
+        recorded = (result or {}).get("evaluation", {}).get(map_name)
+        if recorded is None:
             raise SystemExit(f"{cell_dir}: no readable evaluation on {map_name!r} in result.json "
-                             f"({exc!r}); run the suite into RUN_DIR first") from None
+                             f"({problem or 'no such test map'}); run the suite into RUN_DIR first")
         try:
             env, agent = kept_agent_env(cell, tmaps[0], cell_dir)
         except FileNotFoundError as exc:

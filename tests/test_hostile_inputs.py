@@ -702,3 +702,44 @@ def test_a_killed_worker_fails_only_the_cell_it_held(tmp_path):
     status = [json.loads(p.read_text())["status"] for p in sorted(out.glob("cells/*/result.json"))]
     assert sorted(status) == ["failed", "ok", "ok", "ok"], (status, err[-2000:])
     assert proc.returncode == 1
+
+
+def test_the_readme_limits_table_states_the_caps_in_the_code():
+    from harness.ais_readers import MAX_AIS_BYTES
+    from harness.cli.common import MAX_DPI
+    from harness.envs.multi_settings import MAX_EGO
+    from harness.envs.nav_settings import (
+        MAX_D_MAX,
+        MAX_SPEED_KN,
+        MAX_STEP_PX,
+        MAX_TRAFFIC_VESSELS,
+        MAX_VELOCITY,
+    )
+    from harness.maps import DEFAULT_MAX_PIXELS
+    from harness.names import MAX_NAME_LENGTH
+    from harness.replay import MAX_CAPACITY
+    from harness.runner.engine import MAX_JOBS, MAX_THREADS
+    from harness.runner.results import MAX_RESULT_BYTES, MAX_SUITE_RECORD_BYTES
+    from harness_plugins.maps.shapefile import MAX_GEOJSON_BYTES
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme[readme.index("### Limits and errors"):readme.index("## Results so far")]
+    rows = {
+        "`velocity`": [f"at most {MAX_VELOCITY:g} degree", f"{MAX_STEP_PX:,} pixels"],
+        "`d_max`": [f"at most {MAX_D_MAX:g} degrees"],
+        "moving traffic": [f"{MAX_TRAFFIC_VESSELS:,}", f"{MAX_SPEED_KN:g} kn", f"{MAX_EGO:,}"],
+        "AIS file": [f"{MAX_AIS_BYTES:,} bytes"],
+        "replay `buffer_size`": [f"{MAX_CAPACITY:,} transitions"],
+        "image map": [f"{DEFAULT_MAX_PIXELS:,}"],
+        "GeoJSON": [f"{MAX_GEOJSON_BYTES:,} bytes"],
+        "`--dpi`": [f"1 – {MAX_DPI}"],
+        "`--threads`": [f"1 – {MAX_THREADS} / 1 – {MAX_JOBS}"],
+        "`result.json`": [f"{MAX_RESULT_BYTES:,} / {MAX_SUITE_RECORD_BYTES:,} bytes"],
+    }
+    lines = section.splitlines()
+    for start, needles in rows.items():
+        row = next((ln for ln in lines if ln.startswith(f"| {start}")), None)
+        assert row is not None, f"no README limits row for {start}"
+        for needle in needles:
+            assert needle in row, (start, needle, row)
+    assert f"at most {MAX_NAME_LENGTH} characters" in " ".join(section.split())
