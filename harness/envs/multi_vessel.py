@@ -48,7 +48,7 @@ from harness.envs.nav_plans import Plan, PlanSampler, first_waypoint
 from harness.envs.nav_settings import PLAN_FAILURES, check_choice, check_number, check_render_mode
 from harness.envs.render import render_multi_frame
 from harness.envs.vessel_nav import VesselNavEnv
-from harness.envs.views import GOAL, LAND, OBSTACLE, WATER
+from harness.envs.views import GOAL, LAND, OBSTACLE, WATER, reset_options
 from harness.errors import ConfigError
 
 __all__ = ["MultiVesselNavEnv", "AgentEnv", "Vessel", "OUTCOMES", "INFO_FORMATS", "ROLES",
@@ -118,10 +118,14 @@ class MultiVesselNavEnv(ParallelEnv):
         seed: int | None = None,
         **vessel_params: Any,
     ):
-        unknown = sorted(set(vessel_params) - set(_NAV_PARAMS))
-        if unknown:
-            raise ConfigError(f"MultiVesselNav has no parameter {', '.join(_reprs(unknown))}; "
-                              "see docs/multi-vessel.md for the parameters")
+        from harness.envs.multi_settings import check_multi_settings
+
+        check_multi_settings(  # the checks the suite loader runs, before anything is built
+            ego=ego, traffic=traffic, ais=ais, traffic_vessels=traffic_vessels,
+            traffic_duration=traffic_duration, traffic_speed=traffic_speed,
+            traffic_seed=traffic_seed, time_step=time_step, ais_max_gap=ais_max_gap,
+            ais_max_speed=ais_max_speed, obstacles=obstacles, reward_vessel=reward_vessel,
+            max_cycles=max_cycles, seed=seed, **vessel_params)
         self.n_ego = check_number("ego", ego, low=0, strict=False, integer=True)
         self.episode_mode = check_choice("episode", episode, ("goal", "plan"))
         self.info_format = check_choice("infos", infos, INFO_FORMATS)
@@ -261,7 +265,7 @@ class MultiVesselNavEnv(ParallelEnv):
             self._episode_index = 0
             self._plan_counter = 0
             self.plan_sampler.reseed(self._plan_seed, drop_pending=True)
-        options = dict(options or {})
+        options = reset_options(options)
         e = self._episode_index
         self._episode_index += 1
         rng = np.random.default_rng(np.random.SeedSequence(self._plan_seed, spawn_key=(1 << 20, e)))
@@ -601,7 +605,3 @@ class MultiVesselNavEnv(ParallelEnv):
             return np.zeros((0,) + self.observation_spaces[self.possible_agents[0]].shape, np.uint8)
         patches = [self._vessels[i].goal_patch for i in live[:n_agents]]  # type: ignore[union-attr]
         return self.rasters.views(q, n_agents, patches)
-
-
-def _reprs(names: list[str]) -> list[str]:
-    return [repr(n) for n in names]

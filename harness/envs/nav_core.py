@@ -23,7 +23,12 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from harness.envs.nav_settings import ACTION_DIRECTIONS, ACTION_NAMES, NavSettings
+from harness.envs.nav_settings import (
+    ACTION_DIRECTIONS,
+    ACTION_NAMES,
+    NavSettings,
+    check_step_pixels,
+)
 from harness.envs.views import (
     GOAL,
     LAND,
@@ -33,6 +38,7 @@ from harness.envs.views import (
     disc_stamp_flat,
     discrete_action,
     pad_raster,
+    real_array,
 )
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap, MapSource
@@ -195,6 +201,7 @@ class NavCore:
         self.planner = _prepared_planner(self.geomap, planner, planner_params, planner_obj)
 
         res = self.resolution = self.geomap.resolution
+        check_step_pixels(s.velocity, res, self.geomap.name)  # the raster is padded by a step
         step_px = s.velocity / res * math.sqrt(2.0)
         self.pad = s.half + 2 + math.ceil(step_px)
         self.md = map_data(self.geomap, self.pad)
@@ -310,10 +317,10 @@ class NavCore:
         if self.deltas:
             return self.deltas[discrete_action(action, ACTION_NAMES)]
         try:
-            arr = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"invalid action {action!r}: expected 2 numbers (v_east, v_north) "
-                             "in [-1, 1]") from None
+            arr = real_array(action)
+        except ValueError:
+            raise ValueError(f"invalid action {action!r}: expected 2 real numbers (v_east, "
+                             "v_north) in [-1, 1]") from None
         if arr.shape != (2,):
             raise ValueError(f"invalid action of shape {arr.shape}: expected (2,) = "
                              "(v_east, v_north) in [-1, 1]")

@@ -11,7 +11,6 @@ import re
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,12 +19,11 @@ from pydantic import ValidationError
 
 from harness.cache import atomic_write_text
 from harness.errors import ConfigError, HarnessError
-from harness.runner.results import valid_result
+from harness.runner.reference import REFERENCE_MARKER, refuse_reference  # noqa: F401 (re-exported)
+from harness.runner.results import MAX_SUITE_RECORD_BYTES, read_result
 from harness.suite import Cell, EvaluateSpec, Suite, TrainSpec, expand, load_suite
 
 LOCK_NAME = ".harness.lock"
-#: a file of this name marks a folder of committed reference results: no command writes there
-REFERENCE_MARKER = ".reference"
 #: where ``--resume`` moves finished cells whose agent now resolves to other hyper-parameters
 SUPERSEDED = "superseded"
 
@@ -67,13 +65,9 @@ def _status(res: dict[str, Any], cell: Cell, changed: str | None) -> str | None:
 
 
 def _read_result(out_dir: Path, cell: Cell) -> dict[str, Any] | None:
-    path = out_dir / "cells" / cell.dirname / "result.json"
-    try:
-        res = json.loads(path.read_text())
-    except (OSError, ValueError):  # unreadable, not JSON, not UTF-8
-        return None
-    if not valid_result(res) or res.get("cell") != cell.key:
-        return None  # damaged: --resume reruns the cell (and replaces the file)
+    res, _ = read_result(out_dir / "cells" / cell.dirname / "result.json")
+    if res is None or res.get("cell") != cell.key:
+        return None  # missing or damaged (harness.runner.results): --resume reruns the cell
     return res
 
 
@@ -190,14 +184,17 @@ def verify_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
     text, ``--scale`` or ``--seeds`` under ``resume``, or any results without it."""
     meta_path = out_dir / "suite.json"
     fp = fingerprint(suite_text)
-    if meta_path.exists():
-        try:
-            meta = json.loads(meta_path.read_text())
-            old = meta.get("fingerprint") if isinstance(meta, dict) else None
-        except (OSError, ValueError):
-            old = None  # damaged suite.json: rewritten below
+    if meta_path.exists() or meta_path.is_symlink():
+        from harness.files import read_json
+
+        try:  # bounded: a suite.json linked to /dev/zero is damaged, not read to the end
+            meta = read_json(meta_path, MAX_SUITE_RECORD_BYTES, "suite record")
+        except HarnessError:
+            meta = None  # damaged suite.json: rewritten below
+        old = meta.get("fingerprint") if isinstance(meta, dict) else None
         has_results = any((out_dir / "cells").glob("*/result.json"))
-        if resume and old not in (None, fp) and not _same_content(meta.get("suite"), suite_text):
+        if resume and old not in (None, fp) and not _same_content((meta or {}).get("suite"),
+                                                                  suite_text):
             raise ConfigError(f"the suite file, --scale or --seeds changed since the first run into {out_dir} "
                               "(fingerprint differs); restore them, or run into a new --out DIR")
         if not resume and has_results:
@@ -255,6 +252,17 @@ def _progress_printer(total: int) -> Callable[[str, dict[str, Any]], None]:
 #: grid, 60 plans, 1572 steps at 1 thread, 1692 at 2); a fixed default keeps `--jobs 1`,
 #: `--jobs 2` and Ray on the same leaderboard.
 DEFAULT_THREADS = 1
+#: the most torch threads per cell and parallel cells (``--threads``, ``HARNESS_THREADS``,
+#: ``--jobs``): each thread and each worker process costs memory whatever the cores
+MAX_THREADS = 256
+MAX_JOBS = 256
+
+
+def check_jobs(jobs: int | None) -> int | None:
+    """``--jobs`` in ``[1, MAX_JOBS]`` (or ``None``); :class:`ConfigError` otherwise."""
+    if jobs is not None and not 1 <= jobs <= MAX_JOBS:
+        raise ConfigError(f"--jobs must be in [1, {MAX_JOBS}], got {jobs}")
+    return jobs
 
 
 def resolve_threads(jobs: int, threads: int | None = None) -> int:
@@ -267,8 +275,9 @@ def resolve_threads(jobs: int, threads: int | None = None) -> int:
         except ValueError:
             raise ConfigError(f"HARNESS_THREADS must be a positive integer, got {raw!r}") from None
     if threads is not None:
-        if threads < 1:
-            raise ConfigError(f"--threads (HARNESS_THREADS) must be at least 1, got {threads}")
+        if not 1 <= threads <= MAX_THREADS:
+            raise ConfigError(f"--threads (HARNESS_THREADS) must be in [1, {MAX_THREADS}], got "
+                              f"{threads}")
         return int(threads)
     return DEFAULT_THREADS
 
@@ -290,74 +299,9 @@ def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
         finally:
             torch.set_num_threads(before)
         return
-    import multiprocessing as mp
-    import queue as queue_mod
+    from harness.runner.pool import run_pool
 
-    ctx = mp.get_context("spawn")
-    threads = resolve_threads(jobs, threads)
-    # a plain queue inherited by the workers (no manager process: nothing of a run may outlive
-    # it, and a manager survives a kill -9 of the parent)
-    events = ctx.Queue()
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
-                             initargs=(threads, dict(os.environ), events, os.getpid())) as pool:
-        relay = _QueueProgress(None)
-        pending: dict[Future, Cell] = {pool.submit(run_cell, c, out_dir, relay): c for c in cells}
-        while pending:
-            done, _ = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-            while True:  # in-cell progress from the workers
-                try:
-                    report("cell_progress", events.get_nowait())
-                except queue_mod.Empty:
-                    break
-            for fut in done:
-                cell = pending.pop(fut)
-                try:
-                    yield cell, fut.result()
-                except Exception as exc:  # the worker died (killed, out of memory)
-                    yield cell, {"status": "failed", "error": f"worker died: {exc!r}"}
-
-
-#: in a worker: the progress queue it inherited (set by :func:`_init_worker`)
-_WORKER_EVENTS: Any = None
-
-
-class _QueueProgress:
-    """Picklable progress callback: workers put in-cell progress on the queue they inherited."""
-
-    def __init__(self, events) -> None:
-        self.events = events
-
-    def __call__(self, data: dict[str, Any]) -> None:
-        with contextlib.suppress(Exception):  # progress must never break a cell
-            (self.events or _WORKER_EVENTS).put_nowait(data)
-
-
-def _die_with_parent() -> None:
-    """Linux: a worker gets SIGKILL when the `harness run` process dies, so a killed run never
-    leaves workers behind that write into the output directory later."""
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-            import signal
-
-            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
-
-
-def _init_worker(threads: int, environ: dict[str, str], events: Any = None,
-                 parent_pid: int | None = None) -> None:
-    global _WORKER_EVENTS
-    _die_with_parent()
-    if parent_pid is not None and os.getppid() != parent_pid:
-        os._exit(1)  # the parent died while this worker started, before the death signal was set
-    _WORKER_EVENTS = events
-    os.environ.update(environ)
-    from harness.agent import configure_torch
-
-    # a dedicated training process: flush denormals process-wide *before* torch starts its
-    # intra-op threads, so they inherit it (docs/agents.md, "Measured")
-    configure_torch(num_threads=threads, flush_denormal=True)
+    yield from run_pool(cells, out_dir, jobs, resolve_threads(jobs, threads), report)
 
 
 def _ray_cell(cell: Cell, out_dir: str, threads: int) -> dict[str, Any]:
@@ -369,19 +313,36 @@ def _ray_cell(cell: Cell, out_dir: str, threads: int) -> dict[str, Any]:
     return run_cell(cell, out_dir)
 
 
-def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None,
-             threads: int = DEFAULT_THREADS) -> Iterable[tuple[Cell, dict[str, Any]]]:
+def start_ray(jobs: int, address: str | None) -> bool:
+    """Connect to (``address``) or start a local Ray; ``True`` when this call started it (the
+    run shuts it down). A Ray that is missing or cannot start is one :class:`ConfigError`,
+    raised before the output folder is touched."""
     try:
         import ray
     except ImportError:
         raise ConfigError("--executor ray needs Ray: pip install 'vessel-harness[ray]'") from None
-    started = False
-    if not ray.is_initialized():
-        kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": max(1, jobs)}
+    if ray.is_initialized():
+        return False
+    kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": max(1, jobs)}
+    try:
         ray.init(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False,
                  runtime_env={"env_vars": {k: v for k, v in os.environ.items()
                                            if k.startswith("HARNESS_")}}, **kwargs)
-        started = True
+    except Exception as exc:  # noqa: BLE001 - Ray raises many types (ConnectionError, RuntimeError, ...)
+        where = f"the cluster at --ray-address {address}" if address else "a local Ray"
+        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+        raise ConfigError(f"--executor ray: could not start {where} ({type(exc).__name__}: "
+                          f"{reason}); use --executor local, or check the address") from None
+    return True
+
+
+def _run_ray(cells: list[Cell], out_dir: Path, jobs: int, address: str | None,
+             threads: int = DEFAULT_THREADS, started: bool | None = None
+             ) -> Iterable[tuple[Cell, dict[str, Any]]]:
+    import ray
+
+    if started is None:
+        started = start_ray(jobs, address)
     try:
         remote = ray.remote(num_cpus=threads)(_ray_cell)
         refs = {remote.remote(c, str(out_dir), threads): c for c in cells}
@@ -453,17 +414,31 @@ def scale_suite(suite: Suite, scale: float) -> Suite:
 
 
 def parse_seeds(text: str) -> list[int]:
-    """``--seeds`` syntax: comma-separated seeds and inclusive ranges, e.g. ``0-4`` or ``0,2,7-9``."""
-    seeds: list[int] = []
+    """``--seeds`` syntax: comma-separated seeds and inclusive ranges, e.g. ``0-4`` or
+    ``0,2,7-9``. The count is checked against the cell limit before any range is expanded
+    (``0-1000000`` is one line, not a minute of work), and repeats are found in linear time."""
+    from harness.suite import max_cells
+
+    ranges: list[tuple[int, int]] = []
     for part in text.split(","):
         part = part.strip()
-        m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
+        m = re.fullmatch(r"(\d{1,18})(?:-(\d{1,18}))?", part)
         if not m or (m[2] is not None and int(m[2]) < int(m[1])):
             raise ConfigError(f"--seeds {text!r}: {part!r} is not a seed or a range like 0-4; "
                               "give non-negative integers, e.g. --seeds 0-4 or --seeds 0,3,5")
-        for seed in range(int(m[1]), int(m[2] or m[1]) + 1):
-            if seed in seeds:
-                raise ConfigError(f"--seeds {text!r} lists seed {seed} twice")
+        ranges.append((int(m[1]), int(m[2] or m[1])))
+    count = sum(hi - lo + 1 for lo, hi in ranges)
+    if count > max_cells():
+        raise ConfigError(f"--seeds {text[:60]!r} lists {count:,} seeds, more than the limit of "
+                          f"{max_cells():,} cells of a run; give fewer seeds (HARNESS_MAX_CELLS "
+                          "raises the limit)")
+    seeds: list[int] = []
+    seen: set[int] = set()
+    for lo, hi in ranges:
+        for seed in range(lo, hi + 1):
+            if seed in seen:
+                raise ConfigError(f"--seeds {text[:60]!r} lists seed {seed} twice")
+            seen.add(seed)
             seeds.append(seed)
     return seeds
 
@@ -478,6 +453,12 @@ def prepare_suite(path: str | Path, scale: float | None = None,
             raise ConfigError("--seeds needs at least one seed, e.g. --seeds 0-4")
         suite = suite.model_copy(update={"seeds": list(seeds)})
         text += f"\n# --seeds {','.join(map(str, seeds))}\n"
+        from harness.suite import count_cells, max_cells
+
+        if count_cells(suite) > max_cells():  # counted before any cell is built
+            raise ConfigError(f"--seeds makes the suite {count_cells(suite):,} cells, more than "
+                              f"the limit of {max_cells():,}; give fewer seeds, or raise the "
+                              "limit with HARNESS_MAX_CELLS")
     if scale is not None and scale != 1:
         suite = scale_suite(suite, scale)
         text += f"\n# --scale {scale}\n"
@@ -547,16 +528,24 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
     ``seeds`` replaces the suite's seed list (e.g. five seeds of a one-seed try-out suite);
     cell folders do not depend on the list, so runs over seed subsets merge.
     """
+    check_jobs(jobs)
     suite, cells, text = prepare_suite(path, scale=scale, seeds=seeds)
     if executor not in ("local", "ray"):
         raise ConfigError(f"unknown executor {executor!r}; use local or ray")
     out = Path(out_dir) if out_dir else Path("results") / suite.name
-    if (out / REFERENCE_MARKER).exists():
-        raise ConfigError(f"{out} holds committed reference results ({REFERENCE_MARKER}) and is "
-                          "never written; run into another folder with --out DIR")
+    refuse_reference(out, "--out DIR")
     threads = resolve_threads(jobs or min(len(cells), os.cpu_count() or 1), threads)
-    prepare_out_dir(out)
     jobs = jobs or min(len(cells), os.cpu_count() or 1)
+    # Ray first: a cluster that cannot start leaves no output folder behind
+    ray_started = start_ray(jobs, ray_address) if executor == "ray" else False
+    try:
+        prepare_out_dir(out)
+    except BaseException:
+        if ray_started:
+            import ray
+
+            ray.shutdown()
+        raise
     summary = RunSummary(out)
     t0 = time.perf_counter()
     with _Lock(out):
@@ -573,7 +562,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
                       f"they are rerun, their old results moved to {out / SUPERSEDED}/", flush=True)
         report = _progress_printer(len(todo)) if progress else (lambda e, d: None)
         runner = (_run_local(todo, out, jobs, report, threads) if executor == "local"
-                  else _run_ray(todo, out, jobs, ray_address, threads))
+                  else _run_ray(todo, out, jobs, ray_address, threads, started=ray_started))
         try:
             for cell, res in runner:
                 status = res.get("status", "failed")
