@@ -49,7 +49,7 @@ class Transition(NamedTuple):
 
 
 class SampleBatch(NamedTuple):
-    """A minibatch as numpy arrays (the replay buffer's output, see :mod:`harness.replay`)."""
+    """A minibatch as numpy arrays (the replay buffer's output, see :mod:`harness.agents.replay`)."""
 
     obs: np.ndarray  # (B, C, H, W) uint8
     actions: np.ndarray  # (B,) int64 or (B, A) float32

@@ -22,7 +22,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from harness.envs.nav_settings import ACTION_DIRECTIONS
+from harness.envs.nav.settings import ACTION_DIRECTIONS
 
 __all__ = ["Dynamics", "CONTROLS", "METRES_PER_DEG", "KNOT", "heading_of"]
 

@@ -25,7 +25,7 @@ hookimpl = pluggy.HookimplMarker("harness")
 
 @hookspec
 def register_agents() -> list[type]:
-    """Return agent classes implementing ``harness.agent.Agent``.
+    """Return agent classes implementing ``harness.agents.Agent``.
 
     Capabilities: ``action_types`` — a subset of ``{"discrete", "continuous"}``.
     """

@@ -54,7 +54,7 @@ class PluginKind:
 
 #: every plugin kind, in the order ``harness list`` shows them
 PLUGIN_KINDS: dict[str, PluginKind] = {k.name: k for k in (
-    PluginKind("agent", "register_agents", "harness.agent:Agent", "check_agent", "Agent",
+    PluginKind("agent", "register_agents", "harness.agents:Agent", "check_agent", "Agent",
                _action_types_rule),
     PluginKind("planner", "register_planners", "harness.planning:PathPlanner", "check_planner",
                "Planner"),

@@ -7,7 +7,7 @@ scripted turn, or a replayed track) and the time limit. A *scenario set* plugin 
 returns its scenarios from :meth:`ScenarioSet.build`; built-ins are ``imazu`` (the 22
 Imazu encounter situations) and ``ais-encounters`` (close-quarters situations mined from an
 AIS file). A suite's ``test_maps`` entry may name a scenario set instead of a map: each
-scenario is then one evaluation plan of :class:`harness.envs.scenario_env.ScenarioEnv`,
+scenario is then one evaluation plan of :class:`harness.envs.nav.scenarios.ScenarioEnv`,
 and the cell's ``result.json`` gives each scenario's outcome and collision-risk metrics
 (docs/environments.md, "Scenarios").
 
@@ -166,7 +166,7 @@ def target_tracks(scenario: Scenario, time_step: float) -> Any:
     """The scenario's target vessels as :class:`harness.ais.Tracks` on a clock of
     ``time_step`` seconds (step 0 = the scenario's start), covering its time limit and one
     step more."""
-    from harness.ais_tracks import Tracks
+    from harness.ais.tracks import Tracks
 
     n = int(math.ceil(float(scenario.time_limit_s) / time_step)) + 2
     times = np.arange(n) * time_step

@@ -46,7 +46,7 @@ def _sync(device) -> None:
 
 def updates_per_s(agent, env, batch: int, seconds: float) -> float:
     """Fill the replay with real transitions, then time ``update()`` calls at ``batch``."""
-    from harness.training import train
+    from harness.training.loop import train
 
     agent.config.batch_size = batch
     if len(agent.replay) < max(batch, 512):
@@ -76,8 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     import harness  # noqa: F401  (registers the env ids)
-    from harness.agent import make_agent
-    from harness.training import train
+    from harness.agents import make_agent
+    from harness.training.loop import train
 
     if args.threads:
         torch.set_num_threads(args.threads)

@@ -1,5 +1,5 @@
 """Agent-steps per second of MultiVesselNav-v0 on its own, under TorchRL's PettingZooWrapper and
-as the SB3 VecEnv of harness.marl (random actions; docs/multi-vessel.md).
+as the SB3 VecEnv of harness.integrations.marl (random actions; docs/multi-vessel.md).
 
     .venv/bin/python scripts/bench_marl.py [--steps 600] [--ego 4]
 """
@@ -35,7 +35,7 @@ def main() -> None:
         env.step({a: int(rng.integers(8)) for a in env.agents})
     print(f"PettingZoo parallel env: {n / (time.perf_counter() - t0):,.0f} agent-steps/s")
     try:
-        from harness.marl import torchrl_env
+        from harness.integrations.marl import torchrl_env
 
         tenv = torchrl_env(**kw)
         t0 = time.perf_counter()
@@ -45,14 +45,14 @@ def main() -> None:
     except Exception as exc:  # optional extra missing
         print(f"TorchRL: not measured ({exc})")
     try:
-        from harness.marl import sb3_vec_env
+        from harness.integrations.marl import sb3_vec_env
 
         venv = sb3_vec_env(1, seed=0, **kw)
         venv.reset()
         t0 = time.perf_counter()
         for _ in range(args.steps):
             venv.step(rng.integers(8, size=venv.num_envs))
-        print(f"SB3 VecEnv (harness.marl): {args.steps * venv.num_envs / (time.perf_counter() - t0):,.0f} "
+        print(f"SB3 VecEnv (harness.integrations.marl): {args.steps * venv.num_envs / (time.perf_counter() - t0):,.0f} "
               "slot-steps/s (padded slots included)")
     except Exception as exc:
         print(f"SB3: not measured ({exc})")

@@ -4,7 +4,7 @@
 
 ``dqn`` with its defaults on Halifax (51 x 51 view, paper CNN): for each n_envs in {1, 8} and
 updates per step in {1, 0.25, 0.1}, a warm-up past ``learning_starts``, then ``--steps``
-environment steps timed through ``harness.training_vec.train_vectorised`` (n_envs 1 is the
+environment steps timed through ``harness.training.vec.train_vectorised`` (n_envs 1 is the
 one-env loop exactly), half-way through a run, where epsilon has decayed to its end value.
 Prints steps/s and the acting cost per environment step, so that one sees where the update
 dominates and where acting does; then the bare forward pass at batch 1, 8 and 64 (ms per
@@ -29,7 +29,8 @@ def forward_floor(batches: list[int], seconds: float = 3.0) -> list[dict]:
     import numpy as np
     import torch
 
-    from harness.agent import make_agent, to_device
+    from harness.agents import make_agent
+    from harness.agents.torch_settings import to_device
 
     env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02)
     agent = make_agent("dqn", env, seed=0)
@@ -68,8 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     import harness  # noqa: F401
-    from harness.agent import make_agent
-    from harness.training_vec import train_vectorised
+    from harness.agents import make_agent
+    from harness.training.vec import train_vectorised
 
     if args.threads:
         torch.set_num_threads(args.threads)

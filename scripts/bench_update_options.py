@@ -46,8 +46,8 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     import harness  # noqa: F401
-    from harness.agent import make_agent
-    from harness.training import train
+    from harness.agents import make_agent
+    from harness.training.loop import train
 
     if args.threads:
         torch.set_num_threads(args.threads)

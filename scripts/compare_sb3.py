@@ -7,7 +7,7 @@ loop ends with the episode that reaches ``--steps``, and SB3 then gets the steps
 its built-in partner took, rounded up to whole ``train_freq`` chunks where the built-in
 makes less than one update per step), is timed, and is then evaluated greedily with
 :func:`harness.training.evaluate` on the same evaluation plans (``--eval-seed``); SB3
-models are evaluated through :class:`harness.sb3.SB3Agent`.
+models are evaluated through :class:`harness.integrations.sb3.SB3Agent`.
 
     tasks                  SB3      built-in
     vesselnav-discrete     dqn      dqn              harness/VesselNav-v0, Halifax, 30 obstacles
@@ -15,7 +15,7 @@ models are evaluated through :class:`harness.sb3.SB3Agent`.
     gridworld              dqn      dqn              harness/GridWorld-v0 (toy-horizontal)
 
 SB3 gets the hyper-parameters the built-in agent gets on the task's env (its ``default``
-preset's row for the map family, and any ``--hp`` overrides: harness.sb3.builtin_config)
+preset's row for the map family, and any ``--hp`` overrides: harness.integrations.sb3.builtin_config)
 and the built-in networks (``--sb3-net nature`` keeps SB3's NatureCNN); what SB3 cannot
 match is listed in ``comparison.md``. The built-in agents run with their defaults, their
 exploration schedule following steps as SB3's does (``StepScheduled``). ``greedy`` and
@@ -50,14 +50,15 @@ import numpy as np
 import torch
 
 import harness  # noqa: F401  (registers the environments)
-from harness.agent import configure_torch, make_agent
+from harness.agents import make_agent
+from harness.agents.torch_settings import configure_torch
 from harness.runner.stats import bootstrap_iqm_ci
-from harness.training import evaluate, train
+from harness.training.loop import evaluate, train
 
 try:
     import stable_baselines3
 
-    from harness import sb3 as hsb3
+    from harness.integrations import sb3 as hsb3
 except ImportError:  # pragma: no cover - exercised by hand
     sys.exit("compare_sb3: stable-baselines3 is not installed; "
              "run `.venv/bin/pip install -c constraints.txt -e '.[sb3]'` (or `make compare-sb3`)")
@@ -294,7 +295,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "sb3": stable_baselines3.__version__, "torch": torch.__version__,
         "gymnasium": gymnasium.__version__, "numpy": np.__version__,
         "python": platform.python_version(), "sb3_net": (
-            "the built-in agent's own network for the env (harness.nets.ConvTrunk, re-centred "
+            "the built-in agent's own network for the env (harness.agents.nets.ConvTrunk, re-centred "
             "on GridWorld as the built-in dqn does, + the built-in dense layers)"
             if args.sb3_net == "harness" else "SB3 NatureCNN + the built-in dense layers"),
         "flush_denormal": bool(args.flush_denormal), "builtin_hyperparameters": hps,

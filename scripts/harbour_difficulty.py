@@ -25,7 +25,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from harness.envs.vessel_nav import VesselNavEnv  # noqa: E402
+from harness.envs.nav.env import VesselNavEnv  # noqa: E402
 
 EARTH_KM_PER_DEG = 111.32
 

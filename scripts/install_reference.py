@@ -56,9 +56,10 @@ def finished_cells(run: Path) -> list[str]:
 
 def install(run: Path, root: Path, name: str, keep: bool = False) -> Path:
     """Install finished run ``run`` as ``root/name``; returns that folder."""
-    from harness.runner.engine import REFERENCE_MARKER, _Lock
+    from harness.runner.engine import _Lock
     from harness.runner.leaderboard import write_tables
     from harness.runner.plots import write_figures
+    from harness.runner.reference import REFERENCE_MARKER
 
     dest = root / name
     if run.resolve() == dest.resolve():

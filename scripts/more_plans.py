@@ -36,8 +36,9 @@ def evaluate_cells(suite: str, label: str, run_dir: str, map_name: str, plans: i
     import torch
 
     from harness.runner.cell import eval_seed, kept_agent_env
-    from harness.suite import expand, load_suite
-    from harness.training import evaluate
+    from harness.suite.cells import expand
+    from harness.suite.load import load_suite
+    from harness.training.loop import evaluate
 
     torch.set_num_threads(1)
     rows = []

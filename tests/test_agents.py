@@ -12,15 +12,17 @@ import torch
 from gymnasium import spaces
 
 import harness  # noqa: F401
-from harness.agent import Agent, BaseAgent, EnvSpec, agent_hyperparameters, make_agent
+from harness.agents import agent_hyperparameters, make_agent
+from harness.agents.base import BaseAgent
+from harness.agents.nets import QNetwork, count_flops, resolve_net
+from harness.agents.spec import Agent, EnvSpec
 from harness.augment import Transition
 from harness.envs.grid_world import GridWorldEnv
-from harness.envs.vessel_nav import VesselNavEnv
+from harness.envs.nav.env import VesselNavEnv
 from harness.errors import CheckpointError, ConfigError
 from harness.maps import GeoMap
-from harness.nets import QNetwork, count_flops, resolve_net
 from harness.registry import get_registry
-from harness.training import evaluate, train
+from harness.training.loop import evaluate, train
 
 AGENTS = get_registry().names("agent")
 NAV_OBS = spaces.Box(0, 255, (1, 51, 51), np.uint8)
@@ -367,7 +369,7 @@ def test_base_agent_subclass_minimal():
 
 # -- network pieces ---------------------------------------------------------------------------
 def test_fused_rmsprop_equals_torch_rmsprop():
-    from harness.nets import FusedRMSprop, param_groups
+    from harness.agents.nets import FusedRMSprop, param_groups
 
     torch.manual_seed(0)
     a, b = QNetwork((1, 10, 10), 4, "small"), QNetwork((1, 10, 10), 4, "small")
@@ -388,8 +390,8 @@ def test_fused_rmsprop_equals_torch_rmsprop():
 
 
 def test_centre_on_agent_commutes_with_rotations_and_mirrors():
+    from harness.agents.nets import CentreOnAgent
     from harness.augment import transform_obs
-    from harness.nets import CentreOnAgent
 
     rng = np.random.default_rng(0)
     obs = rng.choice([0, 128], size=(6, 1, 10, 10)).astype(np.uint8)
@@ -409,8 +411,8 @@ def test_centre_on_agent_commutes_with_rotations_and_mirrors():
 
 
 def test_value_planes_mark_walls_and_goal_and_commute_with_rotations():
+    from harness.agents.nets import ValuePlanes
     from harness.augment import transform_obs
-    from harness.nets import ValuePlanes
 
     rng = np.random.default_rng(1)
     obs = rng.choice([0, 128, 192, 255], size=(4, 1, 7, 7)).astype(np.uint8)
@@ -447,8 +449,8 @@ def _flushed() -> bool:
 
 
 def test_denormals_flushed_only_inside_agent_calls_and_never_undo_a_process_setting(monkeypatch):
-    import harness.agent as agent_mod
-    import harness.agent_torch as torch_settings
+    import harness.agents as agent_mod
+    import harness.agents.torch_settings as torch_settings
 
     monkeypatch.setattr(torch_settings, "_process_flush", False)
     env = GridWorldEnv(map="toy-horizontal")
@@ -473,7 +475,7 @@ def test_avoid_beats_greedy_where_greedy_hits_what_it_sees(action_type):
     in view; on Halifax's evaluation plans of a fixed seed it arrives clearly more often."""
     import gymnasium
 
-    from harness.training import evaluate
+    from harness.training.loop import evaluate
 
     env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02, obstacles=30,
                          action_type=action_type)
@@ -486,7 +488,7 @@ def test_avoid_beats_greedy_where_greedy_hits_what_it_sees(action_type):
 
 def test_avoid_on_the_grid_world_is_refused_up_front():
     from harness.errors import ConfigError
-    from harness.suite import parse_suite
+    from harness.suite.load import parse_suite
 
     text = ("name: g\nagents: [{name: avoid}]\ntrain_maps: [toy-horizontal]\n"
             "test_maps: [toy-horizontal]\n")
@@ -501,8 +503,8 @@ def test_avoid_steers_clear_of_where_a_moving_vessel_is_going(motion_steps, bloc
     without, east is free and taken."""
     from gymnasium import spaces
 
-    from harness.agent import EnvSpec
-    from harness.envs.nav_settings import ACTION_DIRECTIONS
+    from harness.agents.spec import EnvSpec
+    from harness.envs.nav.settings import ACTION_DIRECTIONS
     from harness_plugins.agents.avoid import Avoid
 
     n = 21

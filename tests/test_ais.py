@@ -1,11 +1,12 @@
-"""AIS CSV reader (harness/ais.py)."""
+"""AIS CSV reader (harness/ais/__init__.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from harness.ais import AISData, load_ais, read_ais_csv
+from harness.ais.data import AISData
+from harness.ais.readers import load_ais, read_ais_csv
 from harness.errors import ConfigError
 
 

@@ -1,4 +1,4 @@
-"""AIS traffic (harness/ais.py): layouts, cleaning report, resampling, NMEA, synthetic traffic, CLI."""
+"""AIS traffic (harness/ais/__init__.py): layouts, cleaning report, resampling, NMEA, synthetic traffic, CLI."""
 
 from __future__ import annotations
 
@@ -7,21 +7,16 @@ import textwrap
 import numpy as np
 import pytest
 
-from harness.ais import (
+from harness.ais.data import (
     KNOT_DEG_LAT_PER_S,
     SYNTHETIC_MMSI,
     AISData,
-    Tracks,
-    clean_ais,
     distance_nm,
     knots_to_deg_per_s,
-    load_traffic,
-    read_ais,
-    read_ais_csv,
-    resample_tracks,
-    synthetic_traffic,
-    write_ais_csv,
 )
+from harness.ais.readers import read_ais, read_ais_csv, write_ais_csv
+from harness.ais.synth import synthetic_traffic
+from harness.ais.tracks import Tracks, clean_ais, load_traffic, resample_tracks
 from harness.cli import main
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap
@@ -206,7 +201,7 @@ def test_nmea_sentences_with_every_kind_of_bad_line(tmp_path):
     pytest.importorskip("pyais")
     from pyais.encode import encode_dict
 
-    from harness.ais import iter_sentences
+    from harness.ais.readers import iter_sentences
 
     src = AISData(np.array([316000001, 316000001, 316000002], np.int64),
                   np.array([1551967496.0, 1551967526.0, 1551967500.0]),

@@ -19,7 +19,7 @@ from harness.augment import (
     vector_matrix,
 )
 from harness.envs.grid_world import GridWorldEnv
-from harness.envs.vessel_nav import VesselNavEnv
+from harness.envs.nav.env import VesselNavEnv
 from harness.errors import ConfigError, PluginNotFoundError
 from harness.maps import GeoMap
 from harness.planning import PathPlanner, PlanResult, Simplifier

@@ -25,9 +25,10 @@ from harness.config import (
 )
 from harness.envs.grid_world import GridSettings, GridWorldEnv
 from harness.errors import ConfigError, MapError
+from harness.kinds import KINDS
 from harness.planning import PathPlanner
-from harness.registry import KINDS, get_registry
-from harness.suite import parse_suite
+from harness.registry import get_registry
+from harness.suite.load import parse_suite
 
 #: every built-in plugin (the harness's own distribution) of every kind
 BUILTIN = [(kind, info.name) for kind in KINDS for info in get_registry().all(kind)
@@ -72,8 +73,8 @@ def test_list_params_table_and_shared_names(capsys):
 
 
 def test_vessel_nav_env_keywords_are_listed_from_its_reference(capsys):
-    from harness.envs.nav_settings import documented_params
-    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.envs.nav.env import VesselNavEnv
+    from harness.envs.nav.settings import documented_params
 
     params = documented_params(VesselNavEnv)
     sig = inspect.signature(VesselNavEnv.__init__).parameters

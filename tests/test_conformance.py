@@ -10,22 +10,19 @@ from typing import Any, ClassVar
 import numpy as np
 import pytest
 
-from harness.agent import BaseAgent, agent_hyperparameters
+from harness.agents import agent_hyperparameters
+from harness.agents.base import BaseAgent
 from harness.augment import BaseAugmentation, Transition, make_augmentation
 from harness.config import plugin_param_names
 from harness.errors import HarnessError
 from harness.maps import GeoMap, MapSource
 from harness.planning import PathPlanner, PlanResult, Simplifier
 from harness.registry import get_registry
-from harness.testing import (
-    check_agent,
-    check_augmentation,
-    check_map,
-    check_planner,
-    check_plugin,
-    check_simplifier,
-    synthetic_map,
-)
+from harness.testing import check_plugin
+from harness.testing.agent import check_agent
+from harness.testing.augment import check_augmentation
+from harness.testing.base import synthetic_map
+from harness.testing.geo import check_map, check_planner, check_simplifier
 
 REG = get_registry()
 

@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 import torch
 
-from harness.agent import make_agent, resolve_device, to_device
+from harness.agents import make_agent
+from harness.agents.torch_settings import resolve_device, to_device
 from harness.config import config_params
 from harness.errors import ConfigError
 from harness.registry import get_registry
-from harness.testing_base import make_check_env
+from harness.testing.base import make_check_env
 
 CUDA = torch.cuda.is_available()
 
@@ -82,7 +83,7 @@ def test_results_record_the_device(tmp_path):
 @pytest.mark.skipif(not CUDA, reason="needs a CUDA GPU (CI has none)")
 @pytest.mark.parametrize("name", _learning_agents())
 def test_trained_on_cuda_loads_on_the_cpu(name, tmp_path):
-    from harness.training import train
+    from harness.training.loop import train
 
     env = _env(name)
     gpu = make_agent(name, env, seed=0, device="cuda", learning_starts=8, batch_size=8)
@@ -126,7 +127,7 @@ def test_bf16_keeps_hard_copied_targets_in_bf16(name, tmp_path):
     assert all(p.dtype == want for t in targets for p in t.parameters())
     online = agent.q if name == "dqn" else agent.actor
     assert all(p.dtype == torch.float32 for p in online.parameters())
-    from harness.training import train
+    from harness.training.loop import train
 
     train(agent, env, plans=8, seed=0)  # enough transitions for learning_starts whatever the policy
     assert agent.updates > 0
@@ -147,7 +148,7 @@ def test_precision_auto_takes_bf16_only_where_the_cpu_has_it(monkeypatch, flags,
     keeps fp32 there, an explicit ``bf16`` is kept but warned about, GPUs get fp32 from auto."""
     import warnings
 
-    from harness import agent_torch
+    from harness.agents import torch_settings as agent_torch
 
     monkeypatch.setattr(agent_torch, "cpu_flags", lambda: frozenset(flags))
     assert agent_torch.resolve_precision("auto") == auto

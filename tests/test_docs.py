@@ -454,7 +454,7 @@ def test_docs_leave_the_repository_unchanged() -> None:
 
 
 @pytest.mark.parametrize("env_path,section", [
-    ("harness.envs.vessel_nav:VesselNavEnv", "## harness/VesselNav-v0"),
+    ("harness.envs.nav.env:VesselNavEnv", "## harness/VesselNav-v0"),
     ("harness.envs.grid_world:GridWorldEnv", "## harness/GridWorld-v0"),
 ])
 def test_every_env_parameter_is_documented(env_path: str, section: str) -> None:

@@ -12,7 +12,7 @@ import pytest
 import harness  # noqa: F401  (registers the envs)
 from harness.errors import ConfigError, HarnessError
 from harness.registry import get_registry
-from harness.testing import check_dynamics
+from harness.testing.dynamics import check_dynamics
 from harness_plugins.dynamics.kinematic import Kinematic
 from harness_plugins.dynamics.nomoto import Nomoto, NomotoRudder
 
@@ -109,7 +109,7 @@ def test_nomoto_in_the_env():
     env = gymnasium.make("harness/VesselNav-v0", dynamics="nomoto-rudder").unwrapped
     assert env.action_space == gymnasium.spaces.Discrete(5) and env.action_directions is None
     obs, _ = env.reset(seed=0)
-    from harness.envs.vessel_nav import HEADING
+    from harness.envs.nav.env import HEADING
 
     assert (obs == HEADING).sum() >= 1  # the heading is drawn ahead of the vessel
     _, _, _, _, info = env.step(4)
@@ -132,14 +132,14 @@ def test_nomoto_in_the_env():
     ({"dynamics": "nomoto", "dynamics_params": {"K": -1}}, "K"),
 ])
 def test_bad_dynamics_settings_are_named(kw, match):
-    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.envs.nav.env import VesselNavEnv
 
     with pytest.raises(HarnessError, match=match):  # ConfigError / PluginNotFoundError
         VesselNavEnv.check_settings(**kw)
 
 
 def test_suite_refuses_rotations_and_direction_agents_under_rudder_control():
-    from harness.suite import parse_suite
+    from harness.suite.load import parse_suite
 
     def suite(agent, aug, dyn):
         return (f"name: d\nagents: [{{name: {agent}}}]\naugmentations: [{aug}]\n"

@@ -13,7 +13,8 @@ from gymnasium.utils.env_checker import check_env
 
 import harness  # noqa: F401  (registers the envs)
 from harness.envs import views
-from harness.envs.vessel_nav import ACTION_DIRECTIONS, OUTCOMES, VesselNavEnv
+from harness.envs.nav.env import VesselNavEnv
+from harness.envs.nav.settings import ACTION_DIRECTIONS, OUTCOMES
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap
 from harness.planning import PathPlanner, PlanResult, Simplifier
@@ -611,7 +612,7 @@ def test_halifax_defaults(halifax_env):
 
 @pytest.mark.reference
 def test_ais_reference_ferry(reference_data, halifax_env):
-    from harness.ais import read_ais_csv
+    from harness.ais.readers import read_ais_csv
 
     path = reference_data / "ais" / "ais_ferry_simple.csv"
     ais = read_ais_csv(path)

@@ -73,7 +73,7 @@ REFERENCE_RUNS = sorted(p.parent for p in REFERENCE.glob("*/suite.json"))
 
 @pytest.mark.parametrize("folder", REFERENCE_RUNS, ids=[p.name for p in REFERENCE_RUNS])
 def test_committed_reference_results_are_marked_read_only(folder: Path) -> None:
-    from harness.runner.engine import REFERENCE_MARKER
+    from harness.runner.reference import REFERENCE_MARKER
 
     assert (folder / REFERENCE_MARKER).is_file(), f"{folder} lacks its {REFERENCE_MARKER} marker"
 
@@ -135,7 +135,7 @@ def test_unfinished_runs_can_be_resumed(folder: Path) -> None:
     its suite's, and a finished one belongs in results/reference/ instead."""
     import json
 
-    from harness.runner.engine import REFERENCE_MARKER
+    from harness.runner.reference import REFERENCE_MARKER
 
     want = _cells_of_stored_suite(json.loads((folder / "suite.json").read_text())["suite"])
     have = {p.parent.name for p in (folder / "cells").glob("*/result.json")}

@@ -10,13 +10,15 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.envs.mixed import MixedMapEnv
-from harness.envs.vessel_nav import VesselNavEnv
+from harness.envs.nav.env import VesselNavEnv
+from harness.envs.nav.mixed import MixedMapEnv
 from harness.errors import ConfigError, HarnessError
 from harness.maps import load_map, map_components
 from harness.registry import get_registry
 from harness.runner.cell import eval_seed, make_env
-from harness.suite import as_map_ref, expand, load_suite, parse_suite
+from harness.suite.cells import expand
+from harness.suite.load import load_suite, parse_suite
+from harness.suite.schema import as_map_ref
 from harness_plugins.maps.harbours import HARBOURS
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -346,7 +346,7 @@ class _ExitPlugin:
 
 
 def _bad_plugins():
-    from harness import hookimpl
+    from harness.hookspecs import hookimpl
 
     class P:
         @staticmethod
@@ -398,7 +398,7 @@ def test_plugin_calling_sys_exit_at_import_is_broken(tmp_path):
 # -- AIS format detection ------------------------------------------------------------------------
 def test_nmea_detection_survives_one_junk_line(tmp_path):
     pytest.importorskip("pyais")
-    from harness.ais import read_ais
+    from harness.ais.readers import read_ais
 
     sentences = ["!AIVDM,1,1,,A,15M67FC000G?ufbE`FepT@3n00Sa,0*5C",
                  "!AIVDM,1,1,,B,15NG6V0P01G?cFhE`R2IU?wn28R>,0*05"]

@@ -83,7 +83,7 @@ def test_agent_names_that_would_be_paths_are_refused(tmp_path, capsys, name):
 
 
 def test_a_plugin_whose_name_cannot_be_a_folder_is_broken():
-    from harness import hookimpl
+    from harness.hookspecs import hookimpl
     from harness.registry import Registry
 
     class Bad:
@@ -163,7 +163,8 @@ def _numeric_fields():
     import typing
 
     from harness.config import config_fields, plugin_config
-    from harness.registry import KINDS, get_registry
+    from harness.kinds import KINDS
+    from harness.registry import get_registry
 
     reg = get_registry()
     out = []
@@ -194,7 +195,7 @@ def test_every_plugin_kind_has_numeric_fields_to_check():
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), float("-inf")],
                          ids=["nan", "inf", "-inf"])
 def test_no_numeric_hyper_parameter_of_any_plugin_takes_nan_or_inf(bad):
-    from harness.agent_config import resolve_config
+    from harness.agents.config import resolve_config
     from harness.config import validate_params
     from harness.registry import get_registry
 
@@ -287,15 +288,15 @@ def test_replay_capacity_is_bounded_at_load(tmp_path, capsys, agent):
 
 
 def test_replay_buffer_itself_refuses_a_capacity_beyond_the_cap():
-    from harness.replay import ReplayBuffer
+    from harness.agents.replay import ReplayBuffer
 
     with pytest.raises(ConfigError, match="10,000,000"):
         ReplayBuffer(10**12, (51, 51))
 
 
 def test_the_env_runs_the_same_checks_as_the_loader():
-    from harness.envs.multi_vessel import MultiVesselNavEnv
-    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.envs.multi.env import MultiVesselNavEnv
+    from harness.envs.nav.env import VesselNavEnv
 
     with pytest.raises(ConfigError, match="traffic_vessels must be at most"):
         MultiVesselNavEnv(map="halifax", traffic_vessels=10**9)
@@ -304,7 +305,7 @@ def test_the_env_runs_the_same_checks_as_the_loader():
 
 
 def test_a_d_max_larger_than_the_map_says_so_when_no_plan_is_found():
-    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.envs.nav.env import VesselNavEnv
     from harness.errors import MapError
 
     env = VesselNavEnv(map="halifax", d_max=9.0, plan_attempts=1, obstacles=0)
@@ -350,7 +351,7 @@ def test_synthetic_traffic_speed_is_bounded(tmp_path, capsys, speed):
 
 
 def test_synthetic_traffic_speed_is_bounded_in_the_library_too():
-    from harness.ais import synthetic_traffic
+    from harness.ais.synth import synthetic_traffic
     from harness.maps import load_map
 
     with pytest.raises(ConfigError, match="<= 100"):
@@ -631,7 +632,7 @@ def test_reset_options_must_be_a_dict(env_id, options):
 
 
 def test_multi_vessel_reset_options_must_be_a_dict():
-    from harness.envs.multi_vessel import MultiVesselNavEnv
+    from harness.envs.multi.env import MultiVesselNavEnv
 
     env = MultiVesselNavEnv(map="halifax", ego=1, traffic="none")
     with pytest.raises(ValueError, match=r"reset\(options="):
@@ -649,7 +650,7 @@ def test_repeated_values_in_a_crossed_env_list_are_refused(tmp_path, capsys, env
 def test_a_non_real_continuous_action_is_refused_not_cut(action):
     import numpy as np
 
-    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.envs.nav.env import VesselNavEnv
 
     value = {"complex-array": np.array([0.5 + 1j, 0.1]), "complex-list": [0.5j, 0.0],
              "strings": ["a", "b"]}[action]
@@ -705,10 +706,11 @@ def test_a_killed_worker_fails_only_the_cell_it_held(tmp_path):
 
 
 def test_the_readme_limits_table_states_the_caps_in_the_code():
-    from harness.ais_readers import MAX_AIS_BYTES
+    from harness.agents.replay import MAX_CAPACITY
+    from harness.ais.readers import MAX_AIS_BYTES
     from harness.cli.common import MAX_DPI
-    from harness.envs.multi_settings import MAX_EGO
-    from harness.envs.nav_settings import (
+    from harness.envs.multi.settings import MAX_EGO
+    from harness.envs.nav.settings import (
         MAX_D_MAX,
         MAX_SPEED_KN,
         MAX_STEP_PX,
@@ -717,7 +719,6 @@ def test_the_readme_limits_table_states_the_caps_in_the_code():
     )
     from harness.maps import DEFAULT_MAX_PIXELS
     from harness.names import MAX_NAME_LENGTH
-    from harness.replay import MAX_CAPACITY
     from harness.runner.engine import MAX_JOBS, MAX_THREADS
     from harness.runner.results import MAX_RESULT_BYTES, MAX_SUITE_RECORD_BYTES
     from harness_plugins.maps.shapefile import MAX_GEOJSON_BYTES

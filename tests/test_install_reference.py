@@ -9,7 +9,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from harness.runner.engine import REFERENCE_MARKER, run_suite
+from harness.runner.engine import run_suite
+from harness.runner.reference import REFERENCE_MARKER
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -16,9 +16,9 @@ import pytest
 import torch
 
 import harness  # noqa: F401
-from harness.agent import make_agent
+from harness.agents import make_agent
 from harness.envs.grid_world import GridWorldEnv
-from harness.training import evaluate, train
+from harness.training.loop import evaluate, train
 
 #: one xdist worker runs the module: its module-scoped trained agents are shared by tests
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("learning")]

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from harness.envs import multi_vessel_v0
-from harness.envs.multi_vessel import OUTCOMES, numeric_info
+from harness.envs.multi.agents import numeric_info
+from harness.envs.multi.moves import OUTCOMES
 
 SMALL = {"map": "halifax", "ego": 3, "max_cycles": 25, "traffic": "synthetic", "traffic_vessels": 5}
 
@@ -46,7 +47,7 @@ def test_torchrl_wrapper_specs_and_a_rollout_across_episode_ends():
     pytest.importorskip("torchrl", reason="TorchRL is optional: pip install 'vessel-harness[marl]'")
     from torchrl.envs.utils import check_env_specs
 
-    from harness.marl import torchrl_env
+    from harness.integrations.marl import torchrl_env
 
     env = torchrl_env(**SMALL)
     check_env_specs(env)
@@ -66,7 +67,7 @@ def test_a_torchrl_ppo_smoke_run():
     from torchrl.modules import ProbabilisticActor, ValueOperator
     from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
-    from harness.marl import torchrl_env
+    from harness.integrations.marl import torchrl_env
 
     torch.manual_seed(0)
     env = torchrl_env(map="halifax", ego=2, max_cycles=30, traffic="none")
@@ -116,7 +117,7 @@ def test_sb3_ppo_with_one_shared_policy_for_every_ego():
     pytest.importorskip("stable_baselines3", reason="SB3 is optional: pip install 'vessel-harness[marl]'")
     from stable_baselines3 import PPO
 
-    from harness.marl import sb3_vec_env
+    from harness.integrations.marl import sb3_vec_env
 
     venv = sb3_vec_env(2, seed=0, **SMALL)
     assert venv.num_envs == 2 * 3
@@ -139,7 +140,7 @@ def test_sb3_ppo_with_one_shared_policy_for_every_ego():
 
 def test_sb3_vec_env_pads_gone_vessels_and_resets_together():
     pytest.importorskip("stable_baselines3", reason="SB3 is optional: pip install 'vessel-harness[marl]'")
-    from harness.marl import sb3_vec_env
+    from harness.integrations.marl import sb3_vec_env
 
     venv = sb3_vec_env(1, seed=3, **SMALL)
     obs = venv.reset()
@@ -157,7 +158,7 @@ def test_sb3_vec_env_pads_gone_vessels_and_resets_together():
 
 def test_supersuit_black_death_bug_and_our_fix():
     ss = pytest.importorskip("supersuit", reason="SuperSuit is optional: pip install 'vessel-harness[marl]'")
-    from harness.marl import BlackDeath
+    from harness.integrations.marl import BlackDeath
 
     def run(env, steps=80):
         env.reset(seed=0)

@@ -10,10 +10,11 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from harness.ais import Tracks
+from harness.ais.tracks import Tracks
 from harness.envs import make_multi, multi_vessel_v0
-from harness.envs.multi_vessel import AgentEnv, MultiVesselNavEnv
-from harness.envs.vessel_nav import VesselNavEnv
+from harness.envs.multi.agents import AgentEnv
+from harness.envs.multi.env import MultiVesselNavEnv
+from harness.envs.nav.env import VesselNavEnv
 from harness.envs.views import GOAL, OBSTACLE, WATER
 from harness.errors import ConfigError
 
@@ -366,8 +367,8 @@ def test_render_frame(halifax, traffic):
 
 
 def test_train_and_evaluate_multi(halifax, traffic):
-    from harness.training import EvalResult, TrainResult
-    from harness.training_multi import evaluate_multi, make_agent_multi, train_multi
+    from harness.training.loop import EvalResult, TrainResult
+    from harness.training.multi import evaluate_multi, make_agent_multi, train_multi
 
     env = _env(halifax, traffic, ego=3)
     greedy = make_agent_multi("greedy", env)
@@ -420,7 +421,7 @@ def test_runner_runs_a_multi_suite(tmp_path):
 
 
 def test_suite_refuses_bad_multi_settings():
-    from harness.suite import parse_suite
+    from harness.suite.load import parse_suite
 
     base = textwrap.dedent("""\
         name: t

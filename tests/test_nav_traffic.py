@@ -10,7 +10,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import harness  # noqa: F401  (registers the envs)
-from harness.ais import Tracks
+from harness.ais.tracks import Tracks
 from harness.colregs import to_local
 from harness.envs.views import GOAL, OBSTACLE
 from harness.errors import ConfigError
@@ -193,9 +193,9 @@ def test_far_traffic_is_no_encounter(lake):
 
 
 def test_evaluate_reports_risk_and_the_leaderboard_reads_it(lake):
-    from harness.agent import make_agent
+    from harness.agents import make_agent
     from harness.runner.leaderboard import _risk
-    from harness.training import evaluate
+    from harness.training.loop import evaluate
 
     paths = [line(20 + 12 * k, 10, 0, 1, 140) for k in range(8)]
     env = make_env(lake, obstacles=0, traffic="ais", traffic_ais=tracks(lake, paths))
@@ -220,7 +220,7 @@ def test_evaluate_reports_risk_and_the_leaderboard_reads_it(lake):
     ({"time_step": -1}, "time_step"),
 ])
 def test_bad_traffic_settings_are_named(kw, match):
-    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.envs.nav.env import VesselNavEnv
 
     with pytest.raises(ConfigError, match=match):
         VesselNavEnv.check_settings(**kw)

@@ -14,7 +14,7 @@ import pytest
 
 from harness.cli import main
 from harness.cli.new_plugin import names
-from harness.registry import KINDS
+from harness.kinds import KINDS
 from harness.testing import check_plugin
 
 

@@ -12,7 +12,9 @@ import pytest
 from gymnasium import spaces
 
 import harness  # noqa: F401
-from harness.agent import EnvSpec, agent_presets, env_family, make_agent, preset_names
+from harness.agents import agent_presets, make_agent
+from harness.agents.config import env_family, preset_names
+from harness.agents.spec import EnvSpec
 from harness.augment import Transition
 from harness.cli import main
 from harness.errors import ConfigError
@@ -123,7 +125,7 @@ def test_update_ratio_sets_gradient_steps_per_call(ratio, expected):
 
 
 def test_training_counts_every_gradient_step():
-    from harness.training import EpisodeLearner
+    from harness.training.loop import EpisodeLearner
 
     a = build("dqn", action_space=spaces.Discrete(8), spec=EnvSpec("discrete"), update_ratio=2.0,
               batch_size=4, learning_starts=4, net="small")

@@ -8,10 +8,11 @@ import types
 
 import pytest
 
-from harness import hookimpl
 from harness.cli import main
 from harness.errors import ConfigError, HarnessError, PluginConflictError, PluginNotFoundError
-from harness.registry import KINDS, Registry, get_registry, reset_registry
+from harness.hookspecs import hookimpl
+from harness.kinds import KINDS
+from harness.registry import Registry, get_registry, reset_registry
 
 
 class FakeDist:
@@ -204,7 +205,7 @@ def test_get_registry_is_cached():
 
 def test_a_scenario_set_named_like_a_map_is_refused_by_suites(monkeypatch, tmp_path):
     from harness.scenarios import ScenarioSet
-    from harness.suite import load_suite
+    from harness.suite.load import load_suite
 
     cls = type("Halifax", (ScenarioSet,), {"__doc__": "Scenarios named like a map.",
                                           "name": "halifax", "build": lambda self: []})

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from harness.agents.replay import DEFAULT_CAPACITY, ReplayBuffer
 from harness.augment import SampleBatch, Transition
 from harness.errors import ConfigError
-from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
 
 
 def _t(i: int, shape=(1, 5, 5), action=None) -> Transition:
@@ -95,7 +95,7 @@ def test_full_size_buffer_memory_is_under_550_mb():
 
 
 def test_n_step_returns_within_streams():
-    from harness.replay import n_step_transitions
+    from harness.agents.replay import n_step_transitions
 
     def step(i, term=False, **info):
         return Transition(np.full((1, 2, 2), i, np.uint8), i % 4, float(i + 1),

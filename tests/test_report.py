@@ -109,8 +109,8 @@ def test_evaluate_records_at_most_record_plans() -> None:
     import gymnasium
 
     import harness  # noqa: F401
-    from harness.agent import make_agent
-    from harness.training import evaluate
+    from harness.agents import make_agent
+    from harness.training.loop import evaluate
 
     env = gymnasium.make("harness/GridWorld-v0", map="toy-horizontal")
     agent = make_agent("random", env, seed=0)

@@ -9,7 +9,7 @@ import torch
 from gymnasium import spaces
 
 import harness  # noqa: F401
-from harness.agent import EnvSpec
+from harness.agents.spec import EnvSpec
 from harness.augment import Transition, transform_obs, vector_matrix
 from harness.errors import ConfigError
 from harness.registry import get_registry

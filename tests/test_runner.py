@@ -115,7 +115,7 @@ def crashing_agent(monkeypatch):
     import types
 
     import harness.registry as registry_mod
-    from harness import hookimpl
+    from harness.hookspecs import hookimpl
     from harness.registry import Registry
 
     base = registry_mod.get_registry().get("agent", "random")

@@ -11,11 +11,12 @@ import pytest
 
 import harness  # noqa: F401  (registers the envs)
 from harness.colregs import cpa, to_local
-from harness.envs.scenario_env import ScenarioEnv
+from harness.dynamics import KNOT
+from harness.envs.nav.scenarios import ScenarioEnv
 from harness.errors import ConfigError, HarnessError
 from harness.registry import get_registry
-from harness.scenarios import KNOT, Scenario, TargetShip, load_scenarios, target_tracks
-from harness.testing import check_scenario
+from harness.scenarios import Scenario, TargetShip, load_scenarios, target_tracks
+from harness.testing.scenarios import check_scenario
 from harness_plugins.scenarios.imazu import IMAZU_CASES
 
 REG = get_registry()
@@ -24,7 +25,8 @@ REG = get_registry()
 @pytest.fixture(scope="module")
 def synth_ais(tmp_path_factory):
     """Synthetic AIS traffic on Halifax (written by `harness ais synth`'s code)."""
-    from harness.ais import synthetic_traffic, write_ais_csv
+    from harness.ais.readers import write_ais_csv
+    from harness.ais.synth import synthetic_traffic
     from harness.maps import load_map
 
     path = tmp_path_factory.mktemp("ais") / "synth.csv"
@@ -101,8 +103,8 @@ def test_imazu_bad_parameters_are_named(params, match):
 
 # -- the scenario env ---------------------------------------------------------------------------
 def test_scenario_env_runs_each_scenario_once_with_its_traffic():
-    from harness.agent import make_agent
-    from harness.training import evaluate
+    from harness.agents import make_agent
+    from harness.training.loop import evaluate
 
     scenarios = load_scenarios("imazu", cases=[1, 2, 3])
     env = ScenarioEnv(scenarios, {"action_type": "discrete", "frames": 2})
@@ -259,7 +261,7 @@ def test_a_suite_tests_on_a_scenario_set_and_writes_per_scenario_outcomes(tmp_pa
     (("cases: [1, 2]", "cases: [99]"), "cases must be numbers 1-22"),
 ])
 def test_bad_scenario_suites_are_refused_at_load(tmp_path, change, match):
-    from harness.suite import load_suite
+    from harness.suite.load import load_suite
 
     with pytest.raises(HarnessError, match=match):
         load_suite(_write_suite(tmp_path, SUITE.replace(*change)))
@@ -268,7 +270,8 @@ def test_bad_scenario_suites_are_refused_at_load(tmp_path, change, match):
 def test_example_scenario_suite_loads():
     from pathlib import Path
 
-    from harness.suite import expand, load_suite
+    from harness.suite.cells import expand
+    from harness.suite.load import load_suite
 
     root = Path(__file__).resolve().parents[1]
     for name in ("imazu.yaml", "imazu-small.yaml"):
@@ -278,7 +281,7 @@ def test_example_scenario_suite_loads():
 
 
 def test_a_view_too_small_for_the_targets_is_refused_at_load(tmp_path):
-    from harness.suite import load_suite
+    from harness.suite.load import load_suite
 
     text = SUITE.replace("frames: 2, ", "frames: 2, view_size: 21, goal_box: 10, ")
     with pytest.raises(HarnessError, match=r"imazu-01.*a target moves up to 5\.0 px per step.*view_size >= 23"):
@@ -289,8 +292,8 @@ def test_imazu_placed_in_bedford_basin_runs_on_the_halifax_map():
     scenarios = load_scenarios("imazu", map="halifax", center=[-63.64, 44.69])
     assert len(scenarios) == 22 and {s.map for s in scenarios} == {"halifax"}
     env = ScenarioEnv(scenarios[:2], {"action_type": "discrete", "frames": 2})
-    from harness.agent import make_agent
-    from harness.training import evaluate
+    from harness.agents import make_agent
+    from harness.training.loop import evaluate
 
     ev = evaluate(make_agent("greedy", env), env, plans=2, seed=0)
     assert ev.plan_outcomes == {"hit_vessel": 2}  # land is no obstacle there; the targets are

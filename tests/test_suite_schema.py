@@ -7,7 +7,8 @@ import textwrap
 import pytest
 
 from harness.errors import ConfigError
-from harness.suite import env_settings, expand, parse_suite
+from harness.suite.cells import env_settings, expand
+from harness.suite.load import parse_suite
 
 GOOD = textwrap.dedent("""\
     name: demo
@@ -149,7 +150,7 @@ SUITES = sorted(p for p in (__import__("pathlib").Path(__file__).resolve().paren
 
 @pytest.mark.parametrize("path", SUITES, ids=[p.name for p in SUITES])
 def test_shipped_suites_are_valid(path):
-    from harness.suite import load_suite
+    from harness.suite.load import load_suite
 
     suite, _ = load_suite(path)
     assert expand(suite)

@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 import torch
 
-from harness.agent import make_agent
+from harness.agents import make_agent
 from harness.envs.grid_world import GridWorldEnv
 from harness.errors import ConfigError
 from harness.runner.engine import prepare_suite, run_suite
-from harness.testing_base import make_check_env
-from harness.training import train
-from harness.training_vec import act_batch, train_vectorised
+from harness.testing.base import make_check_env
+from harness.training.loop import train
+from harness.training.vec import act_batch, train_vectorised
 
 
 def _weights(agent) -> list[torch.Tensor]:

@@ -85,8 +85,9 @@ def _geomap(args: argparse.Namespace) -> Any:
 
 
 def synth(args: argparse.Namespace) -> int:
-    from harness.ais import synthetic_traffic, write_ais_csv
-    from harness.envs.nav_settings import MAX_SPEED_KN
+    from harness.ais.readers import write_ais_csv
+    from harness.ais.synth import synthetic_traffic
+    from harness.envs.nav.settings import MAX_SPEED_KN
 
     try:
         lo, hi = (float(v) for v in str(args.speed).split(","))
@@ -109,7 +110,8 @@ def synth(args: argparse.Namespace) -> int:
 
 
 def _load(args: argparse.Namespace) -> tuple[Any, Any, Any]:
-    from harness.ais import clean_ais, read_ais, resample_tracks
+    from harness.ais.readers import read_ais
+    from harness.ais.tracks import clean_ais, resample_tracks
 
     geomap = _geomap(args)
     raw = read_ais(args.file, format=args.format)

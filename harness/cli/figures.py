@@ -46,7 +46,7 @@ def _towards_goal(directions: np.ndarray, position: Any, goal: Any) -> int:
 
 def write_vessel_frame(out: str, *, seed: int = 172, steps: int = 1, **env_kwargs: Any) -> str:
     """Run a short greedy episode on VesselNav-v0 and save one frame as PNG."""
-    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.envs.nav.env import VesselNavEnv
 
     kwargs = {"map": "halifax", "obstacles": 30, "render_mode": "rgb_array", **env_kwargs}
     env = VesselNavEnv(**kwargs)
@@ -65,7 +65,7 @@ def write_multi_frame(out: str, *, seed: int = 4, steps: int = 60, min_seen: int
     """Greedy egos among synthetic traffic on Halifax: save the first frame after
     ``min_steps`` steps (within ``steps``, else the last) in which at least ``min_seen`` live
     agents have another vessel in their local view, as PNG (the README figure)."""
-    from harness.envs.multi_vessel import MultiVesselNavEnv
+    from harness.envs.multi.env import MultiVesselNavEnv
     from harness.envs.views import OBSTACLE
 
     kwargs = {"map": "halifax", "ego": 4, "traffic": "synthetic", "traffic_vessels": 40,

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from harness.registry import KINDS, get_registry
+from harness.kinds import KINDS
+from harness.registry import get_registry
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -30,7 +31,8 @@ def _caps_text(caps: dict) -> str:
 
 
 def _hyperparameters(reg, name: str, as_json: bool) -> int:
-    from harness.agent import FAMILIES, agent_hyperparameters, agent_presets
+    from harness.agents import agent_hyperparameters, agent_presets
+    from harness.agents.config import FAMILIES
 
     cls = reg.get("agent", name)
     hps = agent_hyperparameters(cls)
@@ -82,8 +84,8 @@ def _param_rows(reg, name: str, kind: str | None) -> list[tuple[str, list[dict]]
 
         return [("env", config_params(GridSettings))]
     if name in (NAV_ENV, f"harness/{NAV_ENV}") and kind in (None, "env"):
-        from harness.envs.nav_settings import documented_params
-        from harness.envs.vessel_nav import VesselNavEnv
+        from harness.envs.nav.env import VesselNavEnv
+        from harness.envs.nav.settings import documented_params
 
         return [("env", documented_params(VesselNavEnv))]
     kinds = [kind] if kind else [k for k in KINDS if name in reg.names(k)]

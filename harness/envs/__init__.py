@@ -12,13 +12,13 @@ from typing import Any
 
 #: Gymnasium id -> entry point
 ENV_IDS: dict[str, str] = {
-    "harness/VesselNav-v0": "harness.envs.vessel_nav:VesselNavEnv",
+    "harness/VesselNav-v0": "harness.envs.nav.env:VesselNavEnv",
     "harness/GridWorld-v0": "harness.envs.grid_world:GridWorldEnv",
 }
 
 #: PettingZoo (ParallelEnv) id -> entry point, for :func:`make_multi`
 MULTI_ENV_IDS: dict[str, str] = {
-    "harness/MultiVesselNav-v0": "harness.envs.multi_vessel:MultiVesselNavEnv",
+    "harness/MultiVesselNav-v0": "harness.envs.multi.env:MultiVesselNavEnv",
 }
 
 __all__ = ["ENV_IDS", "MULTI_ENV_IDS", "register_envs", "make_multi", "VesselNavEnv",
@@ -51,7 +51,7 @@ def register_envs() -> None:
 
 def __getattr__(name: str) -> Any:
     if name == "VesselNavEnv":
-        from harness.envs.vessel_nav import VesselNavEnv
+        from harness.envs.nav.env import VesselNavEnv
 
         return VesselNavEnv
     if name == "GridWorldEnv":
@@ -59,7 +59,7 @@ def __getattr__(name: str) -> Any:
 
         return GridWorldEnv
     if name == "MultiVesselNavEnv":
-        from harness.envs.multi_vessel import MultiVesselNavEnv
+        from harness.envs.multi.env import MultiVesselNavEnv
 
         return MultiVesselNavEnv
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

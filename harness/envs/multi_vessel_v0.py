@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from harness.envs.multi_vessel import MultiVesselNavEnv
+from harness.envs.multi.env import MultiVesselNavEnv
 
 
 def parallel_env(**kwargs: Any) -> MultiVesselNavEnv:

@@ -18,7 +18,9 @@ from typing import Any
 import numpy as np
 
 from harness.cache import atomic_write_text
-from harness.suite import Cell, PluginRef, cell_action_type
+from harness.suite.cells import Cell
+from harness.suite.checks import cell_action_type
+from harness.suite.schema import PluginRef
 
 Progress = Callable[[dict[str, Any]], None] | None
 
@@ -52,7 +54,7 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
                simplifier=cell.planners.simplifier,
                simplifier_params=cell.planners.simplifier_params, action_type=action_type)
     if is_scenario_set(map_ref.name):  # a scenario set: one plan per scenario
-        from harness.envs.scenario_env import ScenarioEnv
+        from harness.envs.nav.scenarios import ScenarioEnv
         from harness.scenarios import load_scenarios
 
         return ScenarioEnv(load_scenarios(map_ref.name, **map_ref.params),
@@ -60,8 +62,8 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
     env_kind = get_registry().info("map", map_ref.name).capabilities["env_kind"]
     parts = map_components(map_ref.name, map_ref.params)
     if parts is not None:  # a mix: one env per map, plans handed out in turn
-        from harness.envs.mixed import MixedMapEnv
-        from harness.suite import MapRef
+        from harness.envs.nav.mixed import MixedMapEnv
+        from harness.suite.schema import MapRef
 
         envs = [make_env(cell, MapRef(name=n, params=p), action_type, **overrides) for n, p in parts]
         return MixedMapEnv(envs, [n for n, _ in parts])
@@ -81,7 +83,8 @@ def kept_agent_env(cell: Cell, map_ref: PluginRef, cell_dir: str | Path, **overr
     kept: ``best.pt`` of ``cell_dir`` loaded for a learning agent. Raises FileNotFoundError,
     naming the checkpoint, where it is missing (checkpoints are not committed with reference
     results); the env is closed then."""
-    from harness.agent import load_checkpoint, make_agent
+    from harness.agents import make_agent
+    from harness.agents.base import load_checkpoint
     from harness.registry import get_registry
 
     info = get_registry().info("agent", cell.agent.name)
@@ -104,7 +107,7 @@ def _nav_only_params() -> set[str]:
     import inspect
 
     from harness.envs.grid_world import GridWorldEnv
-    from harness.envs.vessel_nav import VesselNavEnv
+    from harness.envs.nav.env import VesselNavEnv
 
     nav = set(inspect.signature(VesselNavEnv.__init__).parameters)
     grid = set(inspect.signature(GridWorldEnv.__init__).parameters)
@@ -203,17 +206,17 @@ def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
 def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[str, Any]:
     import torch
 
-    from harness.agent import make_agent
+    from harness.agents import make_agent
     from harness.augment import make_augmentation
     from harness.registry import get_registry
-    from harness.training import RECORD_PLANS, evaluate, train
+    from harness.training.loop import RECORD_PLANS, evaluate, train
 
     reg = get_registry()
     agent_types = set(reg.info("agent", cell.agent.name).capabilities["action_types"])
     action_type = cell_action_type(cell, agent_types)
     if is_multi(cell):  # one shared network for every vessel of the multi-vessel env
-        from harness.training_multi import evaluate_multi as evaluate
-        from harness.training_multi import train_multi as train
+        from harness.training.multi import evaluate_multi as evaluate
+        from harness.training.multi import train_multi as train
 
         build_env = make_multi_env
     else:
@@ -243,7 +246,7 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
 
     envs = [env] + [build_env(cell, cell.train_map, action_type) for _ in range(spec.n_envs - 1)]
     if spec.n_envs > 1:  # vectorised acting: n_envs training envs, one batched forward pass
-        from harness.training_vec import train_vectorised
+        from harness.training.vec import train_vectorised
 
         def train_batch(**kw: Any) -> Any:
             return train_vectorised(agent, envs, **kw)
@@ -330,8 +333,8 @@ def plan_records_json(records: list[Any]) -> dict[str, Any]:
            "steps": [int(r.steps) for r in records],
            "planned": [_num(r.planned) for r in records], "sailed": [_num(r.sailed) for r in records]}
     if records and all(getattr(r, "risk", None) is not None for r in records):
-        # with moving traffic: the per-plan collision-risk metrics (harness.envs.nav_traffic)
-        from harness.envs.nav_traffic import RISK_KEYS
+        # with moving traffic: the per-plan collision-risk metrics (harness.envs.nav.traffic)
+        from harness.envs.nav.traffic import RISK_KEYS
 
         out["min_distance_m"] = [_num(r.risk["min_distance_m"]) for r in records]
         for key in RISK_KEYS[1:]:  # the counts and flags after the distance
@@ -341,7 +344,7 @@ def plan_records_json(records: list[Any]) -> dict[str, Any]:
 
 def scenario_outcomes(scenarios: list[Any], records: list[Any]) -> list[dict[str, Any]]:
     """Per scenario (in order): what it is, its outcome and its collision-risk metrics."""
-    from harness.envs.nav_traffic import RISK_KEYS
+    from harness.envs.nav.traffic import RISK_KEYS
 
     out = []
     for sc, rec in zip(scenarios, records):

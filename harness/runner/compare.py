@@ -234,7 +234,7 @@ class Claim:
 
 def load_claims(path: str | Path) -> list[Claim]:
     from harness.files import read_bounded
-    from harness.suite import MAX_SUITE_BYTES
+    from harness.suite.load import MAX_SUITE_BYTES
 
     path = Path(path)
     raw = read_bounded(path, MAX_SUITE_BYTES, "claims file")  # not a FIFO, not /dev/zero

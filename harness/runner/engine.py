@@ -21,7 +21,9 @@ from harness.cache import atomic_write_text
 from harness.errors import ConfigError, HarnessError
 from harness.runner.reference import REFERENCE_MARKER, refuse_reference  # noqa: F401 (re-exported)
 from harness.runner.results import MAX_SUITE_RECORD_BYTES, read_result
-from harness.suite import Cell, EvaluateSpec, Suite, TrainSpec, expand, load_suite
+from harness.suite.cells import Cell, expand
+from harness.suite.load import load_suite
+from harness.suite.schema import EvaluateSpec, Suite, TrainSpec
 
 LOCK_NAME = ".harness.lock"
 #: where ``--resume`` moves finished cells whose agent now resolves to other hyper-parameters
@@ -80,7 +82,7 @@ def changed_hyperparameters(res: dict[str, Any], cell: Cell) -> str | None:
     run at its ``Config`` default, as budgets do."""
     import dataclasses
 
-    from harness.agent_config import resolve_config
+    from harness.agents.config import resolve_config
     from harness.registry import get_registry
 
     hp = res.get("hyperparameters")
@@ -306,7 +308,7 @@ def _run_local(cells: list[Cell], out_dir: Path, jobs: int,
 
 def _ray_cell(cell: Cell, out_dir: str, threads: int) -> dict[str, Any]:
     """A cell in a Ray worker, at the run's torch thread count."""
-    from harness.agent import configure_torch
+    from harness.agents.torch_settings import configure_torch
     from harness.runner.cell import run_cell
 
     configure_torch(num_threads=threads)
@@ -394,7 +396,7 @@ def scale_suite(suite: Suite, scale: float) -> Suite:
     agents' own ``train`` budgets included."""
     import math
 
-    from harness.suite import MAX_BATCHES, MAX_PLANS
+    from harness.suite.schema import MAX_BATCHES, MAX_PLANS
 
     if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= MAX_SCALE):
         raise ConfigError(f"--scale must be a finite number in (0, {MAX_SCALE:g}], got {scale!r}")
@@ -417,7 +419,7 @@ def parse_seeds(text: str) -> list[int]:
     """``--seeds`` syntax: comma-separated seeds and inclusive ranges, e.g. ``0-4`` or
     ``0,2,7-9``. The count is checked against the cell limit before any range is expanded
     (``0-1000000`` is one line, not a minute of work), and repeats are found in linear time."""
-    from harness.suite import max_cells
+    from harness.suite.cells import max_cells
 
     ranges: list[tuple[int, int]] = []
     for part in text.split(","):
@@ -453,7 +455,7 @@ def prepare_suite(path: str | Path, scale: float | None = None,
             raise ConfigError("--seeds needs at least one seed, e.g. --seeds 0-4")
         suite = suite.model_copy(update={"seeds": list(seeds)})
         text += f"\n# --seeds {','.join(map(str, seeds))}\n"
-        from harness.suite import count_cells, max_cells
+        from harness.suite.cells import count_cells, max_cells
 
         if count_cells(suite) > max_cells():  # counted before any cell is built
             raise ConfigError(f"--seeds makes the suite {count_cells(suite):,} cells, more than "
@@ -463,7 +465,7 @@ def prepare_suite(path: str | Path, scale: float | None = None,
         suite = scale_suite(suite, scale)
         text += f"\n# --scale {scale}\n"
     cells = expand(suite)
-    from harness.suite import max_total_plans, total_plans
+    from harness.suite.cells import max_total_plans, total_plans
 
     if total_plans(cells) > max_total_plans():
         raise ConfigError(f"--scale {scale} makes {total_plans(cells):,} plans in all, more than "
@@ -475,7 +477,7 @@ def stored_suite_cells(text: str) -> list[Cell]:
     """The cells a run's stored suite text (``suite.json``'s ``suite``) expands to, with the
     ``--seeds`` / ``--scale`` it ran under (:func:`prepare_suite` appends them as comment
     lines): what a finished run holds."""
-    from harness.suite import parse_suite
+    from harness.suite.load import parse_suite
 
     suite = parse_suite(text, "suite.json")
     for line in text.splitlines():

@@ -35,7 +35,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from harness.suite import Cell, cell_action_type
+from harness.suite.cells import Cell
+from harness.suite.checks import cell_action_type
 
 #: learner steps per plan as a multiple of greedy's, per env kind: (low, central, high)
 LEARNER_STEPS = {"nav": (0.4, 1.2, 3.0), "grid": (3.0, 5.0, 8.0)}
@@ -139,12 +140,12 @@ def _time_updates(agent: Any, most: int, seconds: float = CALIBRATION_UPDATE_S) 
 def calibrate(cells: Sequence[Cell], progress: Callable[[str], None] | None = None,
               steps: int = CALIBRATION_STEPS) -> list[CellEstimate]:
     """Measure every distinct cell configuration once (see the module docstring)."""
-    from harness.agent import make_agent
+    from harness.agents import make_agent
     from harness.augment import make_augmentation
     from harness.registry import get_registry
     from harness.runner.cell import is_multi, make_env, make_multi_env
-    from harness.training import evaluate, learns_from_experience, train
-    from harness.training_multi import evaluate_multi, train_multi
+    from harness.training.loop import evaluate, learns_from_experience, train
+    from harness.training.multi import evaluate_multi, train_multi
 
     reg = get_registry()
     envs: dict[str, tuple[Any, float, float, float]] = {}

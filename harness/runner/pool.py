@@ -63,7 +63,7 @@ def _init_worker(threads: int, environ: dict[str, str], events: Any = None,
         # held (the other workers would then block at exit and the pool would never close)
         events.cancel_join_thread()
     os.environ.update(environ)
-    from harness.agent import configure_torch
+    from harness.agents.torch_settings import configure_torch
 
     # a dedicated training process: flush denormals process-wide *before* torch starts its
     # intra-op threads, so they inherit it (docs/agents.md, "Measured")

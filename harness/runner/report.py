@@ -313,7 +313,8 @@ def failure_map_panels(results: list[dict[str, Any]]) -> tuple[list[tuple[str, b
 def _suite_cells(suite_text: str) -> dict[str, Any]:
     """The suite's cells by directory name (the budgets of a ``--scale`` run re-applied)."""
     from harness.runner.engine import scale_suite
-    from harness.suite import expand, parse_suite
+    from harness.suite.cells import expand
+    from harness.suite.load import parse_suite
 
     suite = parse_suite(suite_text, "suite.json")
     m = re.search(r"^# --scale ([0-9.eE+-]+)\s*$", suite_text, flags=re.M)

@@ -1,6 +1,6 @@
 """Built-in agents plugins (import name `harness_plugins.agents`)."""
 
-from harness import hookimpl
+from harness.hookspecs import hookimpl
 
 
 @hookimpl

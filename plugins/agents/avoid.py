@@ -38,7 +38,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from harness.agent import EnvSpec, check_range, hp
+from harness.agents import EnvSpec, check_range, hp
 from harness.errors import ConfigError
 
 from .greedy import Greedy, GreedyConfig

@@ -25,7 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from harness.agent import HyperparameterTable, hp
+from harness.agents import HyperparameterTable, hp
 from harness_plugins.agents.td3 import ACTOR_CRITIC_FIXES, NAV_ACTOR_CRITIC, TD3, OUNoise, TD3Config
 
 __all__ = ["DDPG", "DDPGConfig", "HYPERPARAMETERS", "OUNoise"]

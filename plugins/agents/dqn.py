@@ -1,6 +1,6 @@
 """``dqn`` — VNPLV: deep Q-learning on the local view (Etemad et al. 2020; the paper's baseline).
 
-Defaults follow the original code: the paper CNN (``harness.nets``), target network copied
+Defaults follow the original code: the paper CNN (``harness.agents.nets``), target network copied
 every 200 updates, minibatch 32, gamma 0.95, RMSprop lr 0.00025 rho 0.95, L2 0.001 on the
 dense kernels, replay 100,000, epsilon 1.0 -> 0.1 over the first half of the training plans.
 Double DQN (van Hasselt et al. 2016) and a dueling head (Wang et al. 2016) are options.
@@ -19,7 +19,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from harness.agent import (
+from harness.agents import (
     PRECISIONS,
     AgentConfig,
     BaseAgent,
@@ -40,8 +40,8 @@ from harness.agent import (
     view_centre,
     view_planes,
 )
-from harness.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
-from harness.replay import DEFAULT_CAPACITY, MAX_CAPACITY, ReplayBuffer, n_step_transitions
+from harness.agents.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
+from harness.agents.replay import DEFAULT_CAPACITY, MAX_CAPACITY, ReplayBuffer, n_step_transitions
 
 #: preset -> map family -> values over DQNConfig's defaults (the paper's). Reviewed table:
 #: change it only with a measurement over seeds (docs/agents.md, "Defaults per map family").

@@ -17,7 +17,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from harness.agent import AgentConfig, BaseAgent, EnvSpec, check_range, hp
+from harness.agents import AgentConfig, BaseAgent, EnvSpec, check_range, hp
 from harness.errors import ConfigError
 
 
@@ -48,7 +48,7 @@ class Greedy(BaseAgent):
             dirs = self.env_spec.action_directions
             if dirs is None:
                 raise ConfigError("agent 'greedy' needs the action directions of a discrete "
-                                  "environment; build it with harness.agent.make_agent(name, env)")
+                                  "environment; build it with harness.agents.make_agent(name, env)")
             dirs = np.asarray(dirs, dtype=float)
             norms = np.linalg.norm(dirs, axis=1, keepdims=True)
             self.unit_dirs = np.divide(dirs, norms, out=np.zeros_like(dirs), where=norms > 0)

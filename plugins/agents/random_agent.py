@@ -6,7 +6,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from harness.agent import BaseAgent
+from harness.agents import BaseAgent
 
 
 class RandomAgent(BaseAgent):

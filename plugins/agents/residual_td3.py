@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from harness.agent import HyperparameterTable, hp
+from harness.agents import HyperparameterTable, hp
 from harness_plugins.agents.td3 import HYPERPARAMETERS, TD3, TD3Config
 
 __all__ = ["HYPERPARAMETERS", "ResidualTD3", "ResidualTD3Config"]

@@ -1,7 +1,7 @@
 """``td3`` — Twin Delayed DDPG (Fujimoto et al. 2018) on the local view, and the code of ``ddpg``.
 
 Networks: the paper CNN actor -> tanh actions in [-1, 1]; critics join the action to the
-flattened conv features before their dense layers (``harness.nets``). One update:
+flattened conv features before their dense layers (``harness.agents.nets``). One update:
 
 1. **critics** — regress Q(s, a) on r + gamma * (1 - terminated) * min_i Q'_i(s', a'), where
    a' = pi'(s') plus clipped Gaussian noise (target-policy smoothing, ``target_noise``);
@@ -35,7 +35,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from harness.agent import (
+from harness.agents import (
     PRECISIONS,
     AgentConfig,
     BaseAgent,
@@ -54,9 +54,17 @@ from harness.agent import (
     to_device,
     view_centre,
 )
+from harness.agents.nets import (
+    NET_CHOICES,
+    Actor,
+    Critic,
+    adam,
+    hard_update,
+    param_groups,
+    soft_update,
+)
+from harness.agents.replay import DEFAULT_CAPACITY, MAX_CAPACITY, ReplayBuffer
 from harness.errors import ConfigError
-from harness.nets import NET_CHOICES, Actor, Critic, adam, hard_update, param_groups, soft_update
-from harness.replay import DEFAULT_CAPACITY, MAX_CAPACITY, ReplayBuffer
 
 #: the fixes of issue #12 (docs/agents.md, "Learning with the defaults"): no L2 on either
 #: network and 32 uniform-random warm-up steps (together, in the review, td3 on Halifax went

@@ -1,6 +1,6 @@
 """Built-in augmentations plugins (import name `harness_plugins.augmentations`)."""
 
-from harness import hookimpl
+from harness.hookspecs import hookimpl
 
 
 @hookimpl

@@ -4,7 +4,7 @@ autopilot) and ``nomoto-rudder`` (the same model, actions are rudder commands)."
 
 from __future__ import annotations
 
-from harness import hookimpl
+from harness.hookspecs import hookimpl
 
 
 @hookimpl

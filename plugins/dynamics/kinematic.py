@@ -15,7 +15,7 @@ import numpy as np
 
 from harness.config import PluginConfig, configure
 from harness.dynamics import Dynamics
-from harness.envs.nav_settings import ACTION_DIRECTIONS
+from harness.envs.nav.settings import ACTION_DIRECTIONS
 
 
 @dataclass

@@ -56,7 +56,7 @@ from gymnasium import spaces
 
 from harness.config import PluginConfig, check_range, configure, hp
 from harness.dynamics import KNOT, METRES_PER_DEG, Dynamics
-from harness.envs.nav_settings import ACTION_DIRECTIONS
+from harness.envs.nav.settings import ACTION_DIRECTIONS
 from harness.errors import ConfigError
 
 #: K (1/s), T (s), rudder_max (deg), rudder_rate (deg/s), autopilot natural frequency (rad/s)

@@ -7,7 +7,7 @@ GeoJSON land polygons), ``image`` (PNG / ``.npy`` land mask), ``open-water`` (a 
 ``toy-horizontal`` / ``toy-vertical`` / ``toy-diagonal``. See docs/maps.md.
 """
 
-from harness import hookimpl
+from harness.hookspecs import hookimpl
 
 
 @hookimpl

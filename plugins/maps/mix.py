@@ -2,7 +2,7 @@
 
 ``{name: mix, label: three-harbours, params: {maps: [boston, rotterdam, sydney]}}`` in a
 suite's ``train_maps`` trains one agent on all three (plan ``i`` on map ``i mod 3``,
-:class:`harness.envs.mixed.MixedMapEnv`); as a test map it pools their plans. Entries are
+:class:`harness.envs.nav.mixed.MixedMapEnv`); as a test map it pools their plans. Entries are
 map names or ``{name, params}`` mappings of real (``nav``) maps. A mix has no raster of its
 own: :meth:`MixMap.components` names its maps and the runner builds one environment each.
 """

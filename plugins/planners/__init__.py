@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from harness import hookimpl
+from harness.hookspecs import hookimpl
 
 
 @hookimpl

@@ -4,7 +4,7 @@ AIS file). See docs/environments.md, "Scenarios"."""
 
 from __future__ import annotations
 
-from harness import hookimpl
+from harness.hookspecs import hookimpl
 
 
 @hookimpl

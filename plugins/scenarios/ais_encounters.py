@@ -26,8 +26,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from harness.config import PluginConfig, check_range, configure, hp
+from harness.dynamics import KNOT
 from harness.errors import ConfigError
-from harness.scenarios import KNOT, MAX_TARGETS, Scenario, ScenarioSet, TargetShip
+from harness.scenarios import MAX_TARGETS, Scenario, ScenarioSet, TargetShip
 
 
 @dataclass

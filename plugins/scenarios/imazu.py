@@ -26,9 +26,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from harness.config import PluginConfig, check_range, configure, hp
-from harness.dynamics import METRES_PER_DEG
+from harness.dynamics import KNOT, METRES_PER_DEG
 from harness.errors import ConfigError
-from harness.scenarios import KNOT, Scenario, ScenarioSet, TargetShip, offset_lonlat
+from harness.scenarios import Scenario, ScenarioSet, TargetShip, offset_lonlat
 
 #: case -> target courses (degrees clockwise from north, the own ship sailing 000); a course
 #: of 000 is a target being overtaken (sailing at ``overtaken_speed``)

@@ -21,11 +21,12 @@ import torch
 from _bench import seconds, sized
 from gymnasium import spaces
 
-from harness.agent import EnvSpec, cpu_has_fast_bf16
+from harness.agents.nets import count_flops
+from harness.agents.replay import DEFAULT_CAPACITY, ReplayBuffer
+from harness.agents.spec import EnvSpec
+from harness.agents.torch_settings import cpu_has_fast_bf16
 from harness.augment import Transition
-from harness.nets import count_flops
 from harness.registry import get_registry
-from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
 
 THREADS = int(os.environ.get("HARNESS_BENCH_THREADS", "2"))
 OBS = spaces.Box(0, 255, (1, 51, 51), np.uint8)
@@ -96,7 +97,7 @@ def report(benchmark, label: str, flops_per_call: float | None = None, dtype: st
 
 
 def paper_forward_flops() -> int:
-    from harness.nets import QNetwork
+    from harness.agents.nets import QNetwork
 
     return count_flops(QNetwork((1, 51, 51), 8, "paper"), torch.zeros(1, 1, 51, 51, dtype=torch.uint8))
 
@@ -150,8 +151,8 @@ def halifax_env():
 
 
 def test_bench_training_loop(benchmark, halifax_env):
-    from harness.agent import make_agent
-    from harness.training import train
+    from harness.agents import make_agent
+    from harness.training.loop import train
 
     agent = make_agent("dqn", halifax_env, seed=0)
     plans = sized(benchmark, 5, 1)
@@ -175,8 +176,8 @@ def test_bench_training_loop(benchmark, halifax_env):
 
 def test_bench_env_steps_without_updates(benchmark, halifax_env):
     """The loop with updates_per_step=0: the ceiling the environment and acting set."""
-    from harness.agent import make_agent
-    from harness.training import train
+    from harness.agents import make_agent
+    from harness.training.loop import train
 
     agent = make_agent("dqn", halifax_env, seed=0)
     results = []

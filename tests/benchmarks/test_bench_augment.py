@@ -18,9 +18,9 @@ import pytest
 from _bench import record_rate, sized
 
 import harness  # noqa: F401  (registers the envs)
-from harness.agent import make_agent
+from harness.agents import make_agent
+from harness.agents.replay import DEFAULT_CAPACITY, ReplayBuffer
 from harness.augment import Transition, make_augmentation
-from harness.replay import DEFAULT_CAPACITY, ReplayBuffer
 
 
 def _record(action_type: str):
@@ -123,7 +123,7 @@ def test_bench_dqn_update_steady_state(benchmark):
     """
     import torch
 
-    from harness.training import train
+    from harness.training.loop import train
 
     env = gymnasium.make("harness/GridWorld-v0")
     agent = make_agent("dqn", env, seed=0)

@@ -16,8 +16,8 @@ from _bench import record_rate, sized
 import harness  # noqa: F401  (registers the envs)
 from harness.envs import views
 from harness.envs.grid_world import GridWorldEnv
-from harness.envs.nav_settings import MAX_STEPS
-from harness.envs.vessel_nav import VesselNavEnv
+from harness.envs.nav.env import VesselNavEnv
+from harness.envs.nav.settings import MAX_STEPS
 
 STEPS = 20_000  # timed; 300 when the body runs as a test (_bench.sized)
 N_VIEWS = 4096

@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 from _bench import record_rate, sized
 
-from harness.envs.multi_vessel import MultiVesselNavEnv
-from harness.envs.nav_settings import MAX_STEPS
+from harness.envs.multi.env import MultiVesselNavEnv
+from harness.envs.nav.settings import MAX_STEPS
 
 STEPS = 500  # timed; 20 when the body runs as a test
 

@@ -6,7 +6,7 @@ import importlib.metadata
 
 import numpy as np
 import pytest
-from harness.agent import EnvSpec
+from harness.agents import EnvSpec
 from harness.augment import Transition
 from harness.maps import GeoMap
 from harness.planning import path_in_water

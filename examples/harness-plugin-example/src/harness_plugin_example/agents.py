@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from harness.agent import AgentConfig, BaseAgent, EnvSpec, check_range, hp
+from harness.agents import AgentConfig, BaseAgent, EnvSpec, check_range, hp
 from harness.errors import ConfigError
 
 LAND, OBSTACLE = 128, 77
@@ -61,8 +61,8 @@ class WallFollower(BaseAgent):
                 if self.n_actions != 8:
                     raise ConfigError("agent 'wall-follower' needs the action directions of a "
                                       f"{self.n_actions}-action environment; build it with "
-                                      "harness.agent.make_agent(name, env)")
-                from harness.envs.vessel_nav import ACTION_DIRECTIONS as dirs
+                                      "harness.agents.make_agent(name, env)")
+                from harness.envs.nav.env import ACTION_DIRECTIONS as dirs
             dirs = np.asarray(dirs, dtype=float)
         else:
             ang = np.arange(c.continuous_directions) * (2 * math.pi / c.continuous_directions)

@@ -1,0 +1,785 @@
+"""``harness/VesselNav-v0``: the paper's vessel simulator with planner and local view.
+
+A *plan* is an origin and a destination circle in water, at most ``d_max`` apart and
+connected by the path planner, with ``obstacles`` static vessels; it is split into
+*episodes*, each towards an intermediate goal inside the 51 x 51 local view chosen by the
+intermediate-goal rule; the next episode starts where the last one ended. See
+docs/environments.md for every parameter, the observation values, the action geometry,
+the outcomes, the ``info`` keys and the two episode modes.
+
+This module is the Gymnasium layer: the map, planner, coordinates, action geometry and
+drawing helpers are :class:`~harness.envs.nav.core.NavCore`, the plans
+:class:`~harness.envs.nav.plans.PlanSampler`, the settings
+:class:`~harness.envs.nav.settings.NavSettings`; here are the per-plan rasters, the step
+and the episode bookkeeping.
+
+Coordinates: positions and goals are ``(lon, lat)`` degrees. Internally the environment
+works in continuous *padded pixel* coordinates ``(y, x)`` of the map raster padded by
+``pad`` pixels of land (``y`` grows southwards, ``x`` eastwards).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from harness.config import check_number
+from harness.dynamics import Dynamics, heading_of
+from harness.envs import geometry
+from harness.envs.nav.core import (
+    GOAL_PAINT,
+    NavCore,
+    layers,
+    layers_batch,
+    resolve_map,
+    rotate_vectors,
+)
+from harness.envs.nav.plans import Plan, PlanSampler, first_waypoint
+from harness.envs.nav.settings import (
+    ACTION_DIRECTIONS,
+    ACTION_NAMES,
+    MAX_OBSTACLES,
+    MAX_STEPS,
+    MAX_VIEW,
+    OUTCOMES,
+    PLAN_FAILURES,
+    NavSettings,
+)
+from harness.envs.nav.traffic import PlanTraffic, TrafficSettings, plan_risk
+from harness.envs.render import render_vessel_frame
+from harness.envs.views import GOAL, LAND, OBSTACLE, WATER, real_array, reset_options
+from harness.errors import ConfigError
+from harness.maps import GeoMap, MapSource
+from harness.planning import PathPlanner, Simplifier, intermediate_goal
+
+__all__ = ["VesselNavEnv", "Plan", "OUTCOMES", "PLAN_FAILURES", "ACTION_NAMES",
+           "ACTION_DIRECTIONS", "MAX_OBSTACLES", "MAX_STEPS", "MAX_VIEW", "resolve_map",
+           "rotate_vectors", "GOAL", "LAND", "OBSTACLE", "WATER"]
+
+#: the scalar settings copied from :class:`NavSettings` onto the env (public attributes)
+_SETTING_ATTRS = ("action_type", "episode_mode", "view_channels", "render_mode", "velocity",
+                  "d_max", "agent_radius", "goal_radius", "obstacle_radius", "d_min",
+                  "n_obstacles", "view_size", "half", "goal_box", "max_steps", "max_episodes",
+                  "goal_draw_scale", "plan_attempts")
+_NOT_SETTINGS = ("self", "map", "map_params", "planner", "planner_params", "simplifier",
+                 "simplifier_params", "ais", "dynamics", "dynamics_params")
+#: the pixel value of the heading marker drawn ahead of the vessel under rudder control
+HEADING = 200
+#: the moving-traffic settings (checked by :class:`TrafficSettings`)
+_TRAFFIC_PARAMS = ("traffic", "traffic_ais", "traffic_vessels", "traffic_pattern", "traffic_duration",
+                   "traffic_speed", "traffic_seed", "time_step", "frames", "near_miss",
+                   "risk_domain", "risk_horizon")
+
+
+def make_dynamics(dynamics: Any, params: dict[str, Any] | None) -> Dynamics:
+    """A :class:`Dynamics` from a plugin name, class or instance (with ``params``)."""
+    params = dict(params or {})
+    if isinstance(dynamics, Dynamics):
+        if params:
+            raise ConfigError("dynamics_params were given with a dynamics instance; pass its "
+                              "name or class")
+        return dynamics
+    if isinstance(dynamics, str):
+        from harness.registry import get_registry
+
+        return get_registry().create("dynamics", dynamics, **params)
+    if isinstance(dynamics, type) and issubclass(dynamics, Dynamics):
+        return dynamics(**params)
+    raise ConfigError(f"dynamics must be a dynamics plugin name, class or instance, got {dynamics!r}")
+
+
+class VesselNavEnv(gym.Env):
+    """The paper's vessel-navigation simulator (``harness/VesselNav-v0``).
+
+    A *plan* is an origin and a destination in water at most ``d_max`` apart that the path
+    planner connects, with ``obstacles`` static vessels; the simplified path is split into
+    *episodes*, each heading for an intermediate goal (the paper's rule). docs/environments.md
+    has the details, figures and measured speeds.
+
+    Observation
+        ``Box(0, 255, (1, view_size, view_size), uint8)``: the local view centred on the
+        vessel, water 0, land 128, obstacle vessels 77, the goal 255 (``view_channels=
+        "layers"``: three 0/255 channels land, obstacles, goal); ``frames`` copies of it with
+        moving traffic drawn as it was 0, 1, ... steps ago.
+    Action
+        ``Discrete(8)`` compass moves of ``velocity`` degrees per axis, or (``action_type=
+        "continuous"``) ``Box(-1, 1, (2,), float32)`` scaled by ``velocity``; a NaN action is
+        refused.
+    Reward
+        ``reward_arrive`` on reaching the goal or destination; ``reward_land``,
+        ``reward_obstacle``, ``reward_vanish`` on those outcomes (``hit_vessel``, a moving
+        traffic vessel: ``reward_obstacle``); otherwise shaping
+        ``reward_goal_coef`` x (goal distance before - after) - ``reward_land_coef`` x (land
+        distance before - after) + ``reward_step``.
+    Episode end
+        ``episode="goal"``: terminated on reaching the intermediate goal (the next reset goes on
+        with the plan) or on hit_land / hit_obstacle / hit_vessel / vanish_target /
+        arrive_destination;
+        truncated after ``max_steps`` steps (timeout). ``episode="plan"``: one episode per plan.
+        ``info["plan_ended"]`` / ``info["plan_success"]`` say how the plan ended.
+
+    Arguments
+    ``map`` (default ``"halifax"``)
+        a nav map plugin name, a MapSource or a GeoMap (see docs/maps.md)
+    ``map_params`` (default ``None``)
+        parameters of the map plugin, e.g. {"resolution": 0.0005}
+    ``planner`` (default ``"floyd"``)
+        a path-planner plugin name (floyd, modified-floyd, astar) or a PathPlanner
+    ``planner_params`` (default ``None``)
+        parameters of the planner plugin
+    ``simplifier`` (default ``"rdp"``)
+        a simplifier plugin name (rdp, lardp, none) or a Simplifier
+    ``simplifier_params`` (default ``None``)
+        parameters of the simplifier, e.g. {"tolerance": 0.001}
+    ``action_type`` (default ``"discrete"``)
+        "discrete" (8 compass moves) or "continuous"
+    ``velocity`` (default ``0.001``)
+        degrees moved per axis per step (agents B1/B2: 0.0005)
+    ``d_max`` (default ``0.02``)
+        maximum origin-destination distance, degrees
+    ``d_min`` (default ``goal_radius + agent_radius``)
+        minimum origin-destination distance (a plan never starts inside its destination)
+    ``obstacles`` (default ``30``)
+        obstacle vessels per plan
+    ``ais`` (default ``None``)
+        AIS source for obstacle positions: a CSV path, a harness.ais.AISData or an (N, 2)
+        lon/lat array; None: the synthetic sampler
+    ``agent_radius`` (default ``0.00009``)
+        vessel radius, degrees
+    ``goal_radius`` (default ``0.001``)
+        goal / destination circle radius, degrees
+    ``obstacle_radius`` (default ``0.00019``)
+        obstacle vessel radius, degrees
+    ``view_size`` (default ``51``)
+        side of the local view in pixels (odd)
+    ``goal_box`` (default ``24``)
+        half side, in pixels, of the intermediate-goal box
+    ``max_steps`` (default ``100``)
+        steps per episode before timeout
+    ``max_episodes`` (default ``100``)
+        episodes per plan
+    ``episode`` (default ``"goal"``)
+        episode mode, "goal" or "plan"
+    ``view_channels`` (default ``"single"``)
+        "single": one channel with the values below; "layers": three 0/255 channels (land,
+        obstacles, goal)
+    ``goal_draw_scale`` (default ``0.5``)
+        the goal is drawn with radius goal_radius x goal_draw_scale (the original drew it at
+        half its radius: 5 x 5 px)
+    ``reward_arrive`` (default ``5.0``)
+        reaching the intermediate goal or the destination
+    ``reward_land`` (default ``-5.0``)
+        hit_land
+    ``reward_obstacle`` (default ``-5.0``)
+        hit_obstacle
+    ``reward_vanish`` (default ``-5.0``)
+        vanish_target
+    ``reward_goal_coef`` (default ``1000.0``)
+        shaping: x (distance to the goal before - after), degrees
+    ``reward_land_coef`` (default ``20.0``)
+        shaping: x (distance to land before - after) is subtracted
+    ``reward_step`` (default ``-0.01``)
+        added to every non-terminal step
+    ``plan_attempts`` (default ``1000``)
+        origin/destination pairs tried per plan before giving up (MapError)
+    ``traffic`` (default ``None``)
+        moving traffic: "none" (the default: the paper's static obstacles only), "synthetic"
+        or "ais" (the default when traffic_ais is given); docs/environments.md "Moving traffic"
+    ``traffic_ais`` (default ``None``)
+        AIS tracks for traffic="ais": a CSV/NMEA path, an AISData or resampled Tracks
+    ``traffic_vessels`` (default ``None``)
+        synthetic: vessels generated (default 20; 0: no moving traffic); AIS: at most this
+        many tracks (default all)
+    ``traffic_pattern`` (default ``"random"``)
+        synthetic traffic: "random" (planner paths between random water points), "lanes"
+        (two-way flows on 3 fixed lanes), "head-on" (one two-way lane through the middle),
+        "crossing" (two lanes crossing at right angles)
+    ``traffic_duration`` (default ``7200.0``)
+        seconds of synthetic traffic generated
+    ``traffic_speed`` (default ``(5.0, 15.0)``)
+        synthetic vessels' speed range, knots
+    ``traffic_seed`` (default ``0``)
+        seed of the synthetic traffic record
+    ``time_step`` (default ``20.0``)
+        seconds per env step (the traffic is resampled to it)
+    ``frames`` (default ``1``)
+        observation copies per step; copy j shows the traffic as it was j steps ago
+    ``near_miss`` (default ``100.0``)
+        metres between centres below which a pass is a near miss (plan_risk)
+    ``risk_domain`` (default ``500.0``)
+        metres: a DCPA below this (0 <= TCPA <= risk_horizon) is a risk of collision
+    ``risk_horizon`` (default ``600.0``)
+        seconds: the largest TCPA that makes an encounter
+    ``dynamics`` (default ``"kinematic"``)
+        a dynamics plugin name, class or instance: "kinematic" (the paper's: an action sets
+        the velocity), "nomoto" (first-order steering, an action is a heading to steer),
+        "nomoto-rudder" (an action is a rudder command); docs/environments.md "Dynamics"
+    ``dynamics_params`` (default ``None``)
+        parameters of the dynamics plugin, e.g. {"vessel": "large"}
+    ``render_mode`` (default ``None``)
+        None or "rgb_array"
+    ``seed`` (default ``None``)
+        seed used by the first reset() when it gets none
+
+    Version history
+        v0: the paper's environment as in the authors' original code (see
+        ../shared/docs/paper-and-original-environment.md for the numbers the paper omits).
+
+    Augmentations use :attr:`action_type`, :attr:`action_directions`, :meth:`rotate_action`,
+    :meth:`local_view`, :meth:`evaluate_transition` and :meth:`goal_in_view`; tests and
+    scripted scenarios use :meth:`set_plan`.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    @classmethod
+    def check_settings(cls, **settings: Any) -> None:
+        """Validate env settings (the keyword arguments of ``harness/VesselNav-v0`` other than
+        the map, planner, simplifier and AIS source) without building the env: unknown keys
+        and bad values raise :class:`ConfigError`. The suite loader checks every cell with it."""
+        cls.make_settings(**settings)
+
+    @classmethod
+    def make_settings(cls, **settings: Any) -> NavSettings:
+        """The checked :class:`NavSettings` of these keyword arguments (the env's defaults for
+        the others; the map, planner, simplifier and AIS arguments are ignored)."""
+        import inspect
+
+        sig = inspect.signature(cls.__init__)
+        known = [k for k in sig.parameters if k != "self"]
+        for key in settings:
+            if key not in known:
+                close = difflib.get_close_matches(key, known, n=1)
+                raise ConfigError(f"harness/VesselNav-v0 has no setting {key!r}"
+                                  + (f"; did you mean {close[0]!r}?" if close else
+                                     f"; settings: {', '.join(known)}"))
+        bound = sig.bind_partial(None, **settings)
+        bound.apply_defaults()
+        args = bound.arguments
+        TrafficSettings.check(**{k: args[k] for k in _TRAFFIC_PARAMS})
+        make_dynamics(args["dynamics"], args["dynamics_params"])
+        return NavSettings.check(**{k: v for k, v in args.items()
+                                    if k not in _NOT_SETTINGS and k not in _TRAFFIC_PARAMS})
+
+    def __init__(
+        self,
+        map: str | GeoMap | MapSource = "halifax",
+        map_params: dict[str, Any] | None = None,
+        planner: str | PathPlanner = "floyd",
+        planner_params: dict[str, Any] | None = None,
+        simplifier: str | Simplifier = "rdp",
+        simplifier_params: dict[str, Any] | None = None,
+        action_type: str = "discrete",
+        velocity: float = 0.001,
+        d_max: float = 0.02,
+        d_min: float | None = None,
+        obstacles: int = 30,
+        ais: Any = None,
+        agent_radius: float = 0.00009,
+        goal_radius: float = 0.001,
+        obstacle_radius: float = 0.00019,
+        view_size: int = 51,
+        goal_box: int = 24,
+        max_steps: int = 100,
+        max_episodes: int = 100,
+        episode: str = "goal",
+        view_channels: str = "single",
+        goal_draw_scale: float = 0.5,
+        reward_arrive: float = 5.0,
+        reward_land: float = -5.0,
+        reward_obstacle: float = -5.0,
+        reward_vanish: float = -5.0,
+        reward_goal_coef: float = 1000.0,
+        reward_land_coef: float = 20.0,
+        reward_step: float = -0.01,
+        plan_attempts: int = 1000,
+        traffic: str | None = None,
+        traffic_ais: Any = None,
+        traffic_vessels: int | None = None,
+        traffic_pattern: str = "random",
+        traffic_duration: float = 7200.0,
+        traffic_speed: tuple[float, float] | list[float] = (5.0, 15.0),
+        traffic_seed: int = 0,
+        time_step: float = 20.0,
+        frames: int = 1,
+        near_miss: float = 100.0,
+        risk_domain: float = 500.0,
+        risk_horizon: float = 600.0,
+        dynamics: Any = "kinematic",
+        dynamics_params: dict[str, Any] | None = None,
+        render_mode: str | None = None,
+        seed: int | None = None,
+    ):
+
+        # -- parameters (checked without building anything: check_settings) --------------
+        settings = NavSettings.check(action_type=action_type, episode=episode,
+            view_channels=view_channels, render_mode=render_mode, velocity=velocity,
+            d_max=d_max, agent_radius=agent_radius, goal_radius=goal_radius,
+            obstacle_radius=obstacle_radius, d_min=d_min, obstacles=obstacles,
+            view_size=view_size, goal_box=goal_box, max_steps=max_steps,
+            max_episodes=max_episodes, goal_draw_scale=goal_draw_scale,
+            plan_attempts=plan_attempts, reward_arrive=reward_arrive, reward_land=reward_land,
+            reward_obstacle=reward_obstacle, reward_vanish=reward_vanish,
+            reward_goal_coef=reward_goal_coef, reward_land_coef=reward_land_coef,
+            reward_step=reward_step, seed=seed)
+        for name in _SETTING_ATTRS:
+            setattr(self, name, getattr(settings, name))
+        self.rewards = dict(settings.rewards)
+        self._default_seed = settings.default_seed
+        tset = TrafficSettings.check(
+            traffic=traffic, traffic_ais=traffic_ais, traffic_vessels=traffic_vessels,
+            traffic_pattern=traffic_pattern, traffic_duration=traffic_duration, traffic_speed=traffic_speed,
+            traffic_seed=traffic_seed, time_step=time_step, frames=frames, near_miss=near_miss,
+            risk_domain=risk_domain, risk_horizon=risk_horizon)
+        self.traffic_settings = tset
+        self.traffic_kind, self.frames, self.time_step = tset.kind, tset.frames, tset.time_step
+
+        # -- map, planner, simplifier, obstacle source, spaces: the navigation core -------
+        self.core = core = NavCore(settings, map=map, map_params=map_params, planner=planner,
+                                   planner_params=planner_params, simplifier=simplifier,
+                                   simplifier_params=simplifier_params, ais=ais)
+        self.plan_sampler = PlanSampler(core)
+        self.geomap, self.planner_name = core.geomap, core.planner_name
+        self.planner, self.simplifier, self.ais = core.planner, core.simplifier, core.ais
+        self.resolution, self.pad = core.resolution, core.pad
+        self.observation_space = core.observation_space
+        if self.frames > 1:
+            c, n = core.observation_space.shape[0], self.view_size
+            self.observation_space = gym.spaces.Box(0, 255, (c * self.frames, n, n), np.uint8)
+        self.action_space = core.action_space
+        self.action_directions = core.action_directions
+        # -- vessel dynamics (kinematic by default: the step's own fast path below) ---------
+        self.dynamics = make_dynamics(dynamics, dynamics_params)
+        lat_mid = 0.5 * (core.geomap.bbox[2] + core.geomap.bbox[3])
+        self.dynamics.bind(action_type=self.action_type, velocity=self.velocity,
+                           time_step=tset.time_step, latitude=lat_mid)
+        self.control = type(self.dynamics).capabilities.get("control", "direction")
+        self._kinematic = type(self.dynamics).name == "kinematic"
+        if not self._kinematic:
+            self.action_space = self.dynamics.action_space()
+            self.action_directions = self.dynamics.action_directions()
+        # the step's hot path reads these directly
+        self._md = md = core.md
+        self._inv_res, self._lon_min, self._lat_max = core.inv_res, core.lon_min, core.lat_max
+        self._r_obs_contact, self._r_goal_contact = core.r_obs_contact, core.r_goal_contact
+
+        # -- per-plan rasters (copies of the map's) --------------------------------------
+        self._plan_raster = md.base.copy()  # land + the plan's obstacles
+        self._ep_raster = md.base.copy()  # + the current goal
+        self._hazard = md.land.astype(np.uint8)  # bit 1: land; bit 2: near an obstacle
+        self._plan_flat = self._plan_raster.reshape(-1)
+        self._ep_flat = self._ep_raster.reshape(-1)
+        self._hazard_flat = self._hazard.reshape(-1)
+        # flat indices of what the current plan drew: obstacles, their "near" squares, goal
+        self._obs_patch = self._near_patch = self._goal_patch = np.zeros(0, np.intp)
+        self._obs_y = np.zeros(0)
+        self._obs_x = np.zeros(0)
+
+        # -- moving traffic (none by default: the paper's static obstacles only) -----------
+        moving = tset.kind != "none" and not (tset.kind == "synthetic" and tset.vessels == 0)
+        self.traffic: PlanTraffic | None = PlanTraffic(core, tset, traffic_ais) if moving else None
+        self._t = 0  # steps since the plan started (the traffic clock)
+        self._track: list[tuple[float, float]] = []  # the plan's positions, per step
+        self._pos_step: dict[tuple[float, float], int] = {}  # position -> its step (relabelling)
+
+        # -- state -----------------------------------------------------------------------
+        self.plan: Plan | None = None
+        self._seeded = False
+        self._plan_counter = 0
+        self._plan_alive = False
+        self._episode_over = True
+        self._pos = (0.0, 0.0)
+        self._goal = (0.0, 0.0)
+        self._dest = (0.0, 0.0)
+        self._waypoints = np.zeros((0, 2))
+        self._wp_next = 0
+        self._episode_in_plan = 0
+        self._step_in_episode = 0
+        self._trajectory: list[tuple[float, float]] = []
+        self.plans_ended = 0
+        self.plans_succeeded = 0
+
+    # ==================================================================================
+    # action geometry (for augmentations)
+    # ==================================================================================
+    def rotate_action(self, action: Any, k: int) -> Any:
+        """The action that matches ``action`` on the map turned by ``k`` quarter turns
+        counter-clockwise (the observation ``np.rot90(obs, k, axes=(-2, -1))``): its
+        direction ``(east, north)`` turned by ``k * 90`` degrees counter-clockwise,
+        ``(e, n) -> (-n, e)`` per quarter turn. Works on one action or an array of them
+        (discrete: integers; continuous: ``(..., 2)`` floats). Refused under rudder control
+        (a rudder command does not turn with the map)."""
+        if self.control == "rudder":
+            raise ConfigError(f"dynamics {type(self.dynamics).name!r} takes rudder commands: "
+                              "they do not rotate with the map (no SAR / D4 with it)")
+        return self.core.rotate_action(action, k)
+
+    # ==================================================================================
+    # plans
+    # ==================================================================================
+    def set_plan(self, origin: tuple[float, float], destination: tuple[float, float],
+                 obstacles: Any = None, path: Any = None) -> None:
+        """Make the next :meth:`reset` start this plan (abandoning any plan in progress).
+
+        ``obstacles``: ``(K, 2)`` lon/lat centres (``None``: those the sampled plan of that
+        id would have, ``()``: none).
+        ``path``: ``(N, 2)`` lon/lat waypoints from origin to destination, used as the
+        simplified path as given (``None``: the planner and simplifier make it).
+        ``reset(options={"plan": {...}})`` with the same keys does the same.
+        """
+        self.plan_sampler.set_plan(origin, destination, obstacles, path)
+
+    # -- per-plan rasters -------------------------------------------------------------
+    def _install_plan(self, plan: Plan, px: tuple[Any, ...] | None = None) -> None:
+        """Erase the last plan's obstacles and goal, draw the new plan's obstacles."""
+        base_flat, plan_flat, ep_flat = self._md.base.reshape(-1), self._plan_flat, self._ep_flat
+        gp = self._goal_patch
+        ep_flat[gp] = plan_flat[gp]
+        d = self._obs_patch
+        plan_flat[d] = ep_flat[d] = base_flat[d]
+        self._hazard_flat[self._near_patch] &= 1
+        drawn, near, self._obs_y, self._obs_x = px or self.core.obstacle_pixels(plan.obstacles)
+        plan_flat[drawn] = ep_flat[drawn] = OBSTACLE
+        # a square around each obstacle that the vessel's centre must enter to touch it
+        # (contact radius + 1 px): the step's fast path skips every move that avoids them
+        self._hazard_flat[near] |= 2
+        self._obs_patch, self._near_patch = drawn, near
+        self._goal_patch = np.zeros(0, np.intp)
+
+    def _set_goal(self, goal: tuple[float, float]) -> None:
+        gp = self._goal_patch
+        self._ep_flat[gp] = self._plan_flat[gp]
+        self._goal = goal
+        gp = self.core.goal_stamp(goal)
+        # water -> goal; land and obstacles stay on top
+        self._ep_flat[gp] = GOAL_PAINT[self._plan_flat[gp]]
+        self._goal_patch = gp
+
+    def _next_goal(self) -> None:
+        ig = intermediate_goal(self._pos, self._waypoints[self._wp_next:], self.core.goal_box_deg)
+        self._wp_next += ig.n_reached
+        self._set_goal((float(ig.point[0]), float(ig.point[1])))
+        self._episode_in_plan += 1
+        self._step_in_episode = 0
+
+    def _start_plan(self, traffic_start: int | None = None) -> None:
+        plan, px = self.plan_sampler.make_plan(self._plan_counter)
+        self._plan_counter += 1
+        self.plan = plan
+        self._install_plan(plan, px)
+        self._pos = plan.origin
+        self._dest = plan.destination
+        self._waypoints = plan.waypoints
+        self._wp_next = first_waypoint(plan)  # the origin itself is never an intermediate goal
+        self._episode_in_plan = 0
+        self._plan_alive = True
+        self._trajectory = [self._pos]
+        if not self._kinematic:  # pointing at the plan's first waypoint
+            ahead = (self._waypoints[self._wp_next] if self._wp_next < len(self._waypoints)
+                     else self._dest)
+            c = math.cos(math.radians(self._pos[1]))
+            self.dynamics.reset(heading_of((ahead[0] - self._pos[0]) * c, ahead[1] - self._pos[1]))
+        if self.traffic is not None:
+            if traffic_start is None:
+                rng = np.random.default_rng(np.random.SeedSequence(
+                    self.plan_sampler.plan_seed, spawn_key=(plan.plan_id, 7)))
+                self.traffic.start_plan(rng, plan.origin)
+            else:
+                self.traffic.s0 = int(check_number("traffic_start", traffic_start, low=0,
+                                                   strict=False, integer=True))
+            self._t = 0
+            self._track = [self._pos]
+            self._pos_step = {self._pos: 0}
+
+    # ==================================================================================
+    # Gymnasium API
+    # ==================================================================================
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start the next episode: in ``episode="goal"`` mode the next intermediate goal of
+        the plan in progress, or a new plan when it ended; in ``episode="plan"`` mode a new
+        plan. ``seed`` restarts the plan sequence (plan ids from 0). ``options``:
+        ``new_plan=True`` abandons the plan in progress; ``plan={...}`` starts the given plan
+        (keys of :meth:`set_plan`); ``traffic_start=s`` starts a new plan's moving traffic at
+        record step ``s`` instead of a drawn one. A reset before the episode ended abandons
+        its plan."""
+        if seed is None and self._default_seed is not None and not self._seeded:
+            seed = self._default_seed
+        options = reset_options(options)
+        super().reset(seed=seed)
+        if seed is not None or not self._seeded:
+            # the plan sequence depends on this seed only (one generator per plan id)
+            self.plan_sampler.reseed(int(self.np_random.integers(0, 2**63 - 1)))
+            self._seeded = True
+            self._plan_counter = 0
+            self._plan_alive = False
+        if "plan" in options:
+            p = dict(options["plan"])
+            self.set_plan(p.pop("origin"), p.pop("destination"), **p)
+        if (not self._plan_alive or self.episode_mode == "plan" or not self._episode_over
+                or options.get("new_plan") or self.plan_sampler.pending is not None):
+            self._start_plan(options.get("traffic_start"))
+        self._next_goal()
+        self._episode_over = False
+        assert self.plan is not None
+        info = {"plan_id": self.plan.plan_id, "position": self._pos, "goal": self._goal,
+                "destination": self._dest, "episode_in_plan": self._episode_in_plan}
+        return self._observe(), info
+
+    def step(self, action: Any):
+        if self._episode_over:
+            raise RuntimeError("step() called after the episode ended; call reset() first")
+        if self._kinematic:
+            dlon, dlat = self.core.action_delta(action)
+        else:
+            dlon, dlat = self.dynamics.step(self._checked_action(action))
+        prev = self._pos
+        pos = (prev[0] + dlon, prev[1] + dlat)
+        goal = self._goal
+        if self.traffic is None:
+            reward, outcome = self._evaluate(prev, pos, goal)
+        else:
+            reward, outcome = self._evaluate(prev, pos, goal, self._t)
+            self._t += 1
+            self._track.append(pos)
+            self._pos_step[pos] = self._t
+        self._pos = pos
+        self._step_in_episode += 1
+        terminated = truncated = plan_ended = success = False
+        if outcome == "normal":
+            if self._step_in_episode >= self.max_steps:
+                outcome = "timeout"
+                truncated = plan_ended = True
+        elif outcome == "arrive_target":
+            if self._episode_in_plan >= self.max_episodes:
+                plan_ended = True  # out of episodes: the plan fails
+                if self.episode_mode == "goal":
+                    terminated = True
+                else:
+                    truncated = True
+            elif self.episode_mode == "goal":
+                terminated = True
+            else:
+                self._next_goal()
+        elif outcome == "arrive_destination":
+            terminated = plan_ended = success = True
+        else:  # hit_land, hit_obstacle, hit_vessel, vanish_target
+            terminated = plan_ended = True
+        if plan_ended:
+            self._plan_alive = False
+            self.plans_ended += 1
+            self.plans_succeeded += success
+        if terminated or truncated:
+            self._episode_over = True
+        if self.render_mode is not None:
+            self._trajectory.append(pos)
+        info = {"outcome": outcome, "plan_id": self._plan_counter - 1, "plan_ended": plan_ended,
+                "plan_success": success, "position": pos, "prev_position": prev, "goal": goal,
+                "episode_in_plan": self._episode_in_plan, "step_in_episode": self._step_in_episode}
+        if not self._kinematic:
+            info["vessel_state"] = self.dynamics.state()
+        return self._observe(), reward, terminated, truncated, info
+
+    def _checked_action(self, action: Any) -> Any:
+        """``action`` when it is valid for the dynamics' action space; ValueError otherwise."""
+        space = self.action_space
+        if isinstance(space, gym.spaces.Discrete):
+            try:
+                a = int(action)
+            except (TypeError, ValueError):
+                raise ValueError(f"invalid action {action!r}: expected an integer in "
+                                 f"[0, {space.n})") from None
+            if not 0 <= a < space.n or a != action:
+                raise ValueError(f"invalid action {action!r}: expected an integer in [0, {space.n})")
+            return a
+        arr = real_array(action).reshape(-1)  # a complex action is refused, not cut to its real part
+        if arr.shape != space.shape or not np.isfinite(arr).all() or np.abs(arr).max() > 1.0 + 1e-6:
+            raise ValueError(f"invalid action {arr.tolist()}: expected {space.shape[0]} finite "
+                             "numbers in [-1, 1]")
+        return arr
+
+    def _observe(self) -> np.ndarray:
+        y, x = self.core.to_px(*self._pos)
+        r, c = int(y), int(x)  # padded coordinates are positive: int() is floor()
+        h = self.half
+        view = self._ep_raster[r - h:r + h + 1, c - h:c + h + 1]
+        if self.traffic is None and self.frames == 1 and self.control != "rudder":
+            if self.view_channels == "single":
+                return view[None].copy()
+            return layers(view)
+        return self._with_traffic(view, r - h, c - h, self._t)
+
+    def _with_traffic(self, view: np.ndarray, r0: int, c0: int, t: int) -> np.ndarray:
+        """``frames`` copies of ``view`` (top-left padded pixel ``(r0, c0)``), copy ``j`` with
+        the traffic of ``j`` steps before plan step ``t`` drawn, in the view's channels."""
+        views = view[None].copy() if self.frames == 1 else np.repeat(view[None], self.frames, axis=0)
+        if self.traffic is not None:
+            s = self.traffic.s0 + t
+            self.traffic.paint(views, r0, c0, [s - j for j in range(self.frames)])
+        if self.control == "rudder":  # the heading: 2 - 4 px ahead of the vessel, over water
+            psi = math.radians(self.dynamics.heading or 0.0)
+            d = np.arange(2, 5)
+            hr = np.rint(self.half - d * math.cos(psi)).astype(np.intp)
+            hc = np.rint(self.half + d * math.sin(psi)).astype(np.intp)
+            sel = views[:, hr, hc]
+            views[:, hr, hc] = np.where(sel == WATER, HEADING, sel)
+        if self.view_channels == "single":
+            return views
+        return layers_batch(views).reshape((3 * self.frames,) + view.shape)
+
+    # ==================================================================================
+    # transition evaluation (also for goal relabelling)
+    # ==================================================================================
+    def _evaluate(self, prev: tuple[float, float], pos: tuple[float, float],
+                  goal: tuple[float, float], t_traffic: int | None = None) -> tuple[float, str]:
+        """Reward and outcome of the move ``prev -> pos`` towards ``goal`` (no step limit),
+        with the traffic's moves of plan step ``t_traffic`` (``None``: no traffic check).
+
+        The earliest event along the swept segment wins (ties: land, obstacle, vessel,
+        destination, goal); without one, a goal outside the new view is ``vanish_target``.
+        """
+        inv, pad, lon0, lat1 = self._inv_res, self.pad, self._lon_min, self._lat_max
+        y0, x0 = (lat1 - prev[1]) * inv + pad, (prev[0] - lon0) * inv + pad
+        y1, x1 = (lat1 - pos[1]) * inv + pad, (pos[0] - lon0) * inv + pad
+        best_t, best = 2.0, ""
+        r_lo, r_hi = (int(y0), int(y1)) if y0 <= y1 else (int(y1), int(y0))
+        c_lo, c_hi = (int(x0), int(x1)) if x0 <= x1 else (int(x1), int(x0))
+        # one slice decides for almost every move: no land and no obstacle anywhere near
+        hz = self._hazard[r_lo - 1:r_hi + 2, c_lo - 1:c_hi + 2]
+        if hz.any():
+            bits = int(np.bitwise_or.reduce(hz, axis=None))
+            if bits & 1:
+                t = geometry.first_cell_hit(self._md.land, y0, x0, y1, x1)
+                if t is not None:
+                    best_t, best = t, "hit_land"
+            if bits & 2:
+                t = geometry.circles_contact(y0, x0, y1, x1, self._obs_y, self._obs_x,
+                                             self._r_obs_contact)
+                if t is not None and t < best_t:
+                    best_t, best = t, "hit_obstacle"
+        if t_traffic is not None:
+            assert self.traffic is not None
+            tv = self.traffic.contact(t_traffic, y0, x0, y1, x1)
+            if tv is not None and tv < best_t:
+                best_t, best = tv, "hit_vessel"
+        dest = self._dest
+        dy, dx = (lat1 - dest[1]) * inv + pad, (dest[0] - lon0) * inv + pad
+        t = geometry.circle_contact(y0, x0, y1, x1, dy, dx, self._r_goal_contact)
+        if t is not None and t < best_t:
+            best_t, best = t, "arrive_destination"
+        if goal[0] != dest[0] or goal[1] != dest[1]:
+            gy, gx = (lat1 - goal[1]) * inv + pad, (goal[0] - lon0) * inv + pad
+            t = geometry.circle_contact(y0, x0, y1, x1, gy, gx, self._r_goal_contact)
+            if t is not None and t < best_t:
+                best_t, best = t, "arrive_target"
+        else:
+            gy, gx = dy, dx
+        rw = self.rewards
+        if best:
+            if best == "hit_land":
+                return rw["reward_land"], best
+            if best == "hit_obstacle" or best == "hit_vessel":
+                return rw["reward_obstacle"], best
+            return rw["reward_arrive"], best
+        h = self.half
+        if abs(math.floor(gy) - int(y1)) > h or abs(math.floor(gx) - int(x1)) > h:
+            return rw["reward_vanish"], "vanish_target"
+        dl = self._md.dland
+        dg0 = math.hypot(goal[0] - prev[0], goal[1] - prev[1])
+        dg1 = math.hypot(goal[0] - pos[0], goal[1] - pos[1])
+        reward = (rw["reward_goal_coef"] * (dg0 - dg1)
+                  - rw["reward_land_coef"] * (float(dl[int(y0), int(x0)]) - float(dl[int(y1), int(x1)]))
+                  + rw["reward_step"])
+        return reward, "normal"
+
+    def evaluate_transition(self, prev_position: tuple[float, float], position: tuple[float, float],
+                            goal: tuple[float, float]) -> tuple[float, bool, str]:
+        """``(reward, terminated, outcome)`` of the move ``prev_position -> position`` had the
+        goal been ``goal``, with the current plan's obstacles and destination (a
+        ``compute_reward`` for goal relabelling).
+
+        The step limit is not applied (``timeout`` is never returned). ``terminated``
+        follows the episode mode: with ``episode="plan"`` reaching an intermediate goal is
+        not terminal. With moving traffic the move is checked against the traffic of the step
+        at which the plan was at ``prev_position`` (none when it never was).
+        """
+        prev = (float(prev_position[0]), float(prev_position[1]))
+        pos = (float(position[0]), float(position[1]))
+        g = (float(goal[0]), float(goal[1]))
+        self.core.check_in_raster(prev, "prev_position")
+        self.core.check_in_raster(pos, "position")
+        t = None if self.traffic is None else self._pos_step.get(prev)
+        reward, outcome = self._evaluate(prev, pos, g, t)
+        terminated = outcome != "normal" and not (outcome == "arrive_target"
+                                                  and self.episode_mode == "plan")
+        return reward, terminated, outcome
+
+    def local_view(self, position: tuple[float, float], goal: tuple[float, float]) -> np.ndarray:
+        """The observation with the vessel at ``position`` and the goal at ``goal``, with the
+        current plan's obstacles (for goal relabelling; call it before the next reset) and
+        the traffic of the step at which the plan was there (the current step otherwise)."""
+        pos = (float(position[0]), float(position[1]))
+        y, x = self.core.check_in_raster(pos, "position")
+        r, c = int(y), int(x)
+        h, n = self.half, self.view_size
+        view = self._plan_raster[r - h:r + h + 1, c - h:c + h + 1].copy()
+        w = self._md.base.shape[1]
+        flat = self.core.goal_stamp((float(goal[0]), float(goal[1])))
+        gr, gc = flat // w - (r - h), flat % w - (c - h)
+        keep = (gr >= 0) & (gr < n) & (gc >= 0) & (gc < n)
+        gr, gc = gr[keep], gc[keep]
+        view[gr, gc] = GOAL_PAINT[view[gr, gc]]
+        if self.traffic is not None or self.frames > 1 or self.control == "rudder":
+            return self._with_traffic(view, r - h, c - h, self._pos_step.get(pos, self._t))
+        return view[None] if self.view_channels == "single" else layers(view)
+
+    def plan_risk(self) -> dict[str, Any] | None:
+        """The collision-risk metrics of the plan in progress or just ended
+        (:func:`harness.envs.nav.traffic.plan_risk`); ``None`` without moving traffic."""
+        if self.traffic is None or not self._track:
+            return None
+        return plan_risk(np.asarray(self._track), self.traffic)
+
+    def traffic_positions(self) -> np.ndarray:
+        """``(n, 2)`` lon/lat of the traffic vessels now (empty without moving traffic)."""
+        if self.traffic is None:
+            return np.zeros((0, 2))
+        return self.traffic.lonlat_at(self.traffic.s0 + self._t)[1].copy()
+
+    def goal_in_view(self, position: tuple[float, float], goal: tuple[float, float]) -> bool:
+        """Whether ``goal``'s pixel lies inside the view centred on ``position``."""
+        return self.core.goal_in_view(position, goal)
+
+    # ==================================================================================
+    # rendering and read-only state
+    # ==================================================================================
+    def render(self) -> np.ndarray | None:
+        """``render_mode="rgb_array"``: the global map (vessel, obstacles, path, goal)
+        beside the local view, as an ``(H, W, 3)`` uint8 image."""
+        if self.render_mode != "rgb_array":
+            return None
+        return render_vessel_frame(self)
+
+    @property
+    def position(self) -> tuple[float, float]:
+        return self._pos
+
+    @property
+    def goal(self) -> tuple[float, float]:
+        return self._goal
+
+    @property
+    def destination(self) -> tuple[float, float]:
+        return self._dest
+
+    @property
+    def trajectory(self) -> list[tuple[float, float]]:
+        """Positions of the current plan so far (recorded when ``render_mode`` is set)."""
+        return list(self._trajectory)
+
+    @property
+    def plan_seed(self) -> int:
+        return self.plan_sampler.plan_seed
