@@ -50,7 +50,7 @@ from harness.errors import ConfigError, HarnessError
 __all__ = [
     "PluginConfig", "build_config", "check_choice", "check_number", "check_range",
     "config_fields", "config_params", "configure", "hp", "plugin_config", "plugin_param_names",
-    "plugin_params", "validate_params",
+    "plugin_params", "validate_plugin_params",
 ]
 
 
@@ -306,13 +306,10 @@ def plugin_param_names(cls: Any) -> list[str] | None:
     return [p for p in sig.parameters if p != "self"]
 
 
-def validate_params(kind: str, name: str, params: Mapping[str, Any]) -> Any:
-    """Check ``params`` of plugin ``name`` of ``kind`` the way building it would, without
-    building it: its ``Config`` (returned), else the names its signature accepts."""
-    from harness.registry import get_registry
-
-    cls = get_registry().get(kind, name)
-    owner = f"{kind} {name!r}"
+def validate_plugin_params(cls: Any, owner: str, params: Mapping[str, Any]) -> Any:
+    """Check ``params`` of plugin class ``cls`` the way building it would, without building
+    it: its ``Config`` (returned), else the names its signature accepts (``owner`` names the
+    plugin in errors, e.g. ``"planner 'floyd'"``)."""
     config = plugin_config(cls)
     if config is not None:
         return build_config(config, params, owner)

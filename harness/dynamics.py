@@ -22,10 +22,14 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from harness.envs.nav.settings import ACTION_DIRECTIONS
+__all__ = ["ACTION_DIRECTIONS", "ACTION_NAMES", "CONTROLS", "Dynamics", "KNOT", "METRES_PER_DEG",
+           "heading_of"]
 
-__all__ = ["Dynamics", "CONTROLS", "METRES_PER_DEG", "KNOT", "heading_of"]
-
+#: discrete actions: (east, north) compass directions, clockwise from north; a diagonal
+#: move changes longitude and latitude by ``velocity`` each (as in the original)
+ACTION_NAMES = ("N", "NE", "E", "SE", "S", "SW", "W", "NW")
+ACTION_DIRECTIONS = np.array([(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)],
+                             dtype=np.float64)
 #: what an action can command
 CONTROLS = ("direction", "rudder")
 #: metres per degree of latitude (the env's lon/lat frame, as harness.colregs.to_local)

@@ -25,7 +25,7 @@ import pluggy
 
 from harness import hookspecs
 from harness.errors import ConfigError, PluginConflictError, PluginNotFoundError
-from harness.kinds import ACTION_TYPES, ENV_KINDS, KINDS, PLUGIN_KINDS  # noqa: F401 (re-exported)
+from harness.kinds import KINDS, PLUGIN_KINDS
 from harness.names import path_name_problem
 
 ENTRY_POINT_GROUP = "harness"
@@ -333,3 +333,11 @@ def get_registry(refresh: bool = False) -> Registry:
 def reset_registry() -> None:
     global _REGISTRY
     _REGISTRY = None
+
+
+def validate_params(kind: str, name: str, params: Mapping[str, Any]) -> Any:
+    """Check ``params`` of plugin ``name`` of ``kind`` the way building it would, without
+    building it: its ``Config`` (returned), else the names its signature accepts."""
+    from harness.config import validate_plugin_params
+
+    return validate_plugin_params(get_registry().get(kind, name), f"{kind} {name!r}", params)

@@ -29,8 +29,10 @@ import numpy as np
 from harness.dynamics import KNOT, METRES_PER_DEG
 from harness.errors import ConfigError
 
-__all__ = ["TargetShip", "Scenario", "ScenarioSet", "KNOT", "scenario_time_step",
-           "target_tracks", "load_scenarios", "is_scenario_set", "offset_lonlat"]
+__all__ = [
+    "TargetShip", "Scenario", "ScenarioSet", "scenario_time_step", "target_tracks",
+    "load_scenarios", "is_scenario_set", "offset_lonlat",
+]
 
 #: most vessels a scenario may hold (a replayed AIS encounter keeps at most this many)
 MAX_TARGETS = 64

@@ -504,7 +504,7 @@ def test_avoid_steers_clear_of_where_a_moving_vessel_is_going(motion_steps, bloc
     from gymnasium import spaces
 
     from harness.agents.spec import EnvSpec
-    from harness.envs.nav.settings import ACTION_DIRECTIONS
+    from harness.dynamics import ACTION_DIRECTIONS
     from harness_plugins.agents.avoid import Avoid
 
     n = 21

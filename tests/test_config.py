@@ -21,13 +21,12 @@ from harness.config import (
     plugin_config,
     plugin_param_names,
     plugin_params,
-    validate_params,
 )
 from harness.envs.grid_world import GridSettings, GridWorldEnv
 from harness.errors import ConfigError, MapError
 from harness.kinds import KINDS
 from harness.planning import PathPlanner
-from harness.registry import get_registry
+from harness.registry import get_registry, validate_params
 from harness.suite.load import parse_suite
 
 #: every built-in plugin (the harness's own distribution) of every kind

@@ -12,9 +12,10 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import harness  # noqa: F401  (registers the envs)
+from harness.dynamics import ACTION_DIRECTIONS
 from harness.envs import views
 from harness.envs.nav.env import VesselNavEnv
-from harness.envs.nav.settings import ACTION_DIRECTIONS, OUTCOMES
+from harness.envs.nav.settings import OUTCOMES
 from harness.errors import ConfigError, HarnessError
 from harness.maps import GeoMap
 from harness.planning import PathPlanner, PlanResult, Simplifier

@@ -196,8 +196,7 @@ def test_every_plugin_kind_has_numeric_fields_to_check():
                          ids=["nan", "inf", "-inf"])
 def test_no_numeric_hyper_parameter_of_any_plugin_takes_nan_or_inf(bad):
     from harness.agents.config import resolve_config
-    from harness.config import validate_params
-    from harness.registry import get_registry
+    from harness.registry import get_registry, validate_params
 
     reg = get_registry()
     missed = []
@@ -234,7 +233,7 @@ def test_nan_hyper_parameters_are_refused_at_load(tmp_path, capsys, agent, param
 
 
 def test_nan_inside_lists_and_mappings_of_plugin_parameters():
-    from harness.config import validate_params
+    from harness.registry import validate_params
 
     with pytest.raises(ConfigError, match=r"bbox\[1\] must be a finite number"):
         validate_params("map", "gshhs", {"bbox": [-63.6, float("nan"), 44.6, 44.7]})
@@ -707,16 +706,11 @@ def test_a_killed_worker_fails_only_the_cell_it_held(tmp_path):
 
 def test_the_readme_limits_table_states_the_caps_in_the_code():
     from harness.agents.replay import MAX_CAPACITY
+    from harness.ais.data import MAX_SPEED_KN
     from harness.ais.readers import MAX_AIS_BYTES
     from harness.cli.common import MAX_DPI
     from harness.envs.multi.settings import MAX_EGO
-    from harness.envs.nav.settings import (
-        MAX_D_MAX,
-        MAX_SPEED_KN,
-        MAX_STEP_PX,
-        MAX_TRAFFIC_VESSELS,
-        MAX_VELOCITY,
-    )
+    from harness.envs.nav.settings import MAX_D_MAX, MAX_STEP_PX, MAX_TRAFFIC_VESSELS, MAX_VELOCITY
     from harness.maps import DEFAULT_MAX_PIXELS
     from harness.names import MAX_NAME_LENGTH
     from harness.runner.engine import MAX_JOBS, MAX_THREADS

@@ -23,9 +23,9 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.env_checker import check_env  # noqa: E402
 
 import harness  # noqa: E402,F401
-from harness.integrations import sb3 as hsb3  # noqa: E402
 from harness.agents import make_agent  # noqa: E402
 from harness.agents.nets import Actor, Critic, QNetwork  # noqa: E402
+from harness.integrations import sb3 as hsb3  # noqa: E402
 from harness.training.loop import evaluate, train  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -15,13 +15,13 @@ from typing import Any
 
 from harness.agents.spec import EnvSpec
 from harness.config import build_config as _build_config
-from harness.config import check_choice, check_range, config_fields, hp
+from harness.config import check_choice
 from harness.errors import ConfigError
 
 __all__ = [
     "CENTRE_CHOICES", "DEFAULT_PRESET", "FAMILIES", "PRESET_ALIASES", "AgentConfig",
-    "HyperparameterTable", "build_config", "check_choice", "check_range", "config_fields",
-    "env_family", "hp", "preset_names", "preset_values", "resolve_config", "view_centre",
+    "HyperparameterTable", "build_config", "env_family", "preset_names", "preset_values",
+    "resolve_config", "view_centre",
 ]
 
 # -- hyper-parameters (the one configuration style of harness.config) ----------------------

@@ -11,6 +11,25 @@ import numpy as np
 
 from harness.errors import ConfigError
 
+#: vessel speeds in knots that traffic may have (the fastest ships sail ~50 kn; synthetic
+#: traffic plans a leg per report at most, so a bound keeps its work bounded)
+MAX_SPEED_KN = 100.0
+
+
+def check_speed_range(name: str, value: Any) -> tuple[float, float]:
+    """``[min, max]`` knots with ``0 < min <= max <= MAX_SPEED_KN``; :class:`ConfigError`."""
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        crossed = ("; in a suite's env, write [[min, max]] (a list there crosses the suite)"
+                   if isinstance(value, (int, float)) else "")
+        raise ConfigError(f"{name} must be [min, max] knots, got {value!r}{crossed}") from None
+    if not (0 < lo <= hi <= MAX_SPEED_KN):
+        raise ConfigError(f"{name} must be [min, max] knots with 0 < min <= max <= "
+                          f"{MAX_SPEED_KN:g}, got {value!r}")
+    return lo, hi
+
+
 #: degrees of latitude per second at one knot (1 kn = 1 nmi/h = 1 arc-minute of latitude / h)
 KNOT_DEG_LAT_PER_S = 1.0 / 216_000.0
 #: drop-reason keys of a :class:`LoadReport`, in the order they are applied

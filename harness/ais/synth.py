@@ -14,6 +14,7 @@ from harness.ais.data import (
     SYNTHETIC_MMSI,
     AISData,
     LoadReport,
+    check_speed_range,
     distance_nm,
 )
 from harness.errors import ConfigError
@@ -72,8 +73,6 @@ def synthetic_traffic(geomap: Any, vessels: int = 50, duration: float = 3600.0, 
     if pattern not in PATTERNS:
         raise ConfigError(f"traffic pattern must be one of {', '.join(map(repr, PATTERNS))}, "
                           f"got {pattern!r}")
-    from harness.envs.nav.settings import check_speed_range
-
     lo, hi = check_speed_range("speed_kn", speed_kn)  # a leg per report at most: no hang
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")

@@ -85,9 +85,9 @@ def _geomap(args: argparse.Namespace) -> Any:
 
 
 def synth(args: argparse.Namespace) -> int:
+    from harness.ais.data import MAX_SPEED_KN
     from harness.ais.readers import write_ais_csv
     from harness.ais.synth import synthetic_traffic
-    from harness.envs.nav.settings import MAX_SPEED_KN
 
     try:
         lo, hi = (float(v) for v in str(args.speed).split(","))

@@ -44,10 +44,12 @@ def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any)
     ``overrides`` (e.g. ``render_mode``) go to the env as they are."""
     import gymnasium
 
-    import harness  # noqa: F401  (registers the env ids)
+    from harness.envs import register_envs
     from harness.maps import map_components
     from harness.registry import get_registry
     from harness.scenarios import is_scenario_set
+
+    register_envs()
 
     params = {k: v for k, v in cell.env_params().items() if k not in ("action_type", "kind")}
     nav = dict(planner=cell.planners.planner, planner_params=cell.planners.planner_params,

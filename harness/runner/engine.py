@@ -19,7 +19,7 @@ from pydantic import ValidationError
 
 from harness.cache import atomic_write_text
 from harness.errors import ConfigError, HarnessError
-from harness.runner.reference import REFERENCE_MARKER, refuse_reference  # noqa: F401 (re-exported)
+from harness.runner.reference import refuse_reference
 from harness.runner.results import MAX_SUITE_RECORD_BYTES, read_result
 from harness.suite.cells import Cell, expand
 from harness.suite.load import load_suite

@@ -130,11 +130,11 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
 
     from harness.agents.config import resolve_config
     from harness.augment import augmentation_parts
-    from harness.config import config_fields, validate_params
+    from harness.config import config_fields
     from harness.envs.grid_world import GridSettings, GridWorldEnv
     from harness.envs.nav.env import VesselNavEnv
     from harness.maps import load_map, map_components
-    from harness.registry import get_registry
+    from harness.registry import get_registry, validate_params
 
     reg = get_registry()
     cells = expand(suite)

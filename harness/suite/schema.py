@@ -11,12 +11,14 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, field_validator
 
-from harness.names import MAX_NAME_LENGTH, PATH_NAME_PATTERN, path_name_problem
+from harness.names import MAX_NAME_LENGTH, PATH_NAME_PATTERN
+from harness.training.limits import MAX_N_ENVS
 
-__all__ = ["MAP_LABEL_PATTERN", "MAX_BATCHES", "MAX_NAME_LENGTH", "MAX_PLANS",
-           "MAX_UPDATES_PER_STEP", "PATH_NAME_PATTERN", "AgentSpec", "EvaluateSpec", "MapRef",
-           "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec", "as_map_ref", "as_ref",
-           "path_name_problem"]
+__all__ = [
+    "MAP_LABEL_PATTERN", "MAX_BATCHES", "MAX_PLANS", "MAX_UPDATES_PER_STEP", "AgentSpec",
+    "EvaluateSpec", "MapRef", "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec",
+    "as_map_ref", "as_ref",
+]
 
 
 class _Strict(BaseModel):
@@ -28,7 +30,7 @@ class _Strict(BaseModel):
 MAX_BATCHES = 10_000
 MAX_PLANS = 1_000_000
 MAX_UPDATES_PER_STEP = 1_000.0
-MAX_N_ENVS = 256  # as harness.training.vec.MAX_N_ENVS
+
 
 
 class TrainOverride(_Strict):

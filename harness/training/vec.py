@@ -33,7 +33,7 @@ import numpy as np
 from harness.agents.spec import Agent
 from harness.augment import Augmentation, Transition
 from harness.errors import ConfigError
-from harness.suite.schema import MAX_N_ENVS  # most environments one loop steps together
+from harness.training.limits import MAX_N_ENVS
 from harness.training.loop import (
     EpisodeLearner,
     Progress,

@@ -14,8 +14,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from harness.config import PluginConfig, configure
-from harness.dynamics import Dynamics
-from harness.envs.nav.settings import ACTION_DIRECTIONS
+from harness.dynamics import ACTION_DIRECTIONS, Dynamics
 
 
 @dataclass

@@ -55,8 +55,7 @@ import numpy as np
 from gymnasium import spaces
 
 from harness.config import PluginConfig, check_range, configure, hp
-from harness.dynamics import KNOT, METRES_PER_DEG, Dynamics
-from harness.envs.nav.settings import ACTION_DIRECTIONS
+from harness.dynamics import ACTION_DIRECTIONS, KNOT, METRES_PER_DEG, Dynamics
 from harness.errors import ConfigError
 
 #: K (1/s), T (s), rudder_max (deg), rudder_rate (deg/s), autopilot natural frequency (rad/s)

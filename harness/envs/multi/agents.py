@@ -15,10 +15,9 @@ import numpy as np
 
 from harness.envs.multi.moves import OUTCOMES
 from harness.envs.nav.plans import Plan
-from harness.envs.views import GOAL, LAND, OBSTACLE, WATER
+from harness.envs.views import GOAL
 
-__all__ = ["AgentEnv", "Vessel", "INFO_FORMATS", "ROLES", "numeric_info", "GOAL", "LAND", "OBSTACLE",
-           "WATER"]
+__all__ = ["AgentEnv", "Vessel", "INFO_FORMATS", "ROLES", "numeric_info"]
 
 #: ``infos="full"`` (default): the keys the harness's own loops read, outcome names as strings;
 #: ``infos="numeric"``: the same set of keys at reset and at every step, all numbers or float

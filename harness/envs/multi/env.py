@@ -27,7 +27,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from harness.config import check_number
-from harness.envs.multi.agents import INFO_FORMATS, ROLES, AgentEnv, Vessel, numeric_info
+from harness.envs.multi.agents import INFO_FORMATS, AgentEnv, Vessel, numeric_info
 from harness.envs.multi.moves import (
     CODE_DEST,
     CODE_NORMAL,
@@ -49,12 +49,10 @@ from harness.envs.nav.env import VesselNavEnv
 from harness.envs.nav.plans import Plan, PlanSampler, first_waypoint
 from harness.envs.nav.settings import PLAN_FAILURES, check_choice, check_render_mode
 from harness.envs.render import render_multi_frame
-from harness.envs.views import GOAL, LAND, OBSTACLE, WATER, reset_options
+from harness.envs.views import GOAL, LAND, reset_options
 from harness.errors import ConfigError
 
-__all__ = ["MultiVesselNavEnv", "AgentEnv", "Vessel", "OUTCOMES", "INFO_FORMATS", "ROLES",
-           "numeric_info", "MULTI_PLAN_FAILURES", "TRAFFIC_KINDS", "GOAL", "LAND", "OBSTACLE",
-           "WATER", "GOAL_VALUE"]
+__all__ = ["MultiVesselNavEnv", "MULTI_PLAN_FAILURES", "TRAFFIC_KINDS", "GOAL_VALUE"]
 
 GOAL_VALUE = GOAL  # the goal's pixel value (harness.agents.EnvSpec reads module GOAL)
 
@@ -89,6 +87,9 @@ class MultiVesselNavEnv(ParallelEnv):
 
     metadata = {"name": "multi_vessel_v0", "render_modes": ["rgb_array"], "render_fps": 10,
                 "is_parallelizable": True}
+    #: the view's pixel values an agent may read (:meth:`harness.agents.EnvSpec.from_env`)
+    goal_value = GOAL
+    wall_value = LAND
 
     def __init__(
         self,

@@ -12,13 +12,9 @@ import inspect
 import os
 from typing import Any
 
+from harness.ais.data import check_speed_range
 from harness.config import check_number
-from harness.envs.nav.settings import (
-    check_choice,
-    check_speed_range,
-    check_traffic_reports,
-    check_traffic_vessels,
-)
+from harness.envs.nav.settings import check_choice, check_traffic_reports, check_traffic_vessels
 from harness.errors import ConfigError
 
 __all__ = ["MAX_EGO", "check_multi_settings"]

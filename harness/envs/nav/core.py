@@ -23,12 +23,8 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from harness.envs.nav.settings import (
-    ACTION_DIRECTIONS,
-    ACTION_NAMES,
-    NavSettings,
-    check_step_pixels,
-)
+from harness.dynamics import ACTION_DIRECTIONS, ACTION_NAMES
+from harness.envs.nav.settings import NavSettings, check_step_pixels
 from harness.envs.views import (
     GOAL,
     LAND,

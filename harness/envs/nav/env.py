@@ -35,18 +35,9 @@ from harness.envs.nav.core import (
     NavCore,
     layers,
     layers_batch,
-    resolve_map,
-    rotate_vectors,
 )
 from harness.envs.nav.plans import Plan, PlanSampler, first_waypoint
 from harness.envs.nav.settings import (
-    ACTION_DIRECTIONS,
-    ACTION_NAMES,
-    MAX_OBSTACLES,
-    MAX_STEPS,
-    MAX_VIEW,
-    OUTCOMES,
-    PLAN_FAILURES,
     NavSettings,
 )
 from harness.envs.nav.traffic import PlanTraffic, TrafficSettings, plan_risk
@@ -56,9 +47,7 @@ from harness.errors import ConfigError
 from harness.maps import GeoMap, MapSource
 from harness.planning import PathPlanner, Simplifier, intermediate_goal
 
-__all__ = ["VesselNavEnv", "Plan", "OUTCOMES", "PLAN_FAILURES", "ACTION_NAMES",
-           "ACTION_DIRECTIONS", "MAX_OBSTACLES", "MAX_STEPS", "MAX_VIEW", "resolve_map",
-           "rotate_vectors", "GOAL", "LAND", "OBSTACLE", "WATER"]
+__all__ = ["VesselNavEnv"]
 
 #: the scalar settings copied from :class:`NavSettings` onto the env (public attributes)
 _SETTING_ATTRS = ("action_type", "episode_mode", "view_channels", "render_mode", "velocity",
@@ -235,6 +224,9 @@ class VesselNavEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    #: the view's pixel values an agent may read (:meth:`harness.agents.EnvSpec.from_env`)
+    goal_value = GOAL
+    wall_value = LAND
 
     @classmethod
     def check_settings(cls, **settings: Any) -> None:

@@ -91,7 +91,9 @@ class ScenarioEnv(gymnasium.Env):
         self._seed: int | None = None
 
     def _default_make(self, scenario: Scenario) -> Any:
-        import harness  # noqa: F401  (registers the env ids)
+        from harness.envs import register_envs
+
+        register_envs()
 
         return gymnasium.make("harness/VesselNav-v0", **scenario_env_kwargs(scenario, self._settings))
 

@@ -14,28 +14,21 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from harness.config import check_number
 from harness.errors import ConfigError
 
-__all__ = ["OUTCOMES", "PLAN_FAILURES", "ACTION_NAMES", "ACTION_DIRECTIONS", "EPISODE_MODES",
-           "VIEW_CHANNELS", "RENDER_MODES", "MAX_OBSTACLES", "MAX_STEPS", "MAX_VIEW",
-           "MAX_VELOCITY", "MAX_D_MAX", "MAX_STEP_PX", "MAX_TRAFFIC_VESSELS", "MAX_SPEED_KN",
-           "NavSettings", "check_number", "check_choice", "check_speed_range",
-           "check_step_pixels", "check_traffic_reports", "check_traffic_vessels",
-           "documented_params"]
+__all__ = [
+    "OUTCOMES", "PLAN_FAILURES", "EPISODE_MODES",
+    "VIEW_CHANNELS", "RENDER_MODES", "MAX_OBSTACLES", "MAX_STEPS", "MAX_VIEW", "MAX_VELOCITY",
+    "MAX_D_MAX", "MAX_STEP_PX", "MAX_TRAFFIC_VESSELS", "NavSettings",
+    "check_choice", "check_step_pixels", "check_traffic_reports",
+    "check_traffic_vessels", "documented_params",
+]
 
 OUTCOMES = ("arrive_target", "arrive_destination", "hit_land", "hit_obstacle",
             "vanish_target", "timeout", "normal", "hit_vessel")
 #: outcomes that end the plan as a failure (``hit_vessel``: a moving traffic vessel)
 PLAN_FAILURES = frozenset({"hit_land", "hit_obstacle", "hit_vessel", "vanish_target", "timeout"})
-
-#: discrete actions: (east, north) compass directions, clockwise from north; a diagonal
-#: move changes longitude and latitude by ``velocity`` each (as in the original)
-ACTION_NAMES = ("N", "NE", "E", "SE", "S", "SW", "W", "NW")
-ACTION_DIRECTIONS = np.array([(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)],
-                             dtype=np.float64)
 
 EPISODE_MODES = ("goal", "plan")
 VIEW_CHANNELS = ("single", "layers")
@@ -51,26 +44,9 @@ MAX_VIEW = 1_001
 MAX_VELOCITY = 1.0
 MAX_D_MAX = 10.0
 MAX_STEP_PX = 1_000
-#: moving traffic: vessels (synthetic, or AIS tracks kept) and their speed in knots (the
-#: fastest ships sail ~50 kn; synthetic traffic plans a leg per report at most)
+#: moving traffic: vessels (synthetic, or AIS tracks kept); their speed bound is the AIS
+#: package's (harness.ais.data.MAX_SPEED_KN)
 MAX_TRAFFIC_VESSELS = 10_000
-MAX_SPEED_KN = 100.0
-
-
-def check_speed_range(name: str, value: Any) -> tuple[float, float]:
-    """``[min, max]`` knots with ``0 < min <= max <= MAX_SPEED_KN``; :class:`ConfigError`."""
-    try:
-        lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError):
-        crossed = ("; in a suite's env, write [[min, max]] (a list there crosses the suite)"
-                   if isinstance(value, (int, float)) else "")
-        raise ConfigError(f"{name} must be [min, max] knots, got {value!r}{crossed}") from None
-    if not (0 < lo <= hi <= MAX_SPEED_KN):
-        raise ConfigError(f"{name} must be [min, max] knots with 0 < min <= max <= "
-                          f"{MAX_SPEED_KN:g}, got {value!r}")
-    return lo, hi
-
-
 def check_traffic_vessels(name: str, value: Any) -> int | None:
     """``None`` or a vessel count in ``[0, MAX_TRAFFIC_VESSELS]``."""
     if value is None:

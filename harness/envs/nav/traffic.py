@@ -24,14 +24,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from harness.ais.data import check_speed_range
 from harness.config import check_number
 from harness.envs.multi.moves import first_contact
 from harness.envs.multi.traffic import build_traffic, start_candidates
-from harness.envs.nav.settings import (
-    check_speed_range,
-    check_traffic_reports,
-    check_traffic_vessels,
-)
+from harness.envs.nav.settings import check_traffic_reports, check_traffic_vessels
 from harness.envs.views import GOAL, OBSTACLE, WATER, disc_pixels_many
 from harness.errors import ConfigError
 

@@ -62,7 +62,7 @@ class WallFollower(BaseAgent):
                     raise ConfigError("agent 'wall-follower' needs the action directions of a "
                                       f"{self.n_actions}-action environment; build it with "
                                       "harness.agents.make_agent(name, env)")
-                from harness.envs.nav.env import ACTION_DIRECTIONS as dirs
+                from harness.dynamics import ACTION_DIRECTIONS as dirs
             dirs = np.asarray(dirs, dtype=float)
         else:
             ang = np.arange(c.continuous_directions) * (2 * math.pi / c.continuous_directions)

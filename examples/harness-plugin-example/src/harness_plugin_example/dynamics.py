@@ -15,8 +15,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 from harness.config import PluginConfig, check_range, configure, hp
-from harness.dynamics import METRES_PER_DEG, Dynamics
-from harness.envs.nav.settings import ACTION_DIRECTIONS
+from harness.dynamics import ACTION_DIRECTIONS, METRES_PER_DEG, Dynamics
 
 #: the M2 tide's period, seconds
 M2_PERIOD = 12.4206 * 3600.0
