@@ -37,6 +37,11 @@ class PluginConflictError(HarnessError):
     """Two plugins of the same kind claim the same name."""
 
 
+class PluginLoadError(HarnessError):
+    """A plugin declared without importing it (:class:`harness.registry.LazyPlugin`) whose
+    module fails to import, or whose class is not what the declaration says."""
+
+
 class MapError(HarnessError, ValueError):
     """A map that cannot be built: bad box, no water, unreadable file."""
 

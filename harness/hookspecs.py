@@ -3,7 +3,10 @@
 A plugin module (or object) implements any of these hooks with ``@harness.hookimpl``
 and returns a list of plugin classes. Each class carries a ``name`` (unique within its
 kind), an optional ``description`` (else the first line of its docstring) and optional
-``capabilities`` (a mapping of flags, see ``harness.registry.KINDS``).
+``capabilities`` (a mapping of flags, see ``harness.kinds``). A plugin whose module is slow to
+import (torch, scipy) may be returned as a :class:`harness.registry.LazyPlugin` declaration
+(``"module:Class"``, name, description, capabilities) instead: commands that only list plugins
+then never import it.
 
 Hooks are always called with keyword arguments and currently pass none; arguments added
 in later versions are only given to implementations that ask for them by name, so old

@@ -24,7 +24,7 @@ from typing import Any
 import pluggy
 
 from harness import hookspecs
-from harness.errors import ConfigError, PluginConflictError, PluginNotFoundError
+from harness.errors import ConfigError, PluginConflictError, PluginLoadError, PluginNotFoundError
 from harness.kinds import KINDS, PLUGIN_KINDS
 from harness.names import path_name_problem
 
@@ -36,18 +36,75 @@ ENTRY_POINT_GROUP = "harness"
 BLOCK_ENV = "HARNESS_NO_PLUGINS"
 
 
+@dataclass(frozen=True, eq=False)  # hashed by identity: one import per declaration
+class LazyPlugin:
+    """A plugin declared without importing it, for plugins whose module is slow to import
+    (the learning agents import torch): a hook returns ``LazyPlugin("pkg.module:Class",
+    name=..., description=..., capabilities=...)`` instead of the class. ``harness list`` and
+    every command that only needs the names and capabilities never import the module; the
+    class is imported when a command first needs it (:meth:`Registry.get`), and it must then
+    have the declared ``name`` and ``capabilities`` (:class:`~harness.errors.PluginLoadError`
+    otherwise; ``harness list --check`` imports every declared plugin to find such errors)."""
+
+    target: str  # "module:Class"
+    name: str
+    description: str = ""
+    capabilities: Mapping[str, Any] = field(default_factory=dict)
+
+    def load(self) -> Any:
+        module, _, attr = self.target.partition(":")
+        obj = importlib.import_module(module)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+        return obj
+
+
 @dataclass(frozen=True)
 class PluginInfo:
-    """One plugin as the registry knows it."""
+    """One plugin as the registry knows it. ``obj`` is the plugin class; a plugin declared
+    with :class:`LazyPlugin` is imported on first access."""
 
     kind: str
     name: str
-    obj: Any
+    declared: Any  # the class, or a LazyPlugin
     distribution: str
     version: str
     entry_point: str
     description: str = ""
     capabilities: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def lazy(self) -> bool:
+        """Declared with :class:`LazyPlugin` and not imported yet."""
+        return isinstance(self.declared, LazyPlugin) and self.declared not in _LOADED
+
+    @property
+    def obj(self) -> Any:
+        if not isinstance(self.declared, LazyPlugin):
+            return self.declared
+        if self.declared not in _LOADED:
+            _LOADED[self.declared] = self._load()
+        return _LOADED[self.declared]
+
+    def _load(self) -> Any:
+        where = f"{self.kind} {self.name!r} ({self.distribution}, {self.declared.target})"
+        try:
+            obj = self.declared.load()
+        except (Exception, SystemExit) as exc:
+            raise PluginLoadError(f"{where} failed to import: {type(exc).__name__}: {exc}; "
+                                  "reinstall the package that provides it") from None
+        caps, problem = _read_capabilities(obj)
+        if getattr(obj, "name", None) != self.name:
+            problem = f"the class is called {getattr(obj, 'name', None)!r}, not {self.name!r}"
+        elif not problem and _plain_caps(caps) != _plain_caps(self.capabilities):
+            problem = (f"its capabilities {_plain_caps(caps)} differ from the declared "
+                       f"{_plain_caps(self.capabilities)}")
+        elif _describe(obj) != self.description:
+            problem = f"its description {_describe(obj)!r} differs from the declared one"
+        if problem:
+            raise PluginLoadError(f"{where}: {problem}; the plugin's declaration and class "
+                                  "must agree")
+        return obj
 
     def as_dict(self) -> dict[str, Any]:
         caps = {k: sorted(v) if isinstance(v, (set, frozenset, list, tuple)) else v
@@ -129,6 +186,15 @@ def _read_capabilities(obj: Any) -> tuple[dict[str, Any], str | None]:
     except Exception as exc:
         return {}, f"reading capabilities raised {type(exc).__name__}: {exc}"
     return caps, None
+
+
+def _plain_caps(caps: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: sorted(v) if isinstance(v, (set, frozenset, list, tuple)) else v
+            for k, v in sorted(caps.items())}
+
+
+#: the classes of the LazyPlugin declarations imported so far
+_LOADED: dict[LazyPlugin, Any] = {}
 
 
 def _check_capabilities(kind: str, caps: Mapping[str, Any]) -> str | None:
@@ -298,6 +364,19 @@ class Registry:
             self._check_kind(k)
             out.extend(self._by_kind[k][n] for n in sorted(self._by_kind[k]))
         return out
+
+    def load_declared(self) -> None:
+        """Import every plugin declared with :class:`LazyPlugin`; one that fails to import or
+        does not match its declaration is moved to :attr:`broken` (``harness list --check``)."""
+        for kind, by_name in self._by_kind.items():
+            for name, info in list(by_name.items()):
+                try:
+                    info.obj  # noqa: B018 - imports the declared class
+                except PluginLoadError as exc:
+                    del by_name[name]
+                    self.broken.append(BrokenPlugin(info.distribution, info.version,
+                                                    info.entry_point, str(exc), kind=kind,
+                                                    name=name))
 
     def conflicts(self, kind: str | None = None) -> list[PluginInfo]:
         return [i for (k, _), infos in sorted(self._conflicts.items())

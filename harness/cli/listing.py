@@ -13,6 +13,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("list", help="show every plugin with the distribution it came from")
     p.add_argument("--kind", choices=sorted(KINDS), help="only this kind")
     p.add_argument("--json", action="store_true", help="print a JSON list of objects")
+    p.add_argument("--check", action="store_true",
+                   help="also import the plugins declared without importing them (the learning "
+                   "agents): one that fails to import is listed as BROKEN (slower: loads torch)")
     p.add_argument("--hyperparameters", metavar="AGENT",
                    help="an agent's hyper-parameters: the Config defaults (preset 'paper' for "
                    "the built-in agents) and every preset's values per map family (grid, nav)")
@@ -134,6 +137,8 @@ def run(args: argparse.Namespace) -> int:
         return _hyperparameters(reg, args.hyperparameters, args.json)
     if getattr(args, "params", None):
         return _params(reg, args.params, args.kind, args.json)
+    if args.check:
+        reg.load_declared()
     rows = reg.listing(args.kind)
     if args.json:
         print(json.dumps(rows, indent=2))

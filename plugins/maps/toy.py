@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from scipy import ndimage
 
 from harness.config import PluginConfig, configure, hp
 from harness.errors import ConfigError
@@ -33,6 +32,8 @@ def free_cells_connected(walls: np.ndarray) -> bool:
     free = ~np.asarray(walls, dtype=bool)
     if free.sum() < 2:
         return False
+    from scipy import ndimage  # here: importing scipy costs `harness list` a third of a second
+
     _, n = ndimage.label(free)  # default structure: 4-connectivity
     return n == 1
 
