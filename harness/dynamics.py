@@ -22,8 +22,10 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
+from harness.errors import ConfigError
+
 __all__ = ["ACTION_DIRECTIONS", "ACTION_NAMES", "CONTROLS", "Dynamics", "KNOT", "METRES_PER_DEG",
-           "heading_of"]
+           "heading_of", "make_dynamics"]
 
 #: discrete actions: (east, north) compass directions, clockwise from north; a diagonal
 #: move changes longitude and latitude by ``velocity`` each (as in the original)
@@ -100,3 +102,20 @@ class Dynamics:
     def heading(self) -> float | None:
         """The vessel's heading in degrees clockwise from north, ``None`` for a model without."""
         return None
+
+
+def make_dynamics(dynamics: Any, params: dict[str, Any] | None) -> Dynamics:
+    """A :class:`Dynamics` from a plugin name, class or instance (with ``params``)."""
+    params = dict(params or {})
+    if isinstance(dynamics, Dynamics):
+        if params:
+            raise ConfigError("dynamics_params were given with a dynamics instance; pass its "
+                              "name or class")
+        return dynamics
+    if isinstance(dynamics, str):
+        from harness.registry import get_registry
+
+        return get_registry().create("dynamics", dynamics, **params)
+    if isinstance(dynamics, type) and issubclass(dynamics, Dynamics):
+        return dynamics(**params)
+    raise ConfigError(f"dynamics must be a dynamics plugin name, class or instance, got {dynamics!r}")

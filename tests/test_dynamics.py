@@ -109,7 +109,7 @@ def test_nomoto_in_the_env():
     env = gymnasium.make("harness/VesselNav-v0", dynamics="nomoto-rudder").unwrapped
     assert env.action_space == gymnasium.spaces.Discrete(5) and env.action_directions is None
     obs, _ = env.reset(seed=0)
-    from harness.envs.nav.env import HEADING
+    from harness.envs.nav.episode import HEADING
 
     assert (obs == HEADING).sum() >= 1  # the heading is drawn ahead of the vessel
     _, _, _, _, info = env.step(4)
