@@ -33,7 +33,7 @@ MARKER_TEXT = (
 
 def finished_cells(run: Path) -> list[str]:
     """The cell folder names of a finished run; a :class:`HarnessError` when it is not one."""
-    from harness.runner.engine import stored_suite_cells
+    from harness.runner.folder import stored_suite_cells
     from harness.runner.results import read_result, read_suite_record
 
     if not (run / "suite.json").is_file() or not (run / "cells").is_dir():

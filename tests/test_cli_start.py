@@ -43,8 +43,8 @@ def test_every_declared_plugin_is_what_its_declaration_says(info):
 
 
 def test_a_declaration_that_does_not_match_its_class_is_broken_after_check():
-    from harness import hookimpl
     from harness.errors import PluginLoadError
+    from harness.hookspecs import hookimpl
     from harness.registry import Registry
 
     class Plugins:

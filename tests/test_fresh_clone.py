@@ -79,7 +79,7 @@ def test_committed_reference_results_are_marked_read_only(folder: Path) -> None:
 
 
 def _cells_of_stored_suite(text: str) -> set[str]:
-    from harness.runner.engine import stored_suite_cells
+    from harness.runner.folder import stored_suite_cells
 
     return {cell.dirname for cell in stored_suite_cells(text)}
 

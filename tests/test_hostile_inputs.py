@@ -326,7 +326,7 @@ def test_a_million_seeds_is_refused_at_once(tmp_path, capsys):
 def test_seed_repeats_are_found_in_linear_time():
     import time
 
-    from harness.runner.engine import parse_seeds
+    from harness.suite.overrides import parse_seeds
 
     t0 = time.perf_counter()
     assert len(parse_seeds("0-9999")) == 10_000

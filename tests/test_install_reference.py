@@ -73,10 +73,10 @@ def test_a_finished_run_is_installed_read_only_and_replaces_the_old_folder(finis
 
 
 def test_a_run_in_progress_is_refused(finished_run, tmp_path, capsys):
-    from harness.runner.engine import _Lock
+    from harness.runner.folder import FolderLock
 
     run = _copy(finished_run, tmp_path / "busy" / "install-test")
-    with _Lock(run):
+    with FolderLock(run):
         assert _script().main([str(run), "--root", str(tmp_path / "reference")]) == 2
     assert "another `harness run` is using" in capsys.readouterr().err
     assert not (tmp_path / "reference" / "install-test").exists()

@@ -11,7 +11,7 @@ import pytest
 
 from harness.cache import atomic_write_text
 from harness.errors import HarnessError
-from harness.runner.engine import _Lock
+from harness.runner.folder import FolderLock
 from harness.runner.leaderboard import LEADERBOARD_COLUMNS, write_tables
 from harness.runner.stats import bootstrap_mean_ci, wilson_interval
 
@@ -102,9 +102,9 @@ def test_atomic_write_leaves_old_file_on_failure(tmp_path, monkeypatch):
 
 
 def test_lock_refuses_second_run(tmp_path):
-    with _Lock(tmp_path), pytest.raises(HarnessError, match="another `harness run`"), _Lock(tmp_path):
+    with FolderLock(tmp_path), pytest.raises(HarnessError, match="another `harness run`"), FolderLock(tmp_path):
         pass
-    with _Lock(tmp_path):  # released after the first
+    with FolderLock(tmp_path):  # released after the first
         pass
 
 

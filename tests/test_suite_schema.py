@@ -96,7 +96,7 @@ def test_grid_and_real_maps_in_one_suite_test_on_their_own_kind():
 
 
 def test_agent_train_override_changes_only_its_cells_and_scales():
-    from harness.runner.engine import scale_suite
+    from harness.suite.overrides import scale_suite
 
     text = GOOD.replace("- {name: ddpg, label: C1}",
                         "- {name: ddpg, label: C1, train: {plans: 40, updates_per_step: 0.5}}")

@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     resolve_threads(args.jobs or 1, args.threads)  # --threads 100000: one line before loading
     if args.scale is not None and not args.scale > 0:
         raise ConfigError("--scale must be a positive number")
-    from harness.runner.engine import parse_seeds
+    from harness.suite.overrides import parse_seeds
 
     seeds = parse_seeds(args.seeds) if args.seeds is not None else None
     if args.dry_run:

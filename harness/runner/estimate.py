@@ -254,12 +254,8 @@ def dry_run(path: str, jobs: int | None = None, threads: int | None = None,
 
     import torch
 
-    from harness.runner.engine import (
-        prepare_suite,
-        resolve_threads,
-        resume_plan,
-        verify_fingerprint,
-    )
+    from harness.runner.engine import prepare_suite, resolve_threads
+    from harness.runner.folder import resume_plan, verify_fingerprint
 
     suite, cells, text = prepare_suite(path, scale=scale, seeds=seeds)
     head = ""

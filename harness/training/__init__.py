@@ -4,7 +4,7 @@ loop (:mod:`~harness.training.multi`); their limits (:mod:`~harness.training.lim
 
 The public entry points::
 
-    from harness.training import train, evaluate
+    from harness.training.loop import evaluate, train
     result = train(agent, env, plans=100)          # a TrainResult
     print(evaluate(agent, env, plans=100, seed=0).ratd)
 """
