@@ -58,12 +58,6 @@ GOAL_VALUE = GOAL  # the goal's pixel value (harness.agents.EnvSpec reads module
 
 MULTI_PLAN_FAILURES = PLAN_FAILURES | {"hit_vessel"}
 TRAFFIC_KINDS = ("synthetic", "ais", "none")
-#: VesselNav parameters the multi-vessel env takes (they mean the same as there)
-_NAV_PARAMS = ("action_type", "velocity", "d_max", "d_min", "agent_radius", "goal_radius",
-               "obstacle_radius", "view_size", "goal_box", "max_steps", "max_episodes",
-               "view_channels", "goal_draw_scale", "reward_arrive", "reward_land",
-               "reward_obstacle", "reward_vanish", "reward_goal_coef", "reward_land_coef",
-               "reward_step", "plan_attempts")
 
 _INT_TYPES = (int, np.int64, np.int32, np.intp)
 
@@ -71,7 +65,7 @@ _INT_TYPES = (int, np.int64, np.int32, np.intp)
 class MultiVesselNavEnv(VesselState, ParallelEnv):
     """Vessel navigation with moving traffic (``harness/MultiVesselNav-v0``).
 
-    Parameters (besides every VesselNav parameter of :data:`_NAV_PARAMS`, which mean the
+    Parameters (besides every VesselNav parameter of :data:`NAV_PARAMS`, which mean the
     same here): ``ego`` learning vessels; ``traffic`` ``"synthetic"`` (default without
     ``ais``), ``"ais"`` (``ais``: a CSV/NMEA path, an :class:`~harness.ais.AISData` or
     :class:`~harness.ais.Tracks`) or ``"none"``; ``traffic_pattern`` (synthetic:

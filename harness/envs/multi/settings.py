@@ -23,6 +23,14 @@ __all__ = ["MAX_EGO", "check_multi_settings"]
 MAX_EGO = 1_000
 
 
+#: VesselNav parameters the multi-vessel env takes (they mean the same as there)
+NAV_PARAMS = ("action_type", "velocity", "d_max", "d_min", "agent_radius", "goal_radius",
+               "obstacle_radius", "view_size", "goal_box", "max_steps", "max_episodes",
+               "view_channels", "goal_draw_scale", "reward_arrive", "reward_land",
+               "reward_obstacle", "reward_vanish", "reward_goal_coef", "reward_land_coef",
+               "reward_step", "plan_attempts")
+
+
 def _defaults() -> dict[str, Any]:
     from harness.envs.multi.env import MultiVesselNavEnv
 
@@ -35,11 +43,10 @@ def check_multi_settings(**params: Any) -> None:
     """:class:`ConfigError` naming the first setting of ``params`` (keyword arguments of
     ``harness/MultiVesselNav-v0`` other than the map, planner and simplifier) that cannot
     work."""
-    from harness.envs.multi.env import _NAV_PARAMS
     from harness.envs.nav.env import VesselNavEnv
 
     defaults = _defaults()
-    unknown = sorted(k for k in params if k not in defaults and k not in _NAV_PARAMS)
+    unknown = sorted(k for k in params if k not in defaults and k not in NAV_PARAMS)
     if unknown:
         raise ConfigError(f"MultiVesselNav has no parameter {', '.join(map(repr, unknown))}; "
                           "see docs/multi-vessel.md for the parameters")
@@ -68,5 +75,5 @@ def check_multi_settings(**params: Any) -> None:
         from harness.ais.readers import check_ais_file
 
         check_ais_file(args["ais"])
-    vessel_params = {k: v for k, v in params.items() if k in _NAV_PARAMS}
+    vessel_params = {k: v for k, v in params.items() if k in NAV_PARAMS}
     VesselNavEnv.make_settings(obstacles=args["obstacles"], episode="plan", **vessel_params)
