@@ -26,6 +26,9 @@ CI_ALLOWED_SKIPS = (
      "rliable is not a dependency (archived); its values are also pinned in the test"),
     ("tests/test_fresh_clone.py::test_unfinished_runs_can_be_resumed*", "got empty parameter set*",
      "no stopped run is committed under results/unfinished/"),
+    ("tests/test_off_policy.py::test_same_seeds_give_the_recorded_run_bit_for_bit*",
+     "fingerprints recorded on another CPU / torch build*",
+     "bit-exact float results hold only on the CPU and torch build they were recorded on"),
 )
 _SESSION_START = time.monotonic()
 

@@ -26,12 +26,15 @@ and ``Config`` (a dataclass of hyper-parameters with documented defaults).
 This module is the one to import from; the code lives in :mod:`harness.agents.spec` (the
 protocol, :class:`EnvSpec`), :mod:`harness.agents.config` (hyper-parameters, checks,
 presets), :mod:`harness.agents.torch_settings` (threads, precision, denormals, seeding) and
-:mod:`harness.agents.base` (:class:`BaseAgent`, checkpoints); the factory
+:mod:`harness.agents.base` (:class:`BaseAgent`, checkpoints) and
+:mod:`harness.agents.off_policy` (:class:`OffPolicyAgent` and :class:`OffPolicyConfig`, the
+bases of dqn and td3, and :class:`ReplayBufferSamples`; loaded on first use: it imports torch); the factory
 (:func:`make_agent`) is here.
 """
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 from harness.agents.base import (
@@ -98,11 +101,24 @@ __all__ = [
     # base class and checkpoints (harness.agents.base)
     "BaseAgent", "save_checkpoint", "load_checkpoint", "CHECKPOINT_FORMAT",
     "CHECKPOINT_VERSION",
+    # the off-policy base class (harness.agents.off_policy, loaded on first use)
+    "OffPolicyAgent", "OffPolicyConfig", "ReplayBufferSamples",
     # the factory (here)
     "make_agent", "agent_hyperparameters", "agent_presets",
     # re-exported from harness.augment, as before
     "SampleTransform", "Transition",
 ]
+
+
+#: names loaded on first use, so that importing this package does not import torch
+_LAZY = {name: "harness.agents.off_policy"
+         for name in ("OffPolicyAgent", "OffPolicyConfig", "ReplayBufferSamples")}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'harness.agents' has no attribute {name!r}")
 
 
 # -- construction ---------------------------------------------------------------------------

@@ -20,28 +20,15 @@ import torch
 import torch.nn.functional as F
 
 from harness.agents import (
-    PRECISIONS,
-    AgentConfig,
-    BaseAgent,
-    EnvSpec,
-    FlushDenormals,
     HyperparameterTable,
-    autocast,
-    check_choice,
-    check_device,
-    check_range,
-    hp,
+    OffPolicyAgent,
+    OffPolicyConfig,
     linear_schedule,
-    resolve_device,
-    resolve_precision,
-    seeded_torch,
-    store_target_in,
-    to_device,
-    view_centre,
     view_planes,
 )
-from harness.agents.nets import NET_CHOICES, QNetwork, adam, hard_update, param_groups, rmsprop
-from harness.agents.replay import DEFAULT_CAPACITY, MAX_CAPACITY, ReplayBuffer, n_step_transitions
+from harness.agents.nets import QNetwork, adam, param_groups, rmsprop
+from harness.agents.replay import n_step_transitions
+from harness.config import check_choice, check_range, hp
 
 #: preset -> map family -> values over DQNConfig's defaults (the paper's). Reviewed table:
 #: change it only with a measurement over seeds (docs/agents.md, "Defaults per map family").
@@ -74,53 +61,39 @@ HYPERPARAMETERS: HyperparameterTable = {
 
 
 @dataclass
-class DQNConfig(AgentConfig):
-    net: str = hp("auto", "network: 'paper' (original CNN), 'small' (tiny grids), 'small-s1' (small with a stride-1 first conv), 'auto' (paper if H, W >= 36)")
-    gamma: float = hp(0.95, "discount factor (original code)")
+class DQNConfig(OffPolicyConfig):
+    """The shared off-policy hyper-parameters (:class:`OffPolicyConfig`: net, gamma, batch,
+    replay, target_update_interval, ...) and DQN's own."""
+
     n_step: int = hp(1, "n-step returns within each episode (1: one-step Q-learning, the paper)")
     optimizer: str = hp("rmsprop", "'rmsprop' (the original) or 'adam'")
     lr: float = hp(0.00025, "learning rate (original code, RMSprop)")
     rms_alpha: float = hp(0.95, "RMSprop smoothing constant rho (Keras rho / torch alpha)")
     rms_eps: float = hp(1e-7, "RMSprop epsilon (the Keras default)")
     l2: float = hp(0.001, "L2 penalty on the dense-layer kernels (Keras kernel_regularizer)")
-    batch_size: int = hp(32, "minibatch size")
-    buffer_size: int = hp(DEFAULT_CAPACITY, "replay capacity in transitions")
-    learning_starts: int = hp(32, "transitions stored before the first update")
-    update_ratio: float = hp(1.0, "gradient steps per update() call of the training loop, in (0, 16]: 0.5 steps every other call, 2 makes two (updates per env step = the suite's updates_per_step x this)")
-    target_update_interval: int = hp(200, "updates between hard copies to the target network")
     eps_start: float = hp(1.0, "initial epsilon")
     eps_end: float = hp(0.1, "final epsilon")
     eps_fraction: float = hp(0.5, "fraction of all training plans over which epsilon decays")
     double_dqn: bool = hp(False, "use Double DQN targets (online argmax, target value)")
     dueling: bool = hp(False, "dueling head: Q = V + A - mean(A) (Wang et al. 2016)")
     loss: str = hp("mse", "'mse' (the paper's squared TD error) or 'huber'")
-    max_grad_norm: float = hp(0.0, "clip the gradient norm to this (0: no clipping)")
     value_planes: bool = hp(False, "add binary input planes for the wall/land and the goal pixel values (one-hot inputs) beside the grey-level view")
-    centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
-    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
-    precision: str = hp("fp32", "'fp32', 'bf16' (autocast; fast on AMX/AVX512-BF16 CPUs) or 'auto'")
-    device: str = hp("auto", "where the networks train: 'auto' (CUDA when torch sees a GPU, else the CPU), 'cpu', 'cuda' or 'cuda:N'; the replay stays uint8 in host memory, minibatches move through pinned memory")
+
+    _agent: ClassVar[str] = "dqn"
 
     def __post_init__(self) -> None:
-        o = "agent 'dqn'"
-        check_choice(o, "net", self.net, NET_CHOICES)
+        super().__post_init__()
+        o = self.owner
         check_choice(o, "loss", self.loss, ("mse", "huber"))
         check_choice(o, "optimizer", self.optimizer, ("rmsprop", "adam"))
-        check_choice(o, "precision", self.precision, PRECISIONS)
-        check_device(o, self.device)
-        check_range(o, "gamma", self.gamma, 0.0, 1.0)
         check_range(o, "lr", self.lr, 0.0, lo_open=True)
-        check_range(o, "batch_size", self.batch_size, 1)
         check_range(o, "n_step", self.n_step, 1)
-        check_range(o, "buffer_size", self.buffer_size, 1, MAX_CAPACITY)
-        check_range(o, "target_update_interval", self.target_update_interval, 1)
-        check_range(o, "update_ratio", self.update_ratio, 0.0, 16.0, lo_open=True)
         check_range(o, "l2", self.l2, 0.0)
         for name in ("eps_start", "eps_end", "eps_fraction"):
             check_range(o, name, getattr(self, name), 0.0, 1.0)
 
 
-class DQN(FlushDenormals, BaseAgent):
+class DQN(OffPolicyAgent):
     """VNPLV: DQN with the original CNN, RMSprop and a hard-copied target network."""
 
     name: ClassVar[str] = "dqn"
@@ -128,31 +101,24 @@ class DQN(FlushDenormals, BaseAgent):
     Config: ClassVar[type] = DQNConfig
     hyperparameter_table: ClassVar[HyperparameterTable] = HYPERPARAMETERS
 
-    def __init__(self, observation_space: Any, action_space: Any, seed: int = 0,
-                 env_spec: EnvSpec | None = None, **hyperparams: Any):
-        super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
+    # -- networks (OffPolicyAgent builds them, their target q_target and the replay) ------
+    def _networks(self) -> dict[str, torch.nn.Module]:
         c: DQNConfig = self.config
-        self.device = resolve_device(c.device, self.owner)
-        self.precision = resolve_precision(c.precision, self.device.type)
-        centre = view_centre(self.env_spec, c.centre_view, self.owner)
         planes = view_planes(self.env_spec, c.value_planes, self.owner)
-        with seeded_torch(self.seed):  # built on the CPU: the same initial weights on any device
-            self.q = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling, planes)
-            self.q_target = QNetwork(self.obs_shape, self.n_actions, c.net, centre, c.dueling, planes)
-        self.q.to(self.device)
-        self.q_target.to(self.device)
-        hard_update(self.q_target, self.q)
-        self.q_target.requires_grad_(False)
-        store_target_in(self.precision, self.q_target)
+        return {"q": QNetwork(self.obs_shape, self.n_actions, c.net, self.centre, c.dueling, planes)}
+
+    def _optimizers(self) -> dict[str, torch.optim.Optimizer]:
+        c: DQNConfig = self.config
         groups = param_groups(self.q, c.l2)
         if c.optimizer == "adam":
-            self.optimizer = adam(groups, c.lr)
-        else:
-            self.optimizer = rmsprop(groups, c.lr, c.rms_alpha, c.rms_eps)
-        self.replay = ReplayBuffer(c.buffer_size, self.obs_shape, (), seed=self.seed + 1,
-                                   discounts=c.n_step > 1)
-        self.updates = 0
+            return {"optimizer": adam(groups, c.lr)}
+        return {"optimizer": rmsprop(groups, c.lr, c.rms_alpha, c.rms_eps)}
 
+    @property
+    def replay_discounts(self) -> bool:
+        return self.config.n_step > 1
+
+    # -- acting ---------------------------------------------------------------------------
     @property
     def epsilon(self) -> float:
         c: DQNConfig = self.config
@@ -161,8 +127,8 @@ class DQN(FlushDenormals, BaseAgent):
     def _act(self, obs: np.ndarray, explore: bool = False) -> int:
         if explore and self.rng.random() < self.epsilon:
             return int(self.rng.integers(self.n_actions))
-        with torch.inference_mode(), autocast(self.precision, self.device.type):
-            q = self.q(to_device(np.asarray(obs)[None], self.device))
+        with self.inference():
+            q = self.q(self.views(np.asarray(obs)[None]))
         return int(q.argmax(1).item())
 
     def _act_batch(self, obs: np.ndarray, explore: bool = False) -> list[int]:
@@ -177,9 +143,9 @@ class DQN(FlushDenormals, BaseAgent):
             else:
                 rows.append(i)
         if rows:
-            with torch.inference_mode(), autocast(self.precision, self.device.type):
+            with self.inference():
                 batch = np.asarray(obs) if len(rows) == len(obs) else np.asarray(obs)[rows]
-                greedy = self.q(to_device(batch, self.device)).argmax(1).cpu().numpy()
+                greedy = self.q(self.views(batch)).argmax(1).cpu().numpy()
             for i, g in zip(rows, greedy, strict=True):
                 out[i] = int(g)
         return out
@@ -191,47 +157,26 @@ class DQN(FlushDenormals, BaseAgent):
         else:
             self.replay.extend(transitions)
 
+    # -- learning ---------------------------------------------------------------------------
     def _update(self) -> dict[str, float]:
         c: DQNConfig = self.config
-        if len(self.replay) < max(c.learning_starts, 1):
+        b = self.sample()
+        if b is None:
             return {}
-        b = self.replay.sample(c.batch_size)
-        if self.sample_transform is not None:
-            b = self.sample_transform(b, self.replay.rng)
-        dev = self.device
-        obs, next_obs = to_device(b.obs, dev), to_device(b.next_obs, dev)
-        actions, rewards = to_device(b.actions, dev), to_device(b.rewards, dev)
-        not_done = 1.0 - to_device(b.terminated, dev)
-        discount = c.gamma if b.discounts is None else to_device(b.discounts, dev)
-
-        with autocast(self.precision, dev.type):
+        discount = c.gamma if b.discounts is None else b.discounts
+        with self.autocast():
             with torch.no_grad():
-                next_q = self.q_target(next_obs).float()
+                next_q = self.q_target(b.next_observations).float()
                 if c.double_dqn:
-                    best = self.q(next_obs).argmax(1, keepdim=True)
+                    best = self.q(b.next_observations).argmax(1, keepdim=True)
                     next_v = next_q.gather(1, best).squeeze(1)
                 else:
                     next_v = next_q.max(1).values
-                target = rewards + discount * not_done * next_v
-            q = self.q(obs).float().gather(1, actions[:, None]).squeeze(1)
+                target = b.rewards + discount * b.not_done * next_v
+            q = self.q(b.observations).float().gather(1, b.actions[:, None]).squeeze(1)
         loss = F.mse_loss(q, target) if c.loss == "mse" else F.smooth_l1_loss(q, target)
-
-        self.optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        if c.max_grad_norm > 0:
-            torch.nn.utils.clip_grad_norm_(self.q.parameters(), c.max_grad_norm)
-        self.optimizer.step()
+        self.gradient_step(self.optimizer, loss, self.q)
         self.updates += 1
         if self.updates % c.target_update_interval == 0:
-            hard_update(self.q_target, self.q)
+            self.update_targets()
         return {"loss": float(loss.detach()), "q": float(q.detach().mean()), "epsilon": self.epsilon}
-
-    def _state(self) -> dict[str, Any]:
-        return {"q": self.q.state_dict(), "q_target": self.q_target.state_dict(),
-                "optimizer": self.optimizer.state_dict(), "updates": self.updates}
-
-    def _load_state(self, state) -> None:
-        self.q.load_state_dict(state["q"])
-        self.q_target.load_state_dict(state["q_target"])
-        self.optimizer.load_state_dict(state["optimizer"])
-        self.updates = int(state["updates"])

@@ -35,35 +35,9 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from harness.agents import (
-    PRECISIONS,
-    AgentConfig,
-    BaseAgent,
-    EnvSpec,
-    FlushDenormals,
-    HyperparameterTable,
-    autocast,
-    check_choice,
-    check_device,
-    check_range,
-    hp,
-    resolve_device,
-    resolve_precision,
-    seeded_torch,
-    store_target_in,
-    to_device,
-    view_centre,
-)
-from harness.agents.nets import (
-    NET_CHOICES,
-    Actor,
-    Critic,
-    adam,
-    hard_update,
-    param_groups,
-    soft_update,
-)
-from harness.agents.replay import DEFAULT_CAPACITY, MAX_CAPACITY, ReplayBuffer
+from harness.agents import EnvSpec, HyperparameterTable, OffPolicyAgent, OffPolicyConfig
+from harness.agents.nets import Actor, Critic, adam, param_groups
+from harness.config import check_choice, check_range, hp
 from harness.errors import ConfigError
 
 #: the fixes of issue #12 (docs/agents.md, "Learning with the defaults"): no L2 on either
@@ -97,22 +71,18 @@ HYPERPARAMETERS: HyperparameterTable = {
 
 
 @dataclass
-class TD3Config(AgentConfig):
-    net: str = hp("auto", "network: 'paper', 'small', 'small-s1' (stride-1 first conv) or 'auto' (paper if H, W >= 36)")
-    gamma: float = hp(0.95, "discount factor (as dqn/ddpg)")
+class TD3Config(OffPolicyConfig):
+    """The shared off-policy hyper-parameters (:class:`OffPolicyConfig`: net, gamma, batch,
+    replay, target_update_interval, ...) and TD3's own."""
+
     actor_lr: float = hp(1e-4, "Adam learning rate of the actor")
     critic_lr: float = hp(1e-3, "Adam learning rate of the critic(s)")
     l2: float = hp(0.001, "L2 penalty on the critics' dense-layer kernels (the paper's Keras kernel_regularizer)")
     actor_l2: float = hp(0.001, "L2 penalty on the actor's dense-layer kernels (the paper: 0.001; under Adam it shrinks the actor to a constant action, issue #12)")
-    batch_size: int = hp(32, "minibatch size")
-    buffer_size: int = hp(DEFAULT_CAPACITY, "replay capacity in transitions")
-    learning_starts: int = hp(32, "transitions stored before the first update")
     random_steps: int = hp(0, "first exploring steps that take uniform-random actions instead of the actor's (SB3's learning_starts warm-up; 0: none, the paper)")
-    update_ratio: float = hp(1.0, "gradient steps per update() call of the training loop, in (0, 16]: 0.5 steps every other call, 2 makes two (updates per env step = the suite's updates_per_step x this)")
     n_critics: int = hp(2, "critics; the target is the smallest of their values (TD3: 2, DDPG: 1)")
     policy_delay: int = hp(2, "critic updates per actor (and soft target) update (TD3: 2, DDPG: 1)")
     target_update: str = hp("soft", "'soft' (Polyak tau, TD3) or 'hard' (copy every target_update_interval)")
-    target_update_interval: int = hp(200, "updates between hard target copies")
     tau: float = hp(0.005, "Polyak factor (TD3 paper)")
     target_noise: float = hp(0.2, "std of the target-policy smoothing noise (0: no smoothing)")
     target_noise_clip: float = hp(0.5, "clip of the target-policy smoothing noise")
@@ -124,39 +94,28 @@ class TD3Config(AgentConfig):
     noise_decay_fraction: float = hp(0.0, "fraction of training over which the exploration noise scale decays to noise_final (0: constant)")
     noise_final: float = hp(1.0, "final exploration noise scale (multiplies the std / sigma) when decaying")
     preact_penalty: float = hp(0.0, "weight of mean(pre-tanh actor output ** 2) added to the actor loss: keeps tanh out of saturation (0: off)")
-    max_grad_norm: float = hp(0.0, "clip gradient norms to this (0: no clipping)")
-    centre_view: str = hp("auto", "re-centre views on the agent: 'auto' (when the view is not agent-centred, e.g. GridWorld), 'on', 'off'")
-    flush_denormal: bool = hp(True, "flush denormal floats to zero (torch.set_flush_denormal, inside act/update): ~5x faster updates once training has run")
-    precision: str = hp("fp32", "'fp32', 'bf16' (autocast) or 'auto'")
     prior: str = hp("none", "residual policy: 'none' (the actor's action) or 'greedy' (the actor's tanh output is added to greedy's step toward the goal in view and clipped; the actor's last layer starts at zero)")
     residual_scale: float = hp(1.0, "with a prior, the residual is residual_scale x the actor's tanh output, in (0, 1]: below 1 the residual cannot cancel the prior's larger component, so the step toward the goal never stops (1: the full action range)")
-    device: str = hp("auto", "where the networks train: 'auto' (CUDA when torch sees a GPU, else the CPU), 'cpu', 'cuda' or 'cuda:N'; the replay stays uint8 in host memory, minibatches move through pinned memory")
 
     def __post_init__(self) -> None:
-        o = f"agent {self._agent!r}"
-        check_choice(o, "net", self.net, NET_CHOICES)
+        super().__post_init__()
+        o = self.owner
         check_choice(o, "target_update", self.target_update, ("hard", "soft"))
         check_choice(o, "noise", self.noise, ("gaussian", "ou"))
-        check_choice(o, "precision", self.precision, PRECISIONS)
         check_choice(o, "prior", self.prior, PRIORS)
         check_range(o, "residual_scale", self.residual_scale, 0.0, 1.0, lo_open=True)
         if self.prior == "none" and self.residual_scale != 1.0:
             raise ConfigError(f"{o}: residual_scale={self.residual_scale} scales the residual "
                               "of a prior, and prior is 'none'; set prior='greedy' or drop "
                               "residual_scale")
-        check_device(o, self.device)
-        check_range(o, "gamma", self.gamma, 0.0, 1.0)
         check_range(o, "actor_lr", self.actor_lr, 0.0, lo_open=True)
         check_range(o, "critic_lr", self.critic_lr, 0.0, lo_open=True)
         check_range(o, "tau", self.tau, 0.0, 1.0, lo_open=True)
-        check_range(o, "update_ratio", self.update_ratio, 0.0, 16.0, lo_open=True)
         for name in ("l2", "actor_l2", "random_steps", "exploration_noise", "target_noise",
                      "target_noise_clip", "ou_sigma", "preact_penalty"):
             check_range(o, name, getattr(self, name), 0.0)
-        for name in ("n_critics", "policy_delay", "batch_size", "buffer_size",
-                     "target_update_interval"):
+        for name in ("n_critics", "policy_delay"):
             check_range(o, name, getattr(self, name), 1)
-        check_range(o, "buffer_size", self.buffer_size, 1, MAX_CAPACITY)
         check_range(o, "n_critics", self.n_critics, 1, 2)
         check_range(o, "noise_decay_fraction", self.noise_decay_fraction, 0.0, 1.0)
 
@@ -204,7 +163,7 @@ class OUNoise:
         return self.x
 
 
-class TD3(FlushDenormals, BaseAgent):
+class TD3(OffPolicyAgent):
     """TD3: twin critics, delayed policy updates, target-policy smoothing."""
 
     name: ClassVar[str] = "td3"
@@ -216,44 +175,39 @@ class TD3(FlushDenormals, BaseAgent):
                  env_spec: EnvSpec | None = None, **hyperparams: Any):
         super().__init__(observation_space, action_space, seed, env_spec, **hyperparams)
         c: TD3Config = self.config
-        if c.prior != "none" and self.env_spec.agent_value is not None:
-            raise ConfigError(f"{self.owner}: prior={c.prior!r} needs an agent-centred view "
-                              "(VesselNav); this environment's view is not; use prior='none'")
-        self.device = resolve_device(c.device, self.owner)
-        self.precision = resolve_precision(c.precision, self.device.type)
-        centre = view_centre(self.env_spec, c.centre_view, self.owner)
+        self.critic0_head = list(self.critics[0].head.parameters())
+        self.torch_gen = torch.Generator().manual_seed(self.seed + 2)
+        self.ou = OUNoise(self.action_dim, c.ou_theta, c.ou_sigma, c.ou_dt, self.rng)
+        self.ou_by_env: dict[int, OUNoise] = {}  # envs 1.. of a vectorised loop (begin_episode_at)
+        self.explore_steps = 0  # exploring act() calls so far (the random warm-up counts them)
+
+    # -- networks (OffPolicyAgent builds them, their targets <name>_target and the replay) --
+    def _check_spec(self) -> None:
+        if self.config.prior != "none" and self.env_spec.agent_value is not None:
+            raise ConfigError(f"{self.owner}: prior={self.config.prior!r} needs an agent-centred "
+                              "view (VesselNav); this environment's view is not; use prior='none'")
+
+    def _networks(self) -> dict[str, torch.nn.Module]:
+        c: TD3Config = self.config
         shape, dim = self.obs_shape, self.action_dim
-
-        def critics() -> torch.nn.ModuleList:
-            return torch.nn.ModuleList([Critic(shape, dim, c.net, centre) for _ in range(c.n_critics)])
-
-        with seeded_torch(self.seed):  # built on the CPU: the same initial weights on any device
-            self.actor = Actor(shape, dim, c.net, centre)
-            self.critics = critics()
-            self.actor_target = Actor(shape, dim, c.net, centre)
-            self.critics_target = critics()
-        for net in (self.actor, self.critics, self.actor_target, self.critics_target):
-            net.to(self.device)
+        actor = Actor(shape, dim, c.net, self.centre)
+        critics = torch.nn.ModuleList([Critic(shape, dim, c.net, self.centre)
+                                       for _ in range(c.n_critics)])
         if c.prior != "none":  # the residual starts at zero: the untrained agent is the prior
-            last = self.actor.head[-1]
+            last = actor.head[-1]
             with torch.no_grad():
                 last.weight.zero_()
                 last.bias.zero_()
-        hard_update(self.actor_target, self.actor)
-        hard_update(self.critics_target, self.critics)
-        self.actor_target.requires_grad_(False)
-        self.critics_target.requires_grad_(False)
-        if c.target_update == "hard":
-            store_target_in(self.precision, self.actor_target, self.critics_target)
-        self.actor_opt = adam(param_groups(self.actor, c.actor_l2), c.actor_lr)
-        self.critic_opt = adam(param_groups(self.critics, c.l2), c.critic_lr)
-        self.critic0_head = list(self.critics[0].head.parameters())
-        self.replay = ReplayBuffer(c.buffer_size, shape, (dim,), seed=self.seed + 1)
-        self.torch_gen = torch.Generator().manual_seed(self.seed + 2)
-        self.ou = OUNoise(dim, c.ou_theta, c.ou_sigma, c.ou_dt, self.rng)
-        self.ou_by_env: dict[int, OUNoise] = {}  # envs 1.. of a vectorised loop (begin_episode_at)
-        self.updates = 0
-        self.explore_steps = 0  # exploring act() calls so far (the random warm-up counts them)
+        return {"actor": actor, "critics": critics}
+
+    def _optimizers(self) -> dict[str, torch.optim.Optimizer]:
+        c: TD3Config = self.config
+        return {"actor_opt": adam(param_groups(self.actor, c.actor_l2), c.actor_lr),
+                "critic_opt": adam(param_groups(self.critics, c.l2), c.critic_lr)}
+
+    @property
+    def hard_targets(self) -> bool:
+        return self.config.target_update == "hard"
 
     # -- acting ---------------------------------------------------------------------------
     @property
@@ -278,8 +232,8 @@ class TD3(FlushDenormals, BaseAgent):
 
     def policy(self, obs: np.ndarray) -> np.ndarray:
         """The agent's action for one observation, without noise."""
-        with torch.inference_mode(), autocast(self.precision, self.device.type):
-            obs_t = to_device(np.asarray(obs)[None], self.device)
+        with self.inference():
+            obs_t = self.views(np.asarray(obs)[None])
             out = self.with_prior(obs_t, self.actor(obs_t).float())[0]
             return out.cpu().numpy()
 
@@ -323,8 +277,8 @@ class TD3(FlushDenormals, BaseAgent):
                     continue
             rows.append(i)
         if rows:
-            with torch.inference_mode(), autocast(self.precision, self.device.type):
-                obs_t = to_device(np.asarray(obs)[rows], self.device)
+            with self.inference():
+                obs_t = self.views(np.asarray(obs)[rows])
                 acts = self.with_prior(obs_t, self.actor(obs_t).float()).cpu().numpy()
             for a, i in zip(acts, rows, strict=True):
                 if explore:
@@ -335,9 +289,6 @@ class TD3(FlushDenormals, BaseAgent):
                                  * self.rng.standard_normal(self.action_dim))
                 out[i] = np.clip(a, self.action_low, self.action_high)
         return list(out)
-
-    def observe(self, transitions) -> None:
-        self.replay.extend(transitions)
 
     # -- learning ---------------------------------------------------------------------------
     def _target(self, next_obs: torch.Tensor, rewards: torch.Tensor,
@@ -357,35 +308,23 @@ class TD3(FlushDenormals, BaseAgent):
 
     def _update(self) -> dict[str, float]:
         c: TD3Config = self.config
-        if len(self.replay) < max(c.learning_starts, 1):
+        b = self.sample()
+        if b is None:
             return {}
-        b = self.replay.sample(c.batch_size)
-        if self.sample_transform is not None:
-            b = self.sample_transform(b, self.replay.rng)
-        dev = self.device
-        obs, actions = to_device(b.obs, dev), to_device(b.actions, dev)
-        not_done = 1.0 - to_device(b.terminated, dev)
-
-        with autocast(self.precision, dev.type):
-            target = self._target(to_device(b.next_obs, dev), to_device(b.rewards, dev), not_done)
-            qs = [critic(obs, actions).float() for critic in self.critics]
+        with self.autocast():
+            target = self._target(b.next_observations, b.rewards, b.not_done)
+            qs = [critic(b.observations, b.actions).float() for critic in self.critics]
         critic_loss = sum(F.mse_loss(q, target) for q in qs)
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        if c.max_grad_norm > 0:
-            torch.nn.utils.clip_grad_norm_(self.critics.parameters(), c.max_grad_norm)
-        self.critic_opt.step()
+        self.gradient_step(self.critic_opt, critic_loss, self.critics)
         self.updates += 1
         metrics = {"critic_loss": float(critic_loss.detach()), "q": float(qs[0].detach().mean())}
 
         if self.updates % c.policy_delay == 0:
-            metrics.update(self._actor_step(obs))
+            metrics.update(self._actor_step(b.observations))
             if c.target_update == "soft":
-                soft_update(self.actor_target, self.actor, c.tau)
-                soft_update(self.critics_target, self.critics, c.tau)
+                self.update_targets(c.tau)
         if c.target_update == "hard" and self.updates % c.target_update_interval == 0:
-            hard_update(self.actor_target, self.actor)
-            hard_update(self.critics_target, self.critics)
+            self.update_targets()
         return metrics
 
     def _actor_step(self, obs: torch.Tensor) -> dict[str, float]:
@@ -395,7 +334,7 @@ class TD3(FlushDenormals, BaseAgent):
         it), so only its dense head is differentiated: the same gradient for less work."""
         c: TD3Config = self.config
         critic = self.critics[0]
-        with autocast(self.precision, self.device.type):
+        with self.autocast():
             with torch.no_grad():
                 feats = critic.trunk(obs)
             for p in self.critic0_head:
@@ -408,30 +347,16 @@ class TD3(FlushDenormals, BaseAgent):
                 for p in self.critic0_head:
                     p.requires_grad_(True)
         loss = q_loss + c.preact_penalty * pre.pow(2).mean() if c.preact_penalty > 0 else q_loss
-        self.actor_opt.zero_grad(set_to_none=True)
-        loss.backward()
-        if c.max_grad_norm > 0:
-            torch.nn.utils.clip_grad_norm_(self.actor.parameters(), c.max_grad_norm)
-        self.actor_opt.step()
+        self.gradient_step(self.actor_opt, loss, self.actor)
         return {"actor_loss": float(q_loss.detach()),
                 "preact_abs": float(pre.detach().abs().mean())}
 
-    # -- checkpoints ------------------------------------------------------------------------
+    # -- checkpoints (OffPolicyAgent: networks, targets, optimisers, updates) -------------
     def _state(self) -> dict[str, Any]:
-        return {"actor": self.actor.state_dict(), "critics": self.critics.state_dict(),
-                "actor_target": self.actor_target.state_dict(),
-                "critics_target": self.critics_target.state_dict(),
-                "actor_opt": self.actor_opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
-                "updates": self.updates, "explore_steps": self.explore_steps,
+        return {**super()._state(), "explore_steps": self.explore_steps,
                 "torch_gen": self.torch_gen.get_state()}
 
     def _load_state(self, state) -> None:
-        self.actor.load_state_dict(state["actor"])
-        self.critics.load_state_dict(state["critics"])
-        self.actor_target.load_state_dict(state["actor_target"])
-        self.critics_target.load_state_dict(state["critics_target"])
-        self.actor_opt.load_state_dict(state["actor_opt"])
-        self.critic_opt.load_state_dict(state["critic_opt"])
-        self.updates = int(state["updates"])
+        super()._load_state(state)
         self.explore_steps = int(state.get("explore_steps", 0))
         self.torch_gen.set_state(state["torch_gen"])
