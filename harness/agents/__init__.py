@@ -26,7 +26,7 @@ and ``Config`` (a dataclass of hyper-parameters with documented defaults).
 This module is the one to import from; the code lives in :mod:`harness.agents.spec` (the
 protocol, :class:`EnvSpec`), :mod:`harness.agents.config` (hyper-parameters, checks,
 presets), :mod:`harness.agents.torch_settings` (threads, precision, denormals, seeding) and
-:mod:`harness.agents.base` (:class:`BaseAgent`, checkpoints) and
+:mod:`harness.agents.base` (:class:`BaseAgent` over :class:`AgentDefaults`, checkpoints) and
 :mod:`harness.agents.off_policy` (:class:`OffPolicyAgent` and :class:`OffPolicyConfig`, the
 bases of dqn and td3, and :class:`ReplayBufferSamples`; loaded on first use: it imports torch); the factory
 (:func:`make_agent`) is here.
@@ -40,6 +40,7 @@ from typing import Any
 from harness.agents.base import (
     CHECKPOINT_FORMAT,
     CHECKPOINT_VERSION,
+    AgentDefaults,
     BaseAgent,
     load_checkpoint,
     save_checkpoint,
@@ -99,7 +100,7 @@ __all__ = [
     "seeded_torch",
     "DEVICE_CHOICES", "check_device", "resolve_device", "to_device",
     # base class and checkpoints (harness.agents.base)
-    "BaseAgent", "save_checkpoint", "load_checkpoint", "CHECKPOINT_FORMAT",
+    "BaseAgent", "AgentDefaults", "save_checkpoint", "load_checkpoint", "CHECKPOINT_FORMAT",
     "CHECKPOINT_VERSION",
     # the off-policy base class (harness.agents.off_policy, loaded on first use)
     "OffPolicyAgent", "OffPolicyConfig", "ReplayBufferSamples",

@@ -1,8 +1,9 @@
 """The agents' base class and checkpoint files.
 
 :class:`BaseAgent` does the common plumbing (config parsing, action-type check, RNG,
-checkpoints); :func:`save_checkpoint` / :func:`load_checkpoint` write and read plain state
-dicts (``torch.load(weights_only=True)``). Import these from :mod:`harness.agents`.
+checkpoints) over :class:`AgentDefaults` (the protocol's do-nothing methods);
+:func:`save_checkpoint` / :func:`load_checkpoint` write and read plain state dicts
+(``torch.load(weights_only=True)``). Import these from :mod:`harness.agents`.
 """
 
 from __future__ import annotations
@@ -33,9 +34,32 @@ CHECKPOINT_FORMAT = "vessel-harness-agent"
 CHECKPOINT_VERSION = 1
 
 
-# -- the base class ------------------------------------------------------------------------
+# -- the base classes ----------------------------------------------------------------------
 
-class BaseAgent:
+class AgentDefaults:
+    """The :class:`~harness.agents.Agent` protocol's defaults for what an agent need not do:
+    ``begin_episode``, ``observe`` and ``update`` do nothing (``update`` returns ``{}``),
+    ``set_progress`` keeps the fraction (clipped to [0, 1]) in ``progress``. The base of
+    :class:`BaseAgent`, and of wrappers that only act (``harness.integrations.sb3.SB3Agent``).
+    """
+
+    progress: float = 0.0
+    sample_transform: SampleTransform | None = None
+
+    def begin_episode(self) -> None:
+        return None
+
+    def observe(self, transitions: Sequence[Transition]) -> None:
+        return None
+
+    def update(self) -> dict[str, float]:
+        return {}
+
+    def set_progress(self, fraction: float) -> None:
+        self.progress = float(min(max(fraction, 0.0), 1.0))
+
+
+class BaseAgent(AgentDefaults):
     """Common plumbing: config parsing, action-type check, RNG, checkpoint files.
 
     Subclasses set ``name``, ``capabilities``, ``Config`` and implement :meth:`act`, and
@@ -84,21 +108,9 @@ class BaseAgent:
         self.progress = 0.0
         self.sample_transform: SampleTransform | None = None
 
-    # -- protocol defaults -----------------------------------------------------------------
+    # -- protocol (the rest: AgentDefaults) -------------------------------------------------
     def act(self, obs: np.ndarray, explore: bool = False) -> Any:
         raise NotImplementedError
-
-    def begin_episode(self) -> None:
-        return None
-
-    def observe(self, transitions: Sequence[Transition]) -> None:
-        return None
-
-    def update(self) -> dict[str, float]:
-        return {}
-
-    def set_progress(self, fraction: float) -> None:
-        self.progress = float(min(max(fraction, 0.0), 1.0))
 
     def random_action(self) -> Any:
         if self.action_type == "discrete":

@@ -36,6 +36,7 @@ from stable_baselines3 import DQN, TD3
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+from harness.agents.base import AgentDefaults
 from harness.agents.config import build_config, env_family, resolve_config, view_centre
 from harness.agents.nets import PAPER_DENSE, SMALL_DENSE, ConvTrunk, resolve_net, trunk_input_shape
 from harness.agents.spec import Agent, EnvSpec, action_type_of
@@ -112,13 +113,14 @@ class TD3SplitLR(TD3):
                 group["lr"] = lr
 
 
-class SB3Agent:
+class SB3Agent(AgentDefaults):
     """A trained SB3 model behind the :class:`~harness.agents.Agent` protocol (evaluation only).
 
     ``act(obs, explore=False)`` is ``model.predict(obs, deterministic=not explore)``;
     continuous actions come back as float32 arrays, discrete ones as ``int``. It does not
-    learn through the protocol (``capabilities["learns"]`` is False): train the model with
-    ``model.learn``.
+    learn through the protocol (``capabilities["learns"]`` is False; ``begin_episode``,
+    ``observe``, ``update`` and ``set_progress`` are :class:`~harness.agents.AgentDefaults`'):
+    train the model with ``model.learn``.
     """
 
     name: ClassVar[str] = "sb3"
@@ -136,18 +138,6 @@ class SB3Agent:
         if self.action_type == "discrete":
             return int(np.asarray(action).reshape(()))
         return np.asarray(action, dtype=np.float32).reshape(self.model.action_space.shape)
-
-    def begin_episode(self) -> None:
-        return None
-
-    def observe(self, transitions: Sequence[Transition]) -> None:
-        return None
-
-    def update(self) -> dict[str, float]:
-        return {}
-
-    def set_progress(self, fraction: float) -> None:
-        self.progress = float(fraction)
 
     def state_dict(self) -> dict[str, Any]:
         return {"policy": self.model.policy.state_dict()}
