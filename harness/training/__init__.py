@@ -17,7 +17,8 @@ from typing import Any
 #: the public names, loaded on first use, so that ``harness.training.limits`` stays a light
 #: import (the suite schema reads it without loading torch)
 _PUBLIC = {name: "harness.training.loop" for name in (
-    "EpisodeLearner", "EvalResult", "PlanRecord", "Progress", "TrainResult", "evaluate", "train")}
+    "EpisodeLearner", "EvalResult", "PlanRecord", "Progress", "TrainingRun", "TrainResult",
+    "evaluate", "train")}
 __all__ = sorted(_PUBLIC)
 
 

@@ -215,22 +215,13 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
     the episode that reaches it. Agents whose capabilities say ``learns: False`` are run
     without storing or updating.
     """
-    plans, total = check_budget(plans, plan_offset, total_plans, updates_per_step)
-    aug = prepare_augmentation(augmentation, env, augmentation_params)
-    learns = learns_from_experience(agent)
-    agent.sample_transform = aug.sample_transform()
-    agent.set_progress(plan_offset / total)
-
-    t_start = time.perf_counter()
-    act_s = env_s = 0.0
-    steps = episodes = successes = done_plans = 0
-    outcomes: Counter[str] = Counter()
-    learner = EpisodeLearner(agent, aug, updates_per_step)
+    run = TrainingRun(agent, env, plans, augmentation, updates_per_step=updates_per_step,
+                      plan_offset=plan_offset, total_plans=total_plans,
+                      augmentation_params=augmentation_params, progress=progress)
     perf = time.perf_counter
-
     obs, info = env.reset(seed=seed) if seed is not None else env.reset()
     agent.begin_episode()
-    while done_plans < plans:
+    while run.running:
         episode: list[Transition] = []
         while True:
             t0 = perf()
@@ -238,38 +229,26 @@ def train(agent: Agent, env: Any, plans: int, augmentation: str | Augmentation |
             t1 = perf()
             next_obs, reward, terminated, truncated, info = env.step(action)
             t2 = perf()
-            act_s += t1 - t0
-            env_s += t2 - t1
-            if learns:
+            run.act_s += t1 - t0
+            run.env_s += t2 - t1
+            if run.learns:
                 episode.append(Transition(obs, action, float(reward), next_obs, bool(terminated),
                                           bool(truncated), info))
             obs = next_obs
-            steps += 1
+            run.steps += 1
             if terminated or truncated:
                 break
-        episodes += 1
-        outcomes[outcome_of(info)] += 1
-        if learns:
-            learner.episode_ended(episode, env)
-        ended = bool(info.get("plan_ended", True))
-        if ended:
-            done_plans += 1
-            ok = bool(info.get("plan_success", False))
-            successes += ok
-            agent.set_progress((plan_offset + done_plans) / total)
-            if progress is not None:
-                progress(Progress("train", done_plans, plans, episodes, steps, learner.updates,
-                                  successes, outcome_of(info), ok, perf() - t_start,
-                                  dict(learner.metrics)))
-        if max_steps is not None and steps >= max_steps:
+        run.episode_ended(episode, env, outcome_of(info))
+        if info.get("plan_ended", True):
+            run.plan_ended(bool(info.get("plan_success", False)), outcome_of(info))
+        if run.out_of_steps(max_steps):
             break
-        if done_plans < plans:
+        if run.running:
             t0 = perf()
             obs, info = env.reset()
-            env_s += perf() - t0
+            run.env_s += perf() - t0
             agent.begin_episode()
-    return learner.result(done_plans, episodes, steps, successes, outcomes, perf() - t_start,
-                          act_s, env_s)
+    return run.result()
 
 
 class EpisodeLearner:
@@ -308,6 +287,68 @@ class EpisodeLearner:
         return TrainResult(plans, episodes, steps, self.updates, self.stored, successes,
                            dict(outcomes), wall_s, self.update_s, act_s, env_s, self.augment_s,
                            self.metrics)
+
+
+class TrainingRun:
+    """The set-up and bookkeeping every training loop shares (:func:`train`,
+    :func:`harness.training.vec.train_vectorised`, :func:`harness.training.multi.train_multi`).
+
+    Built at the start of a call: checks the budget (:func:`check_budget`), prepares the
+    augmentation for ``env`` (:func:`prepare_augmentation`) and gives the agent its
+    ``sample_transform``, starts the agent's schedule at ``plan_offset / total`` and the
+    :class:`EpisodeLearner`. The loop then counts ``steps`` and the ``act_s`` / ``env_s``
+    times itself, and reports ended episodes (:meth:`episode_ended`) and plans
+    (:meth:`plan_ended`: the schedule moves on, ``progress`` is called); :meth:`result` is
+    the :class:`TrainResult`.
+    """
+
+    def __init__(self, agent: Agent, env: Any, plans: int,
+                 augmentation: str | Augmentation | None, *, updates_per_step: float,
+                 plan_offset: int, total_plans: int | None,
+                 augmentation_params: Mapping[str, Any] | None, progress: ProgressFn | None):
+        self.plans, self.total = check_budget(plans, plan_offset, total_plans, updates_per_step)
+        aug = prepare_augmentation(augmentation, env, augmentation_params)
+        self.agent, self.plan_offset, self.progress = agent, plan_offset, progress
+        self.learns = learns_from_experience(agent)
+        agent.sample_transform = aug.sample_transform()
+        agent.set_progress(plan_offset / self.total)
+        self.learner = EpisodeLearner(agent, aug, updates_per_step)
+        self.t_start = time.perf_counter()
+        self.act_s = self.env_s = 0.0
+        self.steps = self.episodes = self.successes = self.done_plans = 0
+        self.outcomes: Counter[str] = Counter()
+
+    @property
+    def running(self) -> bool:
+        """Fewer than ``plans`` plans have ended."""
+        return self.done_plans < self.plans
+
+    def out_of_steps(self, max_steps: int | None) -> bool:
+        return max_steps is not None and self.steps >= max_steps
+
+    def episode_ended(self, episode: list[Transition], env: Any, outcome: str) -> None:
+        """Count the episode; a learning agent stores and learns from it
+        (:meth:`EpisodeLearner.episode_ended`, ``env``: the one the augmentation sees)."""
+        self.episodes += 1
+        self.outcomes[outcome] += 1
+        if self.learns:
+            self.learner.episode_ended(episode, env)
+
+    def plan_ended(self, success: bool, outcome: str) -> None:
+        """Count the plan, move the agent's schedule on and report :class:`Progress`."""
+        self.done_plans += 1
+        self.successes += success
+        self.agent.set_progress(min(self.plan_offset + self.done_plans, self.total) / self.total)
+        if self.progress is not None:
+            self.progress(Progress("train", min(self.done_plans, self.plans), self.plans,
+                                   self.episodes, self.steps, self.learner.updates,
+                                   self.successes, outcome, success,
+                                   time.perf_counter() - self.t_start, dict(self.learner.metrics)))
+
+    def result(self) -> TrainResult:
+        return self.learner.result(self.done_plans, self.episodes, self.steps, self.successes,
+                                   self.outcomes, time.perf_counter() - self.t_start,
+                                   self.act_s, self.env_s)
 
 
 @contextlib.contextmanager

@@ -25,17 +25,15 @@ from typing import Any
 import numpy as np
 
 from harness.agents.spec import Agent
-from harness.augment import Augmentation, Transition, check_action_type, make_augmentation
+from harness.augment import Augmentation, Transition
 from harness.errors import ConfigError
 from harness.training.loop import (
-    EpisodeLearner,
     EvalResult,
     Progress,
     ProgressFn,
+    TrainingRun,
     TrainResult,
-    check_budget,
     check_plans,
-    learns_from_experience,
     seeded_agent_rng,
 )
 
@@ -81,67 +79,47 @@ def train_multi(agent: Agent, env: Any, plans: int, augmentation: str | Augmenta
     the ``plans``-th ego plan ended (a few more may end in the same step: ``result.plans``
     counts them all). ``steps`` counts agent-steps (one per vessel per env step).
     """
-    plans, total = check_budget(plans, plan_offset, total_plans, updates_per_step)
     u = _check_env(env)
-    aug = make_augmentation(augmentation, **dict(augmentation_params or {}))
-    check_action_type(aug, u.action_type)
-    aug.bind(u.agent_env())
-    learns = learns_from_experience(agent)
-    agent.sample_transform = aug.sample_transform()
-    agent.set_progress(plan_offset / total)
-
+    run = TrainingRun(agent, u.agent_env(), plans, augmentation,
+                      updates_per_step=updates_per_step, plan_offset=plan_offset,
+                      total_plans=total_plans, augmentation_params=augmentation_params,
+                      progress=progress)
     perf = time.perf_counter
-    t_start = perf()
-    act_s = env_s = 0.0
-    steps = episodes = successes = done_plans = 0
-    outcomes: Counter[str] = Counter()
-    learner = EpisodeLearner(agent, aug, updates_per_step)
     t0 = perf()
     obs, _ = env.reset(seed=seed) if seed is not None else env.reset()
-    env_s += perf() - t0
+    run.env_s += perf() - t0
     agent.begin_episode()
     buffers: dict[str, list[Transition]] = {a: [] for a in env.agents}
-    while done_plans < plans:
+    while run.running:
         names = list(env.agents)
         t0 = perf()
         actions = _act_all(agent, obs, names, explore=True)
         t1 = perf()
         next_obs, rewards, _terms, _truncs, infos = env.step(actions)
         t2 = perf()
-        act_s += t1 - t0
-        env_s += t2 - t1
+        run.act_s += t1 - t0
+        run.env_s += t2 - t1
         for a in names:
             info = infos[a]
-            steps += 1
-            if learns:
+            run.steps += 1
+            if run.learns:
                 buffers.setdefault(a, []).append(Transition(
                     obs[a], actions[a], float(rewards[a]), next_obs[a],
                     bool(info["episode_terminated"]), bool(info["episode_truncated"]), info))
             if info["episode_ended"]:
-                episodes += 1
-                outcomes[str(info["outcome"])] += 1
-                if learns:
-                    learner.episode_ended(buffers.pop(a, []), u.agent_env(a))
+                run.episode_ended(buffers.pop(a, []), u.agent_env(a), str(info["outcome"]))
             if info["plan_ended"] and info.get("role", "ego") == "ego":
-                done_plans += 1
-                ok = bool(info["plan_success"])
-                successes += ok
-                agent.set_progress(min(plan_offset + done_plans, total) / total)
-                if progress is not None:
-                    progress(Progress("train", min(done_plans, plans), plans, episodes, steps,
-                                      learner.updates, successes, str(info["outcome"]), ok,
-                                      perf() - t_start, dict(learner.metrics)))
+                run.plan_ended(bool(info["plan_success"]), str(info["outcome"]))
         obs = next_obs
-        if max_steps is not None and steps >= max_steps:
+        if run.out_of_steps(max_steps):
             break
-        if not env.agents and done_plans < plans:
+        if not env.agents and run.running:
             t0 = perf()
             obs, _ = env.reset()
-            env_s += perf() - t0
+            run.env_s += perf() - t0
             agent.begin_episode()
             buffers = {a: [] for a in env.agents}
-    return learner.result(done_plans, episodes, steps, successes, outcomes, perf() - t_start,
-                          act_s, env_s)
+    return run.result()
 
 
 def evaluate_multi(agent: Agent, env: Any, plans: int, seed: int, *,

@@ -24,7 +24,6 @@ the batched forward pass is where the time goes, and that is what this saves.
 from __future__ import annotations
 
 import time
-from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -34,16 +33,7 @@ from harness.agents.spec import Agent
 from harness.augment import Augmentation, Transition
 from harness.errors import ConfigError
 from harness.training.limits import MAX_N_ENVS
-from harness.training.loop import (
-    EpisodeLearner,
-    Progress,
-    ProgressFn,
-    TrainResult,
-    check_budget,
-    learns_from_experience,
-    outcome_of,
-    prepare_augmentation,
-)
+from harness.training.loop import ProgressFn, TrainingRun, TrainResult, outcome_of
 
 
 def act_batch(agent: Agent, obs: np.ndarray, explore: bool) -> list[Any]:
@@ -71,18 +61,10 @@ def train_vectorised(agent: Agent, envs: Sequence[Any], plans: int,
     envs = list(envs)
     if not 1 <= len(envs) <= MAX_N_ENVS:
         raise ConfigError(f"n_envs must be between 1 and {MAX_N_ENVS}, got {len(envs)}")
-    plans, total = check_budget(plans, plan_offset, total_plans, updates_per_step)
-    aug = prepare_augmentation(augmentation, envs[0], augmentation_params)
-    learns = learns_from_experience(agent)
-    agent.sample_transform = aug.sample_transform()
-    agent.set_progress(plan_offset / total)
-
+    run = TrainingRun(agent, envs[0], plans, augmentation, updates_per_step=updates_per_step,
+                      plan_offset=plan_offset, total_plans=total_plans,
+                      augmentation_params=augmentation_params, progress=progress)
     perf = time.perf_counter
-    t_start = perf()
-    act_s = env_s = 0.0
-    steps = episodes = successes = done_plans = 0
-    outcomes: Counter[str] = Counter()
-    learner = EpisodeLearner(agent, aug, updates_per_step)
     obs = []
     for i, env in enumerate(envs):
         o, _info = env.reset(seed=None if seed is None else int(seed) + i)
@@ -91,44 +73,34 @@ def train_vectorised(agent: Agent, envs: Sequence[Any], plans: int,
     begin = getattr(agent, "begin_episode_at", None)
     for i in range(len(envs)):
         begin(i) if callable(begin) else agent.begin_episode()
-    while done_plans < plans:
+    while run.running:
         t0 = perf()
         actions = act_batch(agent, np.stack(obs), explore=True)
-        act_s += perf() - t0
+        run.act_s += perf() - t0
         for i, env in enumerate(envs):
             t1 = perf()
             next_obs, reward, terminated, truncated, info = env.step(actions[i])
-            env_s += perf() - t1
-            steps += 1
-            if learns:
+            run.env_s += perf() - t1
+            run.steps += 1
+            if run.learns:
                 episodes_in_flight[i].append(Transition(obs[i], actions[i], float(reward), next_obs,
                                                         bool(terminated), bool(truncated), info))
             obs[i] = next_obs
             if not (terminated or truncated):
                 continue
-            episodes += 1
-            outcomes[outcome_of(info)] += 1
-            if learns:
-                learner.episode_ended(episodes_in_flight[i], env)
+            run.episode_ended(episodes_in_flight[i], env, outcome_of(info))
             episodes_in_flight[i] = []
-            if bool(info.get("plan_ended", True)):
-                done_plans += 1
-                successes += bool(info.get("plan_success", False))
-                agent.set_progress((plan_offset + done_plans) / total)
-                if progress is not None:
-                    progress(Progress("train", done_plans, plans, episodes, steps, learner.updates,
-                                      successes, outcome_of(info), bool(info.get("plan_success", False)),
-                                      perf() - t_start, dict(learner.metrics)))
-                if done_plans >= plans:
+            if info.get("plan_ended", True):
+                run.plan_ended(bool(info.get("plan_success", False)), outcome_of(info))
+                if not run.running:
                     break
             t1 = perf()
             obs[i], _info = env.reset()
-            env_s += perf() - t1
+            run.env_s += perf() - t1
             begin(i) if callable(begin) else agent.begin_episode()
-        if max_steps is not None and steps >= max_steps:
+        if run.out_of_steps(max_steps):
             break
-    return learner.result(done_plans, episodes, steps, successes, outcomes, perf() - t_start,
-                          act_s, env_s)
+    return run.result()
 
 
 def make_envs(build: Callable[[], Any], n_envs: int) -> list[Any]:
