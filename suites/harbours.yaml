@@ -2,7 +2,7 @@
 # `avoid` (issue #17) and `random` on every map
 # of the harbour catalogue (`harness map list`) and the paper's two, 5 seeds x 100 plans per
 # map, the defaults-halifax setting (d_max 0.02, 30 obstacles, Floyd + RDP). Neither agent
-# learns, so the train map only names the cells. With scripts/harbour_difficulty.py
+# learns, so the train map only names the cells. With `harness difficulty DIR`
 # (planned-path length, tortuosity, plans that pass near land) it makes the difficulty table
 # of docs/maps.md; results: results/reference/harbours/.
 # Estimate: `harness run suites/harbours.yaml --dry-run`.

@@ -4,7 +4,7 @@
 # (d_max 0.02, 30 obstacles, 4 batches of 100 training plans, the best batch kept by 50 test
 # plans, 100 evaluation plans per map, seeds 0 - 4): evaluation plans depend only on the seed,
 # map and env setting, so these cells sail long-halifax's plans and compare with its cells
-# (and with its 1,000-plan files, scripts/more_plans.py) plan for plan. greedy is here so that
+# (and with its 1,000-plan files, harness more-plans) plan for plan. greedy is here so that
 # `harness compare` has it in the same folder (its cells are long-halifax's to the digit).
 # Estimate: `harness run suites/long-halifax-sar.yaml --dry-run`; measured: docs/agents.md.
 # Result (results/reference/long-halifax-sar/, IQM Halifax / Montreal, 100 plans; 1,000 plans per

@@ -12,7 +12,7 @@
 # Result (results/reference/long-halifax/, IQM Halifax / Montreal): ddpg 84.0 / 97.0, td3
 # 84.3 / 96.3, dqn 76.0 / 94.3, residual-td3 89.7 / 98.3 (bounded: 90.7 / 98.3) against
 # greedy's 88.0 / 99.0: at greedy's level only with greedy as the prior, +1.7 / -0.7 (bounded
-# +2.7 / -0.7), not distinguishable; on 1,000 plans per seed (scripts/more_plans.py) +0.5 / -0.8
+# +2.7 / -0.7), not distinguishable; on 1,000 plans per seed (harness more-plans) +0.5 / -0.8
 # (Montreal below greedy) and, bounded, +1.1 / -0.1: at greedy's level, not above (docs/agents.md).
 # Trained with SAR (suites/long-halifax-sar.yaml, the same plans), the bounded residual is
 # above greedy on both maps: 91.4 / 99.2 on 1,000 plans per seed, +3.2 / +0.3, not decided.

@@ -189,23 +189,33 @@ def test_map_list_shows_the_catalogue(capsys: pytest.CaptureFixture) -> None:
     assert rows["mix"]["bbox"] is None
 
 
-def test_difficulty_script_joins_plan_geometry_and_ratd(tmp_path: Path) -> None:
+def test_difficulty_joins_plan_geometry_and_ratd(tmp_path: Path, capsys) -> None:
+    """``harness difficulty`` (harness.runner.difficulty)."""
     import csv
-    import importlib.util
 
-    spec = importlib.util.spec_from_file_location("harbour_difficulty",
-                                                  ROOT / "scripts" / "harbour_difficulty.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
     ref = ROOT / "results" / "reference" / "harbours"
-    args = ["--maps", "halifax", "boston", "--plans", "5", "--out", str(tmp_path / "d.csv")]
+    args = ["difficulty", "--maps", "halifax", "boston", "--plans", "5", "--out", str(tmp_path / "d.csv")]
     if (ref / "summary.csv").is_file():
-        args += ["--results", str(ref)]
-    assert mod.main(args) == 0
+        args.insert(1, str(ref))
+    assert main(args) == 0
     rows = {r["map"]: r for r in csv.DictReader((tmp_path / "d.csv").open())}
     assert set(rows) == {"halifax", "boston"}
     for r in rows.values():
         assert float(r["tortuosity_mean"]) >= 1.0 and 0.0 <= float(r["near_land_5px"]) <= 1.0
         assert 0.5 < float(r["path_km_median"]) < 3.0  # d_max 0.02 deg is ~2.2 km
-        if "--results" in args:
+        if str(ref) in args:
             assert 0.0 <= float(r["random_iqm"]) < float(r["greedy_iqm"]) <= float(r["avoid_iqm"])
+    if (ref / "difficulty.csv").is_file():  # the committed table's RATD is its folder's summary
+        from harness.runner.difficulty import ratd_columns
+
+        ratd = ratd_columns(ref)
+        for r in csv.DictReader((ref / "difficulty.csv").open()):
+            point, lo, hi, _ = ratd[("greedy", r["map"])]
+            assert (float(r["greedy_iqm"]), r["greedy_ci"]) == (round(point, 1), f"[{lo:.1f}, {hi:.1f}]")
+
+
+def test_difficulty_user_errors_are_one_line(tmp_path: Path, capsys) -> None:
+    assert main(["difficulty", str(tmp_path), "--maps", "halifax", "--plans", "2"]) == 2
+    assert "has no summary.csv" in capsys.readouterr().err
+    assert main(["difficulty", "--maps", "halifax", "--plans", "0"]) == 2
+    assert "--plans must be at least 1" in capsys.readouterr().err

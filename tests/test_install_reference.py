@@ -1,25 +1,21 @@
-"""scripts/install_reference.py: a finished run becomes a reference folder; an unfinished one is refused."""
+"""``harness reference install`` (harness.runner.install): a finished run becomes a reference
+folder; an unfinished one is refused."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
+from harness.cli import main
 from harness.runner.engine import run_suite
 from harness.runner.reference import REFERENCE_MARKER
 
-ROOT = Path(__file__).resolve().parents[1]
 
-
-def _script():
-    spec = importlib.util.spec_from_file_location("install_reference", ROOT / "scripts" / "install_reference.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def install(*argv: str) -> int:
+    return main(["reference", "install", *argv])
 
 
 @pytest.fixture(scope="module")
@@ -43,23 +39,20 @@ def test_an_unfinished_run_is_refused_in_one_line_and_nothing_is_written(finishe
     victim = next((run / "cells").glob("greedy*"))
     (victim / "result.json").unlink()
     root = tmp_path / "reference"
-    assert _script().main([str(run), "--root", str(root)]) == 2
+    assert install(str(run), "--root", str(root)) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "1 of 4 cells are not finished" in err and "--resume" in err, err
     assert not root.exists() and run.is_dir()
 
 
 def test_a_finished_run_is_installed_read_only_and_replaces_the_old_folder(finished_run, tmp_path):
-    from harness.cli import main
-
-    mod = _script()
     root = tmp_path / "reference"
     old = root / "install-test"
     (old / "cells" / "stale-cell").mkdir(parents=True)
     (old / "README.md").write_text("about this run\n")
     run = _copy(finished_run, tmp_path / "unfinished" / "install-test")
     (run / "cells" / "not-in-the-suite").mkdir()  # e.g. a cell from an older suite: not copied
-    assert mod.main([str(run), "--root", str(root)]) == 0
+    assert install(str(run), "--root", str(root)) == 0
     assert not run.exists()  # no --keep
     assert (old / REFERENCE_MARKER).is_file() and (old / "README.md").read_text() == "about this run\n"
     cells = {p.name for p in (old / "cells").iterdir()}
@@ -77,6 +70,17 @@ def test_a_run_in_progress_is_refused(finished_run, tmp_path, capsys):
 
     run = _copy(finished_run, tmp_path / "busy" / "install-test")
     with _Lock(run):
-        assert _script().main([str(run), "--root", str(tmp_path / "reference")]) == 2
+        assert install(str(run), "--root", str(tmp_path / "reference")) == 2
     assert "another `harness run` is using" in capsys.readouterr().err
     assert not (tmp_path / "reference" / "install-test").exists()
+
+
+def test_keep_and_name_install_a_copy_and_leave_the_run(finished_run, tmp_path, capsys):
+    run = _copy(finished_run, tmp_path / "runs" / "install-test")
+    root = tmp_path / "reference"
+    assert install(str(run), "--root", str(root), "--name", "other", "--keep") == 0
+    assert run.is_dir() and (root / "other" / REFERENCE_MARKER).is_file()
+    assert "installed 4 cells into" in capsys.readouterr().out
+    # installing the reference folder onto itself is one line, exit 2
+    assert install(str(root / "other"), "--root", str(root), "--name", "other") == 2
+    assert "already the reference folder" in capsys.readouterr().err

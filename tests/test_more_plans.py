@@ -1,24 +1,20 @@
-"""scripts/more_plans.py: re-evaluation on more plans starts with the cell's own plans, and
-its comparison reads B - A."""
+"""``harness more-plans`` (harness.runner.more_plans): re-evaluation on more plans starts with
+the cell's own plans, and its comparison reads B - A."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
 
 import pytest
 
+from harness.cli import main
+from harness.errors import HarnessError
+from harness.runner import more_plans as mod
+
 ROOT = Path(__file__).resolve().parents[1]
 REF = ROOT / "results" / "reference" / "long-halifax"
-
-
-def script():
-    spec = importlib.util.spec_from_file_location("more_plans", ROOT / "scripts" / "more_plans.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 @pytest.fixture(autouse=True)
@@ -32,7 +28,6 @@ def greedy_cell(root: Path) -> Path:
 
 @pytest.mark.skipif(not REF.is_dir(), reason="needs the committed long-halifax reference")
 def test_more_plans_begin_with_the_cells_own_plans(tmp_path):
-    mod = script()
     rows = mod.evaluate_cells(str(ROOT / "suites/long-halifax.yaml"), "greedy", str(REF),
                               "montreal", 120, seeds=[0])
     recorded = json.loads((greedy_cell(REF) / "result.json").read_text())["evaluation"]["montreal"]
@@ -46,13 +41,12 @@ def test_more_plans_begin_with_the_cells_own_plans(tmp_path):
     res = json.loads((cell / "result.json").read_text())
     res["evaluation"]["montreal"]["ratd"] = 50.0
     (cell / "result.json").write_text(json.dumps(res))
-    with pytest.raises(SystemExit, match="not the cell's agent or plans"):
+    with pytest.raises(HarnessError, match="not the cell's agent or plans"):
         mod.evaluate_cells(str(ROOT / "suites/long-halifax.yaml"), "greedy", str(run),
                            "montreal", 100, seeds=[0])
 
 
 def test_compare_reads_b_minus_a():
-    mod = script()
     a = [{"seed": s, "ratd": 80.0 + s, "results": [1, 0, 0, 1]} for s in range(5)]
     b = [{"seed": s, "ratd": 90.0 + s, "results": [1, 1, 0, 0]} for s in range(5)]
     out = mod.compare(a, b)
@@ -64,8 +58,8 @@ def test_compare_reads_b_minus_a():
 
 
 def test_a_run_without_the_cell_is_a_one_line_error(tmp_path):
-    with pytest.raises(SystemExit, match="no readable evaluation on 'montreal'"):
-        script().evaluate_cells(str(ROOT / "suites/long-halifax.yaml"), "greedy", str(tmp_path),
+    with pytest.raises(HarnessError, match="no readable evaluation on 'montreal'"):
+        mod.evaluate_cells(str(ROOT / "suites/long-halifax.yaml"), "greedy", str(tmp_path),
                                 "montreal", 10, seeds=[0])
 
 
@@ -73,27 +67,40 @@ def test_a_label_with_two_augmentations_needs_one_named(tmp_path):
     suite = tmp_path / "two.yaml"
     suite.write_text("name: two\nseeds: [0]\nagents: [{name: dqn}]\naugmentations: [none, sar]\n"
                      "train_maps: [halifax]\ntest_maps: [montreal]\n")
-    with pytest.raises(SystemExit, match=r"augmentations \['none', 'sar'\].*--augmentation"):
-        script().evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10)
+    with pytest.raises(HarnessError, match=r"augmentations \['none', 'sar'\].*--augmentation"):
+        mod.evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10)
     # naming one selects its cells (here: no run, so the cell's missing result is the error)
-    with pytest.raises(SystemExit, match=r"dqn__sar__halifax__s0.*no readable evaluation"):
-        script().evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10,
+    with pytest.raises(HarnessError, match=r"dqn__sar__halifax__s0.*no readable evaluation"):
+        mod.evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10,
                                 augmentation="sar")
-    with pytest.raises(SystemExit, match="and the augmentation 'her'"):
-        script().evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10,
+    with pytest.raises(HarnessError, match="and the augmentation 'her'"):
+        mod.evaluate_cells(str(suite), "dqn", str(tmp_path), "montreal", 10,
                                 augmentation="her")
 
 
 def test_bad_command_lines_are_one_line_errors(tmp_path, capsys):
-    mod = script()
     bad = tmp_path / "bad.jsonl"
     bad.write_text('{"seed": 0}\n')
     for argv in (["compare", str(tmp_path / "missing.jsonl"), str(bad)], ["compare", str(bad), str(bad)]):
-        with pytest.raises(SystemExit, match="not a file of `more_plans.py evaluate` rows"):
-            mod.main(argv)
+        assert main(["more-plans", *argv]) == 2
+        err = capsys.readouterr().err
+        assert "not a file of `harness more-plans evaluate` rows" in err and err.count("\n") == 1
     for argv, what in ((["evaluate", "s.yaml", "dqn", "run", "montreal", "0"], "above 0"),
                        (["evaluate", "s.yaml", "dqn", "run", "montreal", "10", "--seeds", "a,b"],
                         "comma-separated list of seeds")):
         with pytest.raises(SystemExit) as exc:
-            mod.main(argv)
+            main(["more-plans", *argv])
         assert exc.value.code == 2 and what in capsys.readouterr().err
+    # a run without the cell: one line, exit 2
+    assert main(["more-plans", "evaluate", str(ROOT / "suites/long-halifax.yaml"), "greedy",
+                 str(tmp_path), "montreal", "10", "--seeds", "0"]) == 2
+    assert "no readable evaluation on 'montreal'" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not (REF / "more-plans").is_dir(), reason="needs the committed 1,000-plan files")
+def test_compare_prints_b_minus_a_of_the_committed_files(capsys):
+    files = REF / "more-plans"
+    assert main(["more-plans", "compare", str(files / "greedy-montreal.jsonl"),
+                 str(files / "residual-td3-montreal.jsonl")]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("seeds [0, 1, 2, 3, 4]\n") and "IQM difference B - A: -0.8" in out

@@ -108,15 +108,12 @@ def test_lock_refuses_second_run(tmp_path):
         pass
 
 
-def test_generalisation_gap_script_pairs_seeds_and_mixes(tmp_path):
-    """scripts/generalisation_gap.py: train-set minus test RATD per seed; a mix's training
-    set is the mean over its component maps."""
-    import importlib.util
+def test_generalisation_gaps_pair_seeds_and_mixes(tmp_path, capsys):
+    """harness.runner.gaps (``harness gaps``): train-set minus test RATD per seed; a mix's
+    training set is the mean over its component maps."""
+    from harness.cli import main
+    from harness.runner import gaps as mod
 
-    spec = importlib.util.spec_from_file_location(
-        "generalisation_gap", Path(__file__).resolve().parents[1] / "scripts" / "generalisation_gap.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
     _write(tmp_path, _result("h0", "A", "none", 0, {"halifax": (100, 90), "boston": (100, 70)}))
     _write(tmp_path, _result("h1", "A", "none", 1, {"halifax": (100, 80), "boston": (100, 70)}))
     mix = _result("m0", "A", "none", 0, {"halifax": (100, 50), "boston": (100, 70),
@@ -143,21 +140,26 @@ def test_generalisation_gap_script_pairs_seeds_and_mixes(tmp_path):
     assert r.maps == 1 and r.a == "halifax" and r.b == "mix2"
     assert r.a_ratd == pytest.approx(40) and r.b_ratd == pytest.approx(60)
     assert r.b_minus_a == pytest.approx(20) and "+20.0" in mod.held_out_markdown(ho)
+    # the command: the CSV, the tables; a doc without the block is one line, exit 2
+    assert main(["gaps", str(tmp_path), "--out", str(tmp_path / "g.csv"), "--markdown"]) == 0
+    out = capsys.readouterr().out
+    assert f"rows -> {tmp_path / 'g.csv'}" in out and "| boston |" in out and "+20.0" in out
+    assert pd.read_csv(tmp_path / "g.csv").shape[0] == len(mod.gaps(tmp_path))
+    (tmp_path / "doc.md").write_text("no block here\n")
+    assert main(["gaps", str(tmp_path), "--write-doc", str(tmp_path / "doc.md")]) == 2
+    assert "has no <!-- generalisation-gap:begin -->" in capsys.readouterr().err
+    assert main(["gaps", str(tmp_path / "nothing")]) == 2  # not a results directory
 
 
 def test_results_doc_generalisation_tables_are_generated():
-    """docs/results.md's cross-harbour tables are scripts/generalisation_gap.py's block on the
-    committed results (regenerate with --write-doc docs/results.md)."""
-    import importlib.util
+    """docs/results.md's cross-harbour tables are harness.runner.gaps's block on the committed
+    results (regenerate with ``harness gaps ... --write-doc docs/results.md``)."""
+    from harness.runner.gaps import doc_block
 
     repo = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("generalisation_gap",
-                                                  repo / "scripts" / "generalisation_gap.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    block = mod.doc_block(repo / "results" / "reference" / "generalization-world-small")
+    block = doc_block(repo / "results" / "reference" / "generalization-world-small")
     assert block in (repo / "docs" / "results.md").read_text(), \
-        "run scripts/generalisation_gap.py results/reference/generalization-world-small --write-doc docs/results.md"
+        "run harness gaps results/reference/generalization-world-small --write-doc docs/results.md"
 
 
 REFERENCE = Path(__file__).resolve().parents[1] / "results" / "reference"

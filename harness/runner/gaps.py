@@ -1,7 +1,5 @@
-"""The generalisation gap per harbour of a cross-map suite (suites/generalization-world*.yaml).
-
-    .venv/bin/python scripts/generalisation_gap.py RESULTS_DIR [--out gaps.csv] [--markdown]
-        [--write-doc docs/results.md]
+"""The generalisation gap per harbour of a cross-map suite (suites/generalization-world*.yaml;
+``harness gaps DIR``).
 
 For every agent x augmentation x training condition it takes, per seed, the RATD on the
 training set — the train map itself, or for a ``mix`` the mean over its component maps (all
@@ -9,35 +7,40 @@ of which must be test maps) — and, per test map, that seed's test RATD; the ga
 **train-set RATD minus test-map RATD** (positive: worse on the unseen harbour), with its mean
 over seeds and a 95 % percentile-bootstrap CI paired by seed (2,000 resamples, fixed seed:
 ``harness.runner.stats.bootstrap_mean_ci``). Maps of the training set get a gap too (for a
-mix: how each component compares with the mix's mean). Writes a CSV with one row per agent
-condition and test map; ``--markdown`` prints the table of docs/results.md.
+mix: how each component compares with the mix's mean). :func:`gaps` is one row per agent
+condition and test map (the command's CSV); :func:`markdown` and :func:`held_out_markdown`
+the tables of docs/results.md, which :func:`write_doc` replaces between :data:`BEGIN` and
+:data:`END`.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from harness.errors import ConfigError
+from harness.runner.leaderboard import build_leaderboard
+from harness.runner.stats import bootstrap_mean_ci
 
-from harness.runner.leaderboard import build_leaderboard  # noqa: E402
-from harness.runner.stats import bootstrap_mean_ci  # noqa: E402
+__all__ = ["BEGIN", "END", "doc_block", "gaps", "held_out", "held_out_markdown", "markdown",
+           "training_sets", "write_doc"]
 
 CONDITION = ["label", "augmentation", "train_map"]
 
 
 def training_sets(results_dir: Path) -> dict[str, list[str]]:
-    """Train-map label -> the maps it trains on (a mix: its components)."""
+    """Train-map label -> the maps it trains on (a mix: its components). A damaged cell is
+    left out here (the leaderboard warns about it)."""
     out: dict[str, list[str]] = {}
-    for path in sorted(results_dir.glob("cells/*/result.json")):
-        cfg = json.loads(path.read_text())["config"]
-        tm = cfg["train_map"]
-        label = tm.get("label") or tm["name"]
+    for path in sorted(Path(results_dir).glob("cells/*/result.json")):
+        try:
+            tm = json.loads(path.read_text())["config"]["train_map"]
+            label = tm.get("label") or tm["name"]
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            continue
         if tm["name"] == "mix":
             out[label] = list((tm.get("params") or {}).get("maps", []))
         else:
@@ -139,6 +142,9 @@ BEGIN, END = "<!-- generalisation-gap:begin -->", "<!-- generalisation-gap:end -
 def doc_block(results_dir: Path) -> str:
     """The tables of docs/results.md's cross-harbour section (between BEGIN and END)."""
     df = gaps(results_dir)
+    if df.empty:
+        raise ConfigError(f"{results_dir}: no agent condition has its training set among the test "
+                          "maps, so there is no generalisation gap to tabulate")
     parts = [BEGIN]
     for train in sorted(df["train_map"].unique()):
         members = df[df["train_map"] == train]["training_set"].iloc[0]
@@ -155,38 +161,12 @@ def doc_block(results_dir: Path) -> str:
 
 def write_doc(results_dir: Path, doc: Path) -> bool:
     """Replace the block in ``doc``; True when it changed."""
+    doc = Path(doc)
     text = doc.read_text()
+    if BEGIN not in text or END not in text:
+        raise ConfigError(f"{doc} has no {BEGIN} ... {END} block to replace")
     a, b = text.index(BEGIN), text.index(END) + len(END)
     new = text[:a] + doc_block(results_dir) + text[b:]
     if new != text:
         doc.write_text(new)
     return new != text
-
-
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("results", type=Path)
-    ap.add_argument("--out", type=Path, default=None, help="CSV (default RESULTS/gaps.csv)")
-    ap.add_argument("--markdown", action="store_true")
-    ap.add_argument("--write-doc", type=Path, default=None, metavar="DOC.md",
-                    help="replace the generalisation-gap block of DOC.md (docs/results.md)")
-    args = ap.parse_args(argv)
-    if args.write_doc is not None:
-        changed = write_doc(args.results, args.write_doc)
-        print(f"{args.write_doc}: {'updated' if changed else 'unchanged'}")
-        return 0
-    df = gaps(args.results)
-    out = args.out or args.results / "gaps.csv"
-    df.to_csv(out, index=False, float_format="%.4g")
-    print(f"{len(df)} rows -> {out}")
-    if args.markdown:
-        for train in sorted(df["train_map"].unique()):
-            print(f"\ntrained on {train}:\n")
-            print(markdown(df, train))
-        print("\nheld-out harbours (no condition trained on them), mean RATD over them:\n")
-        print(held_out_markdown(held_out(args.results)))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -1,30 +1,27 @@
-"""Install a finished run as committed reference results.
+"""Install a finished run as committed reference results (``harness reference install``).
 
-    .venv/bin/python scripts/install_reference.py results/unfinished/paper-dmax-small
-    .venv/bin/python scripts/install_reference.py results/paper-dmax-small --name paper-dmax-small --keep
-
-Checks that the run holds every cell its stored suite (with its ``--seeds`` / ``--scale``)
-expands to, each finished ``ok`` (else: one line naming how many are missing and the
-``harness run --resume`` that finishes them, exit 2, nothing written). Then builds the
-reference folder beside its destination — ``suite.json``, ``suite.yaml``, each cell's
-``result.json`` (no checkpoints or training logs), ``leaderboard.csv`` / ``summary.csv``
-rebuilt from them, the figures of ``harness plot`` and the read-only ``.reference`` marker —
-and only then swaps it in for ``results/reference/NAME`` (the folder it replaces is removed;
-its ``README.md``, if any, is carried over and named for review). The run folder is deleted
-unless ``--keep``. Afterwards: ``scripts/update_results_doc.py`` for the docs' tables.
+:func:`install` checks that the run holds every cell its stored suite (with its ``--seeds`` /
+``--scale``) expands to, each finished ``ok`` (else a :class:`HarnessError` naming how many
+are missing and the ``harness run --resume`` that finishes them; nothing is written). Then it
+builds the reference folder beside its destination — ``suite.json``, ``suite.yaml``, each
+cell's ``result.json`` (no checkpoints or training logs), ``leaderboard.csv`` /
+``summary.csv`` rebuilt from them, the figures of ``harness plot`` and the read-only
+``.reference`` marker (:mod:`harness.runner.reference`) — and only then swaps it in for
+``ROOT/NAME`` (the folder it replaces is removed; its ``README.md``, if any, is carried over
+and named for review). The run folder is deleted unless ``keep``. Afterwards,
+``python -m harness.runner.docs_tables`` brings the docs' tables up to date.
 """
 
 from __future__ import annotations
 
-import argparse
 import shutil
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from harness.errors import HarnessError
 
-from harness.errors import HarnessError  # noqa: E402
+__all__ = ["MARKER_TEXT", "finished_cells", "install"]
 
+#: what the ``.reference`` marker of an installed folder says
 MARKER_TEXT = (
     "Committed reference results: harness run, plot, leaderboard --write and report never write here.\n"
     "Run your own with `harness run SUITE --out DIR`; read this one with --out elsewhere.\n"
@@ -61,6 +58,7 @@ def install(run: Path, root: Path, name: str, keep: bool = False) -> Path:
     from harness.runner.plots import write_figures
     from harness.runner.reference import REFERENCE_MARKER
 
+    run, root = Path(run), Path(root)
     dest = root / name
     if run.resolve() == dest.resolve():
         raise HarnessError(f"{run} is already the reference folder; install a run from elsewhere")
@@ -93,23 +91,3 @@ def install(run: Path, root: Path, name: str, keep: bool = False) -> Path:
         shutil.rmtree(run)
     print(f"installed {len(names)} cells into {dest}/{'' if keep else f'; removed {run}'}")
     return dest
-
-
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("run", type=Path, help="a finished `harness run` folder, e.g. results/unfinished/NAME")
-    ap.add_argument("--name", help="reference folder name (default: the run folder's name)")
-    ap.add_argument("--root", type=Path, default=Path("results/reference"),
-                    help="where reference folders live (default: results/reference)")
-    ap.add_argument("--keep", action="store_true", help="keep the run folder after installing it")
-    args = ap.parse_args(argv)
-    try:
-        install(args.run, args.root, args.name or args.run.resolve().name, keep=args.keep)
-    except HarnessError as e:
-        print(f"install_reference: error: {e}", file=sys.stderr)
-        return 2
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
