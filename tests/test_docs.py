@@ -43,7 +43,7 @@ RUN_LANGS = {"bash": "bash", "sh": "bash", "shell": "bash", "python": "python", 
 SKIP = re.compile(r"#\s*docs-test:\s*skip\b\s*[—–:-]*\s*(.*)$")
 FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*([\w+-]*)")
 #: folders and files of the checkout linked into each page's folder (read-only use)
-LINKED = ["harness", "plugins", "suites", "examples", "scripts", "docs", "tests", "pyproject.toml",
+LINKED = ["harness", "plugins", "suites", "examples", "docs", "tests", "pyproject.toml",
           "Makefile", "constraints.txt", "README.md", ".venv"]
 BLOCK_TIMEOUT_S = 300
 #: packages of the optional extras: a Python block that needs one that is missing is skipped
@@ -435,14 +435,13 @@ def test_results_tables_match_the_committed_summaries(page, folder, line, header
 
 def test_results_doc_claims_tables_are_generated_not_written() -> None:
     """docs/results.md's claims tables are what `harness claims` gives on the committed results."""
-    import importlib.util
+    from harness.runner import docs_tables
 
-    spec = importlib.util.spec_from_file_location("update_results_doc", REPO / "scripts" / "update_results_doc.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
     text = (REPO / "docs" / "results.md").read_text()
-    assert len(mod.BLOCK.findall(text)) >= 5
-    assert mod.regenerate(text) == text, "run scripts/update_results_doc.py and commit docs/results.md"
+    assert len(docs_tables.BLOCK.findall(text)) >= 5
+    assert docs_tables.regenerate(text, REPO) == text, \
+        "run python -m harness.runner.docs_tables and commit docs/results.md"
+    assert docs_tables.main(["--check", "--root", str(REPO)]) == 0
 
 
 def test_docs_leave_the_repository_unchanged() -> None:

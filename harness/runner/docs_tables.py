@@ -1,5 +1,7 @@
 """Regenerate the claims tables and the d_max table of docs/results.md from the committed results.
 
+    .venv/bin/python -m harness.runner.docs_tables [--check]     # in the checkout's root
+
 Each block between ``<!-- claims: results/reference/NAME -->`` and ``<!-- /claims -->`` is
 replaced by ``harness claims results/reference/NAME --markdown`` (the suite's claims file
 under suites/); each block between ``<!-- dmax-table: results/reference/NAME -->`` and
@@ -7,10 +9,9 @@ under suites/); each block between ``<!-- dmax-table: results/reference/NAME -->
 its 95 % stratified-bootstrap interval (summary.csv) and, for learning agents, the RATD of
 each seed (leaderboard.csv); each block between ``<!-- dynamics-table: results/reference/NAME
 -->`` and ``<!-- /dynamics-table -->`` by the RATD IQM [95 % CI] per vessel model x test map
-(rows) and label (columns, in the suite's order). tests/test_docs.py fails when a block is not what this script
-writes.
-
-    .venv/bin/python scripts/update_results_doc.py [--check]
+(rows) and label (columns, in the suite's order). tests/test_docs.py fails when a block is not
+what this module writes. A maintainer's tool, so no ``harness`` sub-command; the
+cross-harbour tables of the same page come from ``harness gaps ... --write-doc``.
 """
 
 from __future__ import annotations
@@ -18,17 +19,23 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-REPO = Path(__file__).resolve().parents[1]
-DOC = REPO / "docs" / "results.md"
+from harness.errors import HarnessError
+
+__all__ = ["BLOCK", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "main", "regenerate"]
+
+#: the page, relative to the checkout's root
+DOC = Path("docs") / "results.md"
 BLOCK = re.compile(r"(<!-- claims: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /claims -->)", re.S)
 DMAX_BLOCK = re.compile(r"(<!-- dmax-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dmax-table -->)", re.S)
 DYN_BLOCK = re.compile(r"(<!-- dynamics-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dynamics-table -->)", re.S)
 
 
-def claims_markdown(folder: str) -> str:
+def claims_markdown(folder: str, root: Path = Path(".")) -> str:
+    """``harness claims ROOT/FOLDER --markdown`` with the suite's claims file under ROOT/suites."""
     from harness.runner.compare import (
         default_claims_file,
         evaluate_claims,
@@ -36,19 +43,19 @@ def claims_markdown(folder: str) -> str:
         load_claims,
     )
 
-    path = REPO / folder
-    claims = load_claims(default_claims_file(path, REPO / "suites"))
+    path = Path(root) / folder
+    claims = load_claims(default_claims_file(path, Path(root) / "suites"))
     return format_claims(evaluate_claims(path, claims), markdown=True) + "\n"
 
 
-def dmax_markdown(folder: str) -> str:
+def dmax_markdown(folder: str, root: Path = Path(".")) -> str:
     """RATD against d_max: a row per d_max, per label (in the suite's order) the IQM [95 % CI]
     and, for agents that learn, the RATD of each seed."""
     import pandas as pd
 
     from harness.registry import get_registry
 
-    path = REPO / folder
+    path = Path(root) / folder
     board, summary = pd.read_csv(path / "leaderboard.csv"), pd.read_csv(path / "summary.csv")
     labels = suite_labels(path, board["label"])
     agent_of = dict(zip(board["label"], board["agent"]))
@@ -85,11 +92,11 @@ def suite_labels(path: Path, labels: Any) -> list[str]:
     return sorted(dict.fromkeys(labels), key=lambda lab: order.index(lab) if lab in order else len(order))
 
 
-def dynamics_markdown(folder: str) -> str:
+def dynamics_markdown(folder: str, root: Path = Path(".")) -> str:
     """RATD IQM [95 % CI] per (vessel model, test map) row and label column (summary.csv)."""
     import pandas as pd
 
-    path = REPO / folder
+    path = Path(root) / folder
     summary = pd.read_csv(path / "summary.csv")
     labels = suite_labels(path, summary["label"])
     lines = ["| vessel model | test map | " + " | ".join(f"`{lab}`" for lab in labels) + " |",
@@ -107,25 +114,40 @@ def dynamics_markdown(folder: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def regenerate(text: str) -> str:
-    text = BLOCK.sub(lambda m: m.group(1) + claims_markdown(m.group(2)) + m.group(4), text)
-    text = DYN_BLOCK.sub(lambda m: m.group(1) + dynamics_markdown(m.group(2)) + m.group(4), text)
-    return DMAX_BLOCK.sub(lambda m: m.group(1) + dmax_markdown(m.group(2)) + m.group(4), text)
+def regenerate(text: str, root: Path = Path(".")) -> str:
+    """``text`` (docs/results.md) with every generated block rewritten from the committed
+    results under ``root`` (the checkout)."""
+    text = BLOCK.sub(lambda m: m.group(1) + claims_markdown(m.group(2), root) + m.group(4), text)
+    text = DYN_BLOCK.sub(lambda m: m.group(1) + dynamics_markdown(m.group(2), root) + m.group(4), text)
+    return DMAX_BLOCK.sub(lambda m: m.group(1) + dmax_markdown(m.group(2), root) + m.group(4), text)
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m harness.runner.docs_tables", description=__doc__.splitlines()[0],
+        epilog="example: .venv/bin/python -m harness.runner.docs_tables --check")
     parser.add_argument("--check", action="store_true", help="exit 1 if the doc is not current")
-    args = parser.parse_args()
-    text = DOC.read_text()
-    new = regenerate(text)
+    parser.add_argument("--root", type=Path, default=Path("."),
+                        help="the checkout (default: the current folder)")
+    args = parser.parse_args(argv)
+    doc = args.root / DOC
+    try:
+        text = doc.read_text()
+        new = regenerate(text, args.root)
+    except HarnessError as exc:
+        print(f"docs_tables: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # run outside the checkout, or a results file missing
+        print(f"docs_tables: error: {exc.strerror or exc}: {exc.filename} (run it in the "
+              "checkout's root, or give --root)", file=sys.stderr)
+        return 2
     if args.check:
         if new != text:
-            print(f"{DOC} is out of date: run scripts/update_results_doc.py", file=sys.stderr)
+            print(f"{doc} is out of date: run python -m harness.runner.docs_tables", file=sys.stderr)
             return 1
         return 0
-    DOC.write_text(new)
-    print(f"{DOC}: {len(BLOCK.findall(new))} claims tables, {len(DMAX_BLOCK.findall(new))} d_max table(s), "
+    doc.write_text(new)
+    print(f"{doc}: {len(BLOCK.findall(new))} claims tables, {len(DMAX_BLOCK.findall(new))} d_max table(s), "
           f"{len(DYN_BLOCK.findall(new))} vessel-model table(s)")
     return 0
 
