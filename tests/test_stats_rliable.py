@@ -1,6 +1,6 @@
 """IQM, stratified bootstrap CIs, probability of improvement and performance profiles agree
 with rliable 1.2 on fixed score matrices and bootstrap seeds (tests/data/rliable_reference.json,
-written by scripts/rliable_reference.py with rliable itself)."""
+written by tests/data/rliable_reference.py with rliable itself)."""
 
 from __future__ import annotations
 

@@ -1,11 +1,12 @@
 """Reference values from rliable itself for tests/test_stats_rliable.py.
 
 rliable 1.2 is archived and pulls in arch, statsmodels and seaborn, so the project does not
-depend on it; this script, run in a separate environment, writes what rliable computes on
+depend on it; this script (the provenance of the test data beside it, not part of the
+library), run in a separate environment, writes what rliable computes on
 fixed score matrices (tests/data/rliable_reference.json):
 
     python -m venv /tmp/rl && /tmp/rl/bin/pip install rliable "pandas<3"
-    /tmp/rl/bin/python scripts/rliable_reference.py > tests/data/rliable_reference.json
+    /tmp/rl/bin/python tests/data/rliable_reference.py > tests/data/rliable_reference.json
 
 rliable draws its bootstrap indices from NumPy's global RandomState, hence ``np.random.seed``.
 """
