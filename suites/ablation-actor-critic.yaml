@@ -7,7 +7,7 @@
 #   paper        preset: paper (L2 0.001 on actor and critic, no warm-up, no penalty)
 #   no-warm-up   the default with random_steps 0
 #   with-l2      the default with the paper's L2 (l2 = actor_l2 = 0.001)
-# Results: results/reference/ablation-actor-critic/ (scripts/iqm_table.py), docs/agents.md.
+# Results: results/reference/ablation-actor-critic/ (IQM table: `harness leaderboard DIR --summary`), docs/agents.md.
 # Time: the no-warm-up and with-l2 cells took 5 - 12 min each on one thread (2026-12-22, td3's
 # nav row with update_ratio 2 and actor lr 3e-4, beside another run), paper cells 1.5 - 3 min.
 name: ablation-actor-critic

@@ -3,7 +3,7 @@
 # (a new layout every episode), 2 x 400 plans, 5 seeds. Target: dqn >= 80 % on horizontal;
 # dqn+sar on vertical >= plain dqn on vertical + 20 points.
 # updates_per_step 1 here: the grid row's update_ratio 0.5 makes it half an update per step.
-# Results: results/reference/defaults-grid/ (IQM table: scripts/iqm_table.py), docs/agents.md.
+# Results: results/reference/defaults-grid/ (IQM table: `harness leaderboard DIR --summary`), docs/agents.md.
 name: defaults-grid
 seeds: [0, 1, 2, 3, 4]
 agents:

@@ -2,7 +2,7 @@
 # `default` preset's `nav` row, `harness list --hyperparameters dqn|ddpg|td3`), 5 seeds.
 # Target: IQM RATD >= 60 % for dqn, ddpg and td3; no td3 seed below 40 %; at least 4 of 5
 # ddpg seeds above 40 %. greedy (the planner-follower) and random on the same plans.
-# Results: results/reference/defaults-halifax/ (IQM table: scripts/iqm_table.py), docs/agents.md.
+# Results: results/reference/defaults-halifax/ (IQM table: `harness leaderboard DIR --summary`), docs/agents.md.
 name: defaults-halifax
 seeds: [0, 1, 2, 3, 4]
 agents:
