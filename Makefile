@@ -22,7 +22,8 @@ help:
 	@echo "make bench        run the pytest-benchmark suite, save JSON under results/benchmarks/"
 	@echo "make bench-check  compare against the committed baseline (fails on >30 % slower medians)"
 	@echo "make bench-baseline  replace the committed baseline with a new run (this machine)"
-	@echo "make bench-device updates/s (batch 32, 256) and a training loop on the device present (GPU if any)"
+	@echo "make bench-device updates/s (batch 32, 256) and a training loop on the device present (GPU if any;"
+	@echo "                  BENCH_DEVICE=cpu BENCH_THREADS=2)"
 	@echo "make compare-sb3  Stable-Baselines3 vs the built-in agents (SB3_ARGS='--steps 20000')"
 
 $(STAMP): pyproject.toml constraints.txt
@@ -82,11 +83,17 @@ bench-check: $(STAMP)
 	$(BENCH_PYTEST) --benchmark-storage=file://$(BENCH_STORAGE) \
 	  --benchmark-compare='$(BENCH_BASELINE)' --benchmark-compare-fail=$(BENCH_FIELD):$(BENCH_TOLERANCE)%
 
-# Updates/s and a training loop on whatever device is present (CUDA when torch sees one);
-# DEVICE_ARGS='--device cpu --threads 2 --json out.json'. Figures: docs/benchmarks.md.
-DEVICE_ARGS ?=
+# Updates/s (batch 32, 256) and a training loop on whatever device is present (CUDA when torch
+# sees one): tests/benchmarks/test_bench_device.py, timed, JSON in $(BENCH_DIR)/device.json,
+# then its table with the rates. BENCH_DEVICE=cpu|cuda:N and BENCH_THREADS=N pick the device and
+# the torch threads (default: torch's). Figures: docs/benchmarks.md.
+BENCH_DEVICE ?= auto
+BENCH_THREADS ?=
 bench-device: $(STAMP)
-	$(BIN)/python scripts/bench_device.py $(DEVICE_ARGS)
+	mkdir -p $(BENCH_DIR)
+	HARNESS_BENCH_DEVICE=$(BENCH_DEVICE) $(if $(BENCH_THREADS),HARNESS_BENCH_THREADS=$(BENCH_THREADS)) \
+	  $(BENCH_PYTEST) -k device --benchmark-json=$(BENCH_DIR)/device.json
+	$(BIN)/python -m tests.benchmarks.bench_table $(BENCH_DIR)/device.json
 
 # Stable-Baselines3 side by side (optional [sb3] extra; figures in docs/benchmarks.md).
 SB3_ARGS ?=

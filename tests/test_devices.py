@@ -96,22 +96,35 @@ def test_trained_on_cuda_loads_on_the_cpu(name, tmp_path):
                        atol=1e-4)
 
 
-def test_bench_device_script_runs(tmp_path):
-    """The prepared GPU-day script works here (tiny budget; its figures are not checked)."""
+def test_bench_device_benchmarks_run_timed(tmp_path):
+    """``make bench-device`` (tests/benchmarks/test_bench_device.py, timed) works here and
+    records its rates and device (tiny budget; the figures are not checked). ``make test``
+    runs those bodies untimed too; this checks the timed path that a GPU day runs."""
+    import os
     import subprocess
     import sys
     from pathlib import Path
 
-    script = Path(__file__).resolve().parents[1] / "scripts" / "bench_device.py"
+    root = Path(__file__).resolve().parents[1]
     out = tmp_path / "b.json"
-    proc = subprocess.run([sys.executable, str(script), "--seconds", "0.2", "--loop-steps", "40",
-                           "--agents", "dqn", "--threads", "1", "--json", str(out)],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    row = json.loads(out.read_text())["rows"][0]
-    assert row["device"] == ("cuda:0" if CUDA else "cpu")
-    assert row["updates_per_s_b32"] > 0 and row["updates_per_s_b256"] > 0
-    assert row["loop_env_steps_per_s"] > 0
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST_XDIST")}  # timed: no xdist
+    env.update(HARNESS_BENCH_LOOP_STEPS="40", HARNESS_BENCH_THREADS="1")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "tests/benchmarks/test_bench_device.py",
+                           "-q", "-p", "no:cacheprovider", "-k", "dqn", "--benchmark-only",
+                           "--benchmark-enable", "--benchmark-min-rounds=1",
+                           "--benchmark-max-time=0.01", "--benchmark-warmup=off",
+                           f"--benchmark-json={out}"],
+                          cwd=root, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    rows = {b["name"]: b["extra_info"] for b in json.loads(out.read_text())["benchmarks"]}
+    assert set(rows) == {"test_bench_device_updates[dqn-32]", "test_bench_device_updates[dqn-256]",
+                         "test_bench_device_training_loop[dqn]"}
+    for info in rows.values():
+        assert info["device"] == ("cuda:0" if CUDA else "cpu") and info["device_name"]
+        assert info["threads"] == 1
+    assert rows["test_bench_device_updates[dqn-256]"]["batch"] == 256
+    assert rows["test_bench_device_updates[dqn-32]"]["updates_per_s"] > 0
+    assert rows["test_bench_device_training_loop[dqn]"]["env_steps_per_s"] > 0
 
 
 @pytest.mark.filterwarnings("ignore:precision 'bf16' on a CPU without")

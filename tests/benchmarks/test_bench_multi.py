@@ -97,3 +97,74 @@ def test_bench_full_loop_4_agents_46_traffic(benchmark, halifax):
     env = MultiVesselNavEnv(map=halifax, ego=4, traffic="synthetic", traffic_vessels=46,
                             traffic_duration=6 * 3600.0)
     _bench(benchmark, env, steps=2000)
+
+
+# -- the MARL library wrappers (harness.integrations.marl; docs/multi-vessel.md) -----------------
+#: the setting of docs/multi-vessel.md's throughput figures: 4 egos among 20 synthetic vessels
+WRAPPED = {"map": "halifax", "ego": 4, "max_cycles": 100, "traffic": "synthetic",
+           "traffic_vessels": 20}
+WRAPPED_STEPS = 600  # timed; 10 when the body runs as a test
+
+
+def test_bench_wrapped_parallel_env(benchmark):
+    """The PettingZoo parallel env of the wrapper benchmarks below, bare (random actions)."""
+    from harness.envs import multi_vessel_v0
+
+    env = multi_vessel_v0.parallel_env(**WRAPPED)
+    steps = sized(benchmark, WRAPPED_STEPS, 10)
+    counts: dict[str, int] = {}
+
+    def run():
+        env.reset(seed=0)
+        rng = np.random.default_rng(0)
+        n = 0
+        for _ in range(steps):
+            if not env.agents:
+                env.reset()
+            n += len(env.agents)
+            env.step({a: int(rng.integers(8)) for a in env.agents})
+        counts["agent_steps"] = n
+
+    benchmark.pedantic(run, rounds=3, iterations=1)
+    record_rate(benchmark, "agent_steps_per_s", counts["agent_steps"])
+
+
+@pytest.mark.filterwarnings("ignore:PettingZoo in TorchRL is tested")
+def test_bench_torchrl_wrapper(benchmark):
+    """The same env under TorchRL's PettingZooWrapper (``torchrl_env``), a rollout of random
+    actions: TorchRL's per-step tensordict work on top of the env."""
+    pytest.importorskip("torchrl", reason="needs the [marl] extra")
+    from harness.integrations.marl import torchrl_env
+
+    env = torchrl_env(**WRAPPED)
+    steps = sized(benchmark, WRAPPED_STEPS, 10)
+    counts: dict[str, int] = {}
+
+    def run():
+        td = env.rollout(steps, break_when_any_done=False)
+        counts["agent_steps"] = (int(td.get(("ego", "mask")).sum()) if ("ego", "mask") in td.keys(True)
+                                 else steps * WRAPPED["ego"])
+
+    benchmark.pedantic(run, rounds=3, iterations=1)
+    assert counts["agent_steps"] > 0
+    record_rate(benchmark, "agent_steps_per_s", counts["agent_steps"])
+
+
+def test_bench_sb3_vec_env(benchmark):
+    """The same env as SB3's ``VecEnv`` (``sb3_vec_env``, one policy for every ego): slot-steps
+    per second, padded slots of finished egos included."""
+    pytest.importorskip("stable_baselines3", reason="needs the [marl] extra")
+    from harness.integrations.marl import sb3_vec_env
+
+    venv = sb3_vec_env(1, seed=0, **WRAPPED)
+    venv.reset()
+    rng = np.random.default_rng(0)
+    steps = sized(benchmark, WRAPPED_STEPS, 10)
+
+    def run():
+        for _ in range(steps):
+            venv.step(rng.integers(8, size=venv.num_envs))
+
+    benchmark.pedantic(run, rounds=3, iterations=1)
+    benchmark.extra_info["slots"] = venv.num_envs
+    record_rate(benchmark, "slot_steps_per_s", steps * venv.num_envs)
