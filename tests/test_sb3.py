@@ -2,16 +2,14 @@
 
 SB3's own env checker passes on both environments in both action types; SB3 DQN and TD3
 with the built-in networks train on VesselNav-v0 for a few steps and are evaluated through
-the Agent protocol; scripts/compare_sb3.py runs end to end on a tiny budget.
+the Agent protocol; harness.integrations.sb3_compare (``make compare-sb3``) runs end to end on a
+tiny budget.
 """
 
 from __future__ import annotations
 
 import csv
-import importlib.util
-import sys
 import warnings
-from pathlib import Path
 
 import gymnasium
 import numpy as np
@@ -27,8 +25,6 @@ from harness.agents import make_agent  # noqa: E402
 from harness.agents.nets import Actor, Critic, QNetwork  # noqa: E402
 from harness.integrations import sb3 as hsb3  # noqa: E402
 from harness.training.loop import evaluate, train  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(autouse=True)
@@ -192,14 +188,9 @@ def test_step_scheduled_follows_steps_not_plans():
     assert inner.epsilon == pytest.approx(inner.config.eps_end)
 
 
-def test_compare_script_runs_end_to_end(tmp_path):
-    spec = importlib.util.spec_from_file_location("compare_sb3", ROOT / "scripts" / "compare_sb3.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["compare_sb3"] = mod  # dataclasses look their module up
-    try:
-        spec.loader.exec_module(mod)
-    finally:
-        sys.modules.pop("compare_sb3", None)
+def test_compare_runs_end_to_end(tmp_path):
+    from harness.integrations import sb3_compare as mod
+
     out = tmp_path / "cmp"
     assert mod.main(["--tasks", "gridworld", "--grid-steps", "40", "--grid-eval-plans", "4",
                      "--seeds", "0", "1", "--out", str(out)]) == 0
@@ -220,3 +211,17 @@ def test_compare_script_runs_end_to_end(tmp_path):
     assert np.isfinite(float(ratios[0]["harness_ratd"]))
     assert float(ratios[0]["harness_iqm_low"]) <= float(ratios[0]["harness_iqm"]) <= float(
         ratios[0]["harness_iqm_high"])
+
+
+def test_compare_command_line_errors_are_one_line(tmp_path, capsys):
+    from harness.integrations import sb3_compare as mod
+
+    with pytest.raises(SystemExit) as exc:
+        mod.main(["--hp", "dqn.lr", "--out", str(tmp_path / "cmp")])
+    assert exc.value.code == 2 and "--hp wants AGENT.NAME=VALUE, got 'dqn.lr'" in capsys.readouterr().err
+    assert not (tmp_path / "cmp").exists()
+    (tmp_path / "ref").mkdir()
+    (tmp_path / "ref" / ".reference").write_text("")
+    with pytest.raises(SystemExit) as exc:
+        mod.main(["--out", str(tmp_path / "ref" / "cmp")])
+    assert exc.value.code == 2 and "holds committed reference results" in capsys.readouterr().err

@@ -1,5 +1,5 @@
-#!/usr/bin/env python
-"""Stable-Baselines3 side by side with the built-in agents, same machine, same budget.
+"""Stable-Baselines3 side by side with the built-in agents, same machine, same budget
+(``make compare-sb3``; needs the ``[sb3]`` extra).
 
 For each task, every implementation trains for the same number of environment steps on
 the same plan stream (the training env is reset with each of ``--seeds``; the built-in
@@ -25,8 +25,11 @@ Writes ``runs.csv`` (one row per run), ``ratios.csv`` (built-in / SB3 per pair),
 ``comparison.md`` (the tables and the set-up) and ``environment.json`` under ``--out``.
 
     make compare-sb3                              # the default budget, 5 seeds
-    .venv/bin/python scripts/compare_sb3.py --seeds 0 1 2 3 4   # the issue #12 comparison
-    .venv/bin/python scripts/compare_sb3.py --steps 20000 --grid-steps 20000 --seeds 0 1 2
+    .venv/bin/python -m harness.integrations.sb3_compare --seeds 0 1 2 3 4   # the issue #12 comparison
+    .venv/bin/python -m harness.integrations.sb3_compare --steps 20000 --grid-steps 20000 --seeds 0 1 2
+
+SB3 trains with its own ``learn()`` loop (as a user gets it), so this is not a suite: a suite
+trains every agent through the harness loop and budgets plans, not environment steps.
 """
 
 from __future__ import annotations
@@ -55,13 +58,17 @@ from harness.agents.torch_settings import configure_torch
 from harness.runner.stats import bootstrap_iqm_ci
 from harness.training.loop import evaluate, train
 
-try:
-    import stable_baselines3
+PROG = "python -m harness.integrations.sb3_compare"
 
-    from harness.integrations import sb3 as hsb3
-except ImportError:  # pragma: no cover - exercised by hand
-    sys.exit("compare_sb3: stable-baselines3 is not installed; "
-             "run `.venv/bin/pip install -c constraints.txt -e '.[sb3]'` (or `make compare-sb3`)")
+
+def _sb3() -> Any:
+    """:mod:`harness.integrations.sb3`, or exit with one line when SB3 is not installed."""
+    try:
+        from harness.integrations import sb3
+    except ImportError:  # pragma: no cover - exercised by hand
+        sys.exit("sb3_compare: stable-baselines3 is not installed; "
+                 "run `.venv/bin/pip install -c constraints.txt -e '.[sb3]'` (or `make compare-sb3`)")
+    return sb3
 
 
 @dataclass(frozen=True)
@@ -103,6 +110,7 @@ def make_env(task: Task):
 
 def run_sb3(task: Task, algo: str, steps: int, seed: int, net: str,
             hyperparams: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+    hsb3 = _sb3()
     env = make_env(task)
     model = (hsb3.sb3_dqn if algo == "dqn" else hsb3.sb3_td3)(env, seed=seed, net=net,
                                                               hyperparams=hyperparams)
@@ -117,7 +125,7 @@ def run_builtin(task: Task, algo: str, steps: int, seed: int,
                 hyperparams: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
     env = make_env(task)
     agent = make_agent(algo, env, seed=seed, **(hyperparams or {}))
-    wrapped = hsb3.StepScheduled(agent, steps)
+    wrapped = _sb3().StepScheduled(agent, steps)
     t0 = time.perf_counter()
     res = train(wrapped, env, plans=10**9, seed=seed, max_steps=steps)
     wall = time.perf_counter() - t0
@@ -239,8 +247,10 @@ def cpu_model() -> str:
 
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog=f"example: {PROG} --tasks gridworld --seeds 0 1 2 "
+                                       "--out results/sb3-comparison")
     p.add_argument("--steps", type=int, default=1500,
                    help="environment steps of training per VesselNav run (default 1500)")
     p.add_argument("--grid-steps", type=int, default=5000,
@@ -264,10 +274,19 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                    help="torch.set_flush_denormal(True) for the whole run (both implementations)")
     p.add_argument("--no-reference", action="store_true", help="skip the greedy/random rows")
     p.add_argument("--out", type=Path, default=Path("results/sb3-comparison"))
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    from harness.runner.reference import refuse_reference
+
+    try:
+        args.hps = parse_hp(args.hp)
+        refuse_reference(args.out, "--out")  # committed reference results are only read
+    except ValueError as exc:  # ConfigError included
+        p.error(str(exc))  # one line, exit 2
+    return args
 
 
 def parse_hp(items: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """``--hp AGENT.NAME=VALUE`` items as ``{agent: {name: value}}`` (YAML values)."""
     import yaml
 
     out: dict[str, dict[str, Any]] = {}
@@ -275,14 +294,20 @@ def parse_hp(items: Sequence[str]) -> dict[str, dict[str, Any]]:
         key, sep, value = item.partition("=")
         agent, dot, name = key.partition(".")
         if not sep or not dot or not agent or not name:
-            raise SystemExit(f"compare_sb3: --hp wants AGENT.NAME=VALUE, got {item!r}")
-        out.setdefault(agent, {})[name] = yaml.safe_load(value)
+            raise ValueError(f"--hp wants AGENT.NAME=VALUE, got {item!r}")
+        try:
+            out.setdefault(agent, {})[name] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise ValueError(f"--hp {item!r}: the value is not YAML") from None
     return out
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
-    hps = parse_hp(args.hp)
+    hsb3 = _sb3()
+    import stable_baselines3
+
+    hps = args.hps
     configure_torch(num_threads=args.threads or None, flush_denormal=args.flush_denormal)
     tasks = [TASKS[t] for t in args.tasks]
     if args.sb3_net == "nature" and any(t.grid for t in tasks):
@@ -290,7 +315,7 @@ def main(argv: Sequence[str] | None = None) -> int:
               "built-in small trunk", file=sys.stderr)
     args.out.mkdir(parents=True, exist_ok=True)
     meta: dict[str, Any] = {
-        "command": " ".join(["scripts/compare_sb3.py", *(sys.argv[1:] if argv is None else argv)]),
+        "command": " ".join([PROG, *(sys.argv[1:] if argv is None else argv)]),
         "cpu": cpu_model(), "cores": os.cpu_count(), "threads": torch.get_num_threads(),
         "sb3": stable_baselines3.__version__, "torch": torch.__version__,
         "gymnasium": gymnasium.__version__, "numpy": np.__version__,
@@ -302,7 +327,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "load_before": loadavg(), "started": time.strftime("%Y-%m-%d %H:%M:%S"),
         "differences": {f"{t.name}/{s_}": hsb3.differences(
             s_, hsb3.builtin_config(s_, make_env(t), **hps.get(b, {})))
-            for t in tasks for s_, b in t.pairs}, "args": {k: str(v) for k, v in vars(args).items()},
+            for t in tasks for s_, b in t.pairs}, "args": {k: str(v) for k, v in vars(args).items() if k != "hps"},
     }
     t_all = time.perf_counter()
     rows: list[dict[str, Any]] = []
