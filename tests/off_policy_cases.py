@@ -28,7 +28,7 @@ def machine() -> dict[str, Any]:
     """What bit-exact float results depend on: torch's build and the CPU's vector units."""
     import torch
 
-    from harness.agents import cpu_flags
+    from harness.agents.torch_settings import cpu_flags
 
     isa = sorted(f for f in cpu_flags() if f.startswith(("avx", "amx", "fma", "sse4")))
     return {"torch": torch.__version__, "numpy": np.__version__, "python": platform.python_version(),
@@ -95,7 +95,7 @@ def _grid() -> Any:
 
 def _single(name: str, build_env: Callable[[], Any], augmentation: str) -> dict[str, Any]:
     from harness.agents import make_agent
-    from harness.training import evaluate, train
+    from harness.training.loop import evaluate, train
 
     env = build_env()
     agent = make_agent(name, env, seed=0)
@@ -105,7 +105,7 @@ def _single(name: str, build_env: Callable[[], Any], augmentation: str) -> dict[
 
 def _vectorised(name: str, build_env: Callable[[], Any]) -> dict[str, Any]:
     from harness.agents import make_agent
-    from harness.training import evaluate
+    from harness.training.loop import evaluate
     from harness.training.vec import make_envs, train_vectorised
 
     envs = make_envs(build_env, 2)
@@ -152,7 +152,7 @@ def tiny_agent(name: str) -> Any:
     """An untrained tiny agent of the checkpoints' shape."""
     from gymnasium import spaces
 
-    from harness.agents import EnvSpec
+    from harness.agents.spec import EnvSpec
     from harness.registry import get_registry
 
     obs = spaces.Box(0, 255, (1, 4, 4), np.uint8)

@@ -24,13 +24,8 @@ from off_policy_cases import (
 )
 
 import harness  # noqa: F401
-from harness.agents import (
-    CHECKPOINT_VERSION,
-    BaseAgent,
-    OffPolicyAgent,
-    ReplayBufferSamples,
-    load_checkpoint,
-)
+from harness.agents.base import CHECKPOINT_VERSION, BaseAgent, load_checkpoint
+from harness.agents.off_policy import OffPolicyAgent, ReplayBufferSamples
 from harness.augment import SampleBatch
 from harness_plugins.agents.ddpg import DDPG
 from harness_plugins.agents.dqn import DQN
@@ -83,7 +78,7 @@ def test_networks_targets_optimisers_and_replay_are_built_by_the_base(name):
 def test_residual_actor_and_its_target_start_at_zero():
     from gymnasium import spaces
 
-    from harness.agents import EnvSpec
+    from harness.agents.spec import EnvSpec
     from harness.registry import get_registry
 
     agent = get_registry().create(
@@ -115,7 +110,7 @@ def test_sample_waits_for_learning_starts_then_gives_typed_device_batches():
 def test_n_step_dqn_samples_discounts():
     from gymnasium import spaces
 
-    from harness.agents import EnvSpec
+    from harness.agents.spec import EnvSpec
     from harness.registry import get_registry
 
     agent = get_registry().create(
