@@ -102,7 +102,7 @@ $(VENV)/.sb3-installed: $(STAMP)
 	touch $@
 
 compare-sb3: $(VENV)/.sb3-installed
-	$(BIN)/python -m harness.integrations.sb3_compare $(SB3_ARGS)
+	$(BIN)/python -m harness.runner.sb3_compare $(SB3_ARGS)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache .benchmarks

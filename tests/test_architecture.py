@@ -105,5 +105,5 @@ def test_the_0_1_agent_module_still_imports_with_a_deprecation_warning():
     import harness.agents
 
     with pytest.warns(DeprecationWarning, match="harness.agents"):
-        from harness.agents.base import BaseAgent
+        from harness.agent import BaseAgent
     assert BaseAgent is harness.agents.BaseAgent

@@ -312,7 +312,7 @@ def test_obstacle_contact_never_missed(geomap):
 
 
 def test_segment_traversal_matches_dense_sampling():
-    from harness.runner.difficulty import geometry
+    from harness.envs import geometry
 
     rng = np.random.default_rng(4)
     for _ in range(300):

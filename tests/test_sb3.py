@@ -2,7 +2,7 @@
 
 SB3's own env checker passes on both environments in both action types; SB3 DQN and TD3
 with the built-in networks train on VesselNav-v0 for a few steps and are evaluated through
-the Agent protocol; harness.integrations.sb3_compare (``make compare-sb3``) runs end to end on a
+the Agent protocol; harness.runner.sb3_compare (``make compare-sb3``) runs end to end on a
 tiny budget.
 """
 
@@ -189,7 +189,7 @@ def test_step_scheduled_follows_steps_not_plans():
 
 
 def test_compare_runs_end_to_end(tmp_path):
-    from harness.integrations import sb3_compare as mod
+    from harness.runner import sb3_compare as mod
 
     out = tmp_path / "cmp"
     assert mod.main(["--tasks", "gridworld", "--grid-steps", "40", "--grid-eval-plans", "4",
@@ -214,7 +214,7 @@ def test_compare_runs_end_to_end(tmp_path):
 
 
 def test_compare_command_line_errors_are_one_line(tmp_path, capsys):
-    from harness.integrations import sb3_compare as mod
+    from harness.runner import sb3_compare as mod
 
     with pytest.raises(SystemExit) as exc:
         mod.main(["--hp", "dqn.lr", "--out", str(tmp_path / "cmp")])

@@ -30,10 +30,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.cli.run import _results_dir, check_writable
+    from harness.cli.run import check_writable, results_dir
     from harness.runner.gaps import gaps, held_out, held_out_markdown, markdown, write_doc
 
-    results = _results_dir(str(args.results))
+    results = results_dir(str(args.results))
     if args.write_doc is not None:
         changed = write_doc(results, args.write_doc)
         print(f"{args.write_doc}: {'updated' if changed else 'unchanged'}")

@@ -125,7 +125,7 @@ def check_writable(out: Path, option: str, fix: str | None = None) -> None:
     refuse_reference(out, option, fix=fix)
 
 
-def _results_dir(path: str) -> Path:
+def results_dir(path: str) -> Path:
     out = Path(path)
     if not (out / "cells").is_dir():
         raise ConfigError(f"{out} is not a results directory of `harness run` (no cells/ folder)")
@@ -140,7 +140,7 @@ def leaderboard(args: argparse.Namespace) -> int:
         write_tables,
     )
 
-    out = _results_dir(args.dir)
+    out = results_dir(args.dir)
     if args.write:  # a damaged cell is one warning line on stderr (leaderboard.read_results)
         check_writable(out, "--write", fix="leave out --write (printing only reads), or rebuild "
                                            "the tables of a copy of the folder")
@@ -155,7 +155,7 @@ def leaderboard(args: argparse.Namespace) -> int:
 def plot(args: argparse.Namespace) -> int:
     from harness.runner.plots import write_figures
 
-    out = _results_dir(args.dir)
+    out = results_dir(args.dir)
     check_writable(Path(args.out) if args.out else out / "figures", "--out DIR")
     for path in write_figures(out, fig_dir=args.out):
         print(path)
@@ -193,7 +193,7 @@ def claims(args: argparse.Namespace) -> int:
         load_claims,
     )
 
-    path = args.claims or default_claims_file(_results_dir(args.dir))
+    path = args.claims or default_claims_file(results_dir(args.dir))
     results = evaluate_claims(args.dir, load_claims(path), min_seeds=_min_seeds(args.min_seeds))
     if args.json:
         print(claims_json(results))

@@ -20,7 +20,7 @@
 What cannot be matched (SB3 has no hook for it) is listed by :func:`differences`.
 
 Importing this module needs ``stable-baselines3`` (``pip install vessel-harness[sb3]``).
-:mod:`harness.integrations.sb3_compare` (``make compare-sb3``) runs the comparison.
+:mod:`harness.runner.sb3_compare` (``make compare-sb3``) runs the comparison.
 """
 
 from __future__ import annotations

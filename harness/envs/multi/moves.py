@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from harness.envs import geometry
 from harness.envs.nav.core import NavCore
-from harness.runner.difficulty import geometry
 
 __all__ = ["OUTCOMES", "MoveChecker", "land_sat", "contacts", "segments_clear", "circle_contacts",
            "CODE_NORMAL", "CODE_TARGET", "CODE_DEST", "CODE_LAND", "CODE_OBST", "CODE_VESSEL",

@@ -13,12 +13,12 @@ import numpy as np
 
 from harness.config import check_number
 from harness.dynamics import heading_of
+from harness.envs import geometry
 from harness.envs.nav.core import GOAL_PAINT, layers, layers_batch
 from harness.envs.nav.plans import Plan, first_waypoint
 from harness.envs.nav.traffic import plan_risk
 from harness.envs.views import OBSTACLE, WATER
 from harness.planning import intermediate_goal
-from harness.runner.difficulty import geometry
 
 __all__ = ["HEADING", "PlanState"]
 

@@ -25,8 +25,8 @@ Writes ``runs.csv`` (one row per run), ``ratios.csv`` (built-in / SB3 per pair),
 ``comparison.md`` (the tables and the set-up) and ``environment.json`` under ``--out``.
 
     make compare-sb3                              # the default budget, 5 seeds
-    .venv/bin/python -m harness.integrations.sb3_compare --seeds 0 1 2 3 4   # the issue #12 comparison
-    .venv/bin/python -m harness.integrations.sb3_compare --steps 20000 --grid-steps 20000 --seeds 0 1 2
+    .venv/bin/python -m harness.runner.sb3_compare --seeds 0 1 2 3 4   # the issue #12 comparison
+    .venv/bin/python -m harness.runner.sb3_compare --steps 20000 --grid-steps 20000 --seeds 0 1 2
 
 SB3 trains with its own ``learn()`` loop (as a user gets it), so this is not a suite: a suite
 trains every agent through the harness loop and budgets plans, not environment steps.
@@ -52,13 +52,13 @@ import gymnasium
 import numpy as np
 import torch
 
-import harness  # noqa: F401  (registers the environments)
 from harness.agents import make_agent
 from harness.agents.torch_settings import configure_torch
+from harness.envs import register_envs
 from harness.runner.stats import bootstrap_iqm_ci
 from harness.training.loop import evaluate, train
 
-PROG = "python -m harness.integrations.sb3_compare"
+PROG = "python -m harness.runner.sb3_compare"
 
 
 def _sb3() -> Any:
@@ -105,6 +105,7 @@ def loadavg() -> float:
 
 
 def make_env(task: Task):
+    register_envs()
     return gymnasium.make(task.env_id, **task.env_kwargs)
 
 
