@@ -19,14 +19,14 @@ UNDER_CI = os.environ.get("HARNESS_CI") == "1"
 CI_ALLOWED_SKIPS = (
     ("tests/test_docs.py::test_doc_block_runs[[]*", "docs-test: skip — *",
      "the page marks the block, with its reason"),
-    ("tests/test_devices.py::*", "needs a CUDA GPU*", "CI has no GPU"),
+    ("tests/agents/test_devices.py::*", "needs a CUDA GPU*", "CI has no GPU"),
     ("tests/test_hardening.py::test_read_only_results_folder", "root ignores file permissions",
      "CI runs as root"),
-    ("tests/test_stats_rliable.py::*", "could not import 'rliable.metrics'*",
+    ("tests/runner/test_stats_rliable.py::*", "could not import 'rliable.metrics'*",
      "rliable is not a dependency (archived); its values are also pinned in the test"),
     ("tests/test_fresh_clone.py::test_unfinished_runs_can_be_resumed*", "got empty parameter set*",
      "no stopped run is committed under results/unfinished/"),
-    ("tests/test_off_policy.py::test_same_seeds_give_the_recorded_run_bit_for_bit*",
+    ("tests/agents/test_off_policy.py::test_same_seeds_give_the_recorded_run_bit_for_bit*",
      "fingerprints recorded on another CPU / torch build*",
      "bit-exact float results hold only on the CPU and torch build they were recorded on"),
 )

@@ -71,7 +71,7 @@ def bootstrap_iqm_ci(values: list[float] | np.ndarray, n_boot: int = 2000, seed:
 
 # -- rliable's aggregate estimates on (runs x tasks) score matrices ------------------------------
 # Agarwal et al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021). The
-# functions below agree with rliable 1.2 (tests/test_stats_rliable.py): the same point
+# functions below agree with rliable 1.2 (tests/runner/test_stats_rliable.py): the same point
 # estimates, and with ``seed`` the same bootstrap intervals as rliable after
 # ``np.random.seed(seed)`` (rliable draws its resampling indices from NumPy's global RandomState).
 def _matrix(scores: Any) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Reference values from rliable itself for tests/test_stats_rliable.py.
+"""Reference values from rliable itself for tests/runner/test_stats_rliable.py.
 
 rliable 1.2 is archived and pulls in arch, statsmodels and seaborn, so the project does not
 depend on it; this script (the provenance of the test data beside it, not part of the

@@ -384,7 +384,7 @@ def test_every_outcome_reachable(geomap):
         seen[info["outcome"]] += 1
     assert info["outcome"] == "timeout" and trunc and not term and info["plan_ended"]
     assert not info["plan_success"]
-    assert set(seen) == set(OUTCOMES) - {"hit_vessel"}  # hit_vessel: tests/test_nav_traffic.py
+    assert set(seen) == set(OUTCOMES) - {"hit_vessel"}  # hit_vessel: tests/envs/test_nav_traffic.py
 
 
 def test_max_episodes_ends_plan(geomap):

@@ -1,7 +1,7 @@
 """The off-policy base class (:class:`harness.agents.OffPolicyAgent`) that dqn and td3 (so
 ddpg and residual-td3) share: what it builds, samples and checkpoints; checkpoints written
 before it existed still load; and the same seeds give, bit for bit, the runs recorded
-before it existed (``tests/off_policy_cases.py``)."""
+before it existed (``tests/agents/off_policy_cases.py``)."""
 
 from __future__ import annotations
 

@@ -105,7 +105,7 @@ def test_bench_device_benchmarks_run_timed(tmp_path):
     import sys
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     out = tmp_path / "b.json"
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST_XDIST")}  # timed: no xdist
     env.update(HARNESS_BENCH_LOOP_STEPS="40", HARNESS_BENCH_THREADS="1")

@@ -144,7 +144,7 @@ def test_claims_file_agree_disagree_undecided(two_agents: Path, tmp_path: Path, 
     assert "no claims file" in capsys.readouterr().err
 
 
-SUITES = Path(__file__).resolve().parents[1] / "suites"
+SUITES = Path(__file__).resolve().parents[2] / "suites"
 CLAIMS = sorted(SUITES.glob("*.claims.yaml"))
 
 

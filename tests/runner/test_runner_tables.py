@@ -156,13 +156,13 @@ def test_results_doc_generalisation_tables_are_generated():
     results (regenerate with ``harness gaps ... --write-doc docs/results.md``)."""
     from harness.runner.gaps import doc_block
 
-    repo = Path(__file__).resolve().parents[1]
+    repo = Path(__file__).resolve().parents[2]
     block = doc_block(repo / "results" / "reference" / "generalization-world-small")
     assert block in (repo / "docs" / "results.md").read_text(), \
         "run harness gaps results/reference/generalization-world-small --write-doc docs/results.md"
 
 
-REFERENCE = Path(__file__).resolve().parents[1] / "results" / "reference"
+REFERENCE = Path(__file__).resolve().parents[2] / "results" / "reference"
 REFERENCE_FOLDERS = sorted(p.parent for p in REFERENCE.glob("*/cells"))
 
 

@@ -8,13 +8,13 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from test_env_vessel_nav import E, centre, make_env, make_map
 
 import harness  # noqa: F401  (registers the envs)
 from harness.ais.tracks import Tracks
 from harness.colregs import to_local
 from harness.envs.views import GOAL, OBSTACLE
 from harness.errors import ConfigError
-from tests.test_env_vessel_nav import E, centre, make_env, make_map
 
 
 @pytest.fixture(scope="module")
@@ -254,7 +254,7 @@ def test_results_doc_traffic_table_matches_the_committed_results():
 
     import pandas as pd
 
-    repo = Path(__file__).resolve().parents[1]
+    repo = Path(__file__).resolve().parents[2]
     folder = repo / "results" / "reference" / "halifax-traffic-small"
     summary = pd.read_csv(folder / "summary.csv")
     board = pd.read_csv(folder / "leaderboard.csv")
@@ -331,6 +331,6 @@ def test_report_shows_the_risk_metrics_of_a_traffic_suite():
 
     from harness.runner.report import build_report
 
-    folder = Path(__file__).resolve().parents[1] / "results" / "reference" / "halifax-traffic-small"
+    folder = Path(__file__).resolve().parents[2] / "results" / "reference" / "halifax-traffic-small"
     html, _ = build_report(folder, episodes=0)
     assert "near_miss_iqm" in html and "min_distance_m" in html and "synthetic:200/f2" in html

@@ -1,8 +1,8 @@
 """Fingerprints of the off-policy agents (dqn, td3, ddpg, residual-td3) and of the three
-training loops, for ``tests/test_off_policy.py``: the same seeds must give the same weights,
+training loops, for ``tests/agents/test_off_policy.py``: the same seeds must give the same weights,
 actions and RATD, bit for bit, whatever the code's structure.
 
-``python tests/off_policy_cases.py`` records them into ``tests/data/off_policy/`` (the
+``python tests/agents/off_policy_cases.py`` records them into ``tests/data/off_policy/`` (the
 fingerprints in ``equivalence.json`` and two tiny trained checkpoints, ``dqn.pt`` and
 ``td3.pt``, with the greedy actions they give on fixed views). They were recorded with the
 code before the agents shared :class:`harness.agents.OffPolicyAgent` (commit 8782380).
@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-DATA = Path(__file__).resolve().parent / "data" / "off_policy"
+DATA = Path(__file__).resolve().parents[1] / "data" / "off_policy"
 EQUIVALENCE = DATA / "equivalence.json"
 
 

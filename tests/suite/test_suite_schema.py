@@ -144,7 +144,7 @@ def test_env_settings_cross_lists_only():
     assert env_settings({}) == [{}]
 
 
-SUITES = sorted(p for p in (__import__("pathlib").Path(__file__).resolve().parents[1] / "suites").glob("*.yaml")
+SUITES = sorted(p for p in (__import__("pathlib").Path(__file__).resolve().parents[2] / "suites").glob("*.yaml")
                 if not p.name.endswith(".claims.yaml"))
 
 

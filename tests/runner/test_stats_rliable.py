@@ -12,7 +12,7 @@ import pytest
 
 from harness.runner import stats
 
-REF = json.loads((Path(__file__).parent / "data" / "rliable_reference.json").read_text())
+REF = json.loads((Path(__file__).resolve().parents[1] / "data" / "rliable_reference.json").read_text())
 A, B, C = (np.array(REF[k]) for k in "ABC")
 
 

@@ -148,7 +148,7 @@ def test_hyperparameter_overrides_and_type_checks():
 
 
 def test_paper_defaults():
-    # the paper's settings are the Config defaults, by name `preset: paper` (tests/test_presets.py
+    # the paper's settings are the Config defaults, by name `preset: paper` (tests/agents/test_presets.py
     # covers the `default` preset that suites get without params)
     dqn = build("dqn", preset="paper").config
     assert (dqn.gamma, dqn.lr, dqn.rms_alpha, dqn.batch_size, dqn.buffer_size) == \

@@ -13,7 +13,7 @@ import pytest
 
 from harness.registry import LazyPlugin, _describe, _read_capabilities, get_registry
 
-REFERENCE = Path(__file__).resolve().parents[1] / "results" / "reference" / "quick"
+REFERENCE = Path(__file__).resolve().parents[2] / "results" / "reference" / "quick"
 PROBE = ("import sys\nfrom harness.cli import main\ntry:\n    code = main({argv!r})\n"
          "except SystemExit as e:\n    code = e.code\n"
          "heavy = sorted(m for m in ('torch', 'scipy') if m in sys.modules)\n"
