@@ -1,14 +1,25 @@
-"""Learning is real: small budgets, fixed seeds.
+"""Learning is real: each agent's *defaults* learn, over seeds, at small budgets.
+
+Every statement here is about the median over seeds 0, 1 and 2, not about one lucky seed: a
+learner that works in one seed of three fails. The median of three is at least the bar
+exactly when two of the three seeds reach it, so the seeds run in order and a test stops as
+soon as two agree (:func:`median_reaches`): two seeds when the defaults learn, three when one
+seed does not. One seed's run is not the same run on every CPU (oneDNN picks AVX-512 or AVX2
+kernels and an RL run amplifies the rounding), which is why no statement rests on one seed.
 
 Grid world (the paper's motivating experiment): trained on one toy-horizontal layout,
 evaluated on new agent/target placements on it and on the same layout turned by 90 degrees
-(toy-vertical). Halifax (d_max 0.02): dqn and ddpg against random on the same evaluation
-plans, greedy as the planner-only reference. Figures are printed (``pytest -s``).
+(toy-vertical). Halifax (plans of d_max 0.02 for dqn, 0.01 for ddpg and td3): dqn, ddpg and td3 against random on the same
+evaluation plans. Each agent is its own xdist group, so ``make test`` spreads them over both
+workers. Figures are printed (``pytest -s``); the measurements behind the budgets and bars
+are in docs/lab-notes/2026-12-24-learning-tests.md.
 """
 
 from __future__ import annotations
 
 import os
+import statistics
+from collections.abc import Callable, Sequence
 
 import gymnasium
 import numpy as np
@@ -18,13 +29,52 @@ import torch
 import harness  # noqa: F401
 from harness.agents import make_agent
 from harness.envs.grid_world import GridWorldEnv
-from harness.training.loop import evaluate, train
+from harness.training import evaluate, train
 
-#: one xdist worker runs the module: its module-scoped trained agents are shared by tests
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("learning")]
+pytestmark = pytest.mark.slow
+SEEDS = (0, 1, 2)
 
 
-@pytest.fixture(autouse=True, scope="module")
+def median_reaches(run: Callable[[int], float], bar: float, seeds: Sequence[int] = SEEDS,
+                   ) -> tuple[bool, list[tuple[int, float]]]:
+    """Whether the median of ``run(seed)`` over ``seeds`` is at least ``bar``, running seeds
+    in order only until the median is decided (an odd number of seeds: the median reaches the
+    bar exactly when a majority does). Returns the verdict and the ``(seed, value)`` pairs run."""
+    need = len(seeds) // 2 + 1
+    done: list[tuple[int, float]] = []
+    for seed in seeds:
+        done.append((seed, run(seed)))
+        above = sum(v >= bar for _, v in done)
+        if above >= need or len(done) - above >= need:
+            break
+    return sum(v >= bar for _, v in done) >= need, done
+
+
+def _line(done: list[tuple[int, float]]) -> str:
+    return ", ".join(f"seed {s} {v:.1f}" for s, v in done)
+
+
+def test_median_reaches_stops_once_the_median_is_decided():
+    calls: list[int] = []
+
+    def run(values):
+        def f(seed):
+            calls.append(seed)
+            return values[seed]
+        return f
+
+    assert median_reaches(run([50, 60, 0]), 40) == (True, [(0, 50), (1, 60)]) and calls == [0, 1]
+    calls.clear()
+    assert median_reaches(run([50, 10, 45]), 40)[0] and calls == [0, 1, 2]
+    calls.clear()
+    assert not median_reaches(run([90, 10, 20]), 40)[0] and calls == [0, 1, 2]
+    calls.clear()
+    assert not median_reaches(run([10, 20, 99]), 40)[0] and calls == [0, 1]
+    values = [90.0, 10.0, 45.0]
+    assert median_reaches(run(values), 40)[0] == (statistics.median(values) >= 40)
+
+
+@pytest.fixture(autouse=True)
 def _one_thread():
     """One intra-op thread: on a shared 2-core machine two threads collapse under contention."""
     n = torch.get_num_threads()
@@ -52,52 +102,39 @@ def train_keep_best(agent, env, test_env, batches: int, plans: int, augmentation
 
 
 # -- grid world ---------------------------------------------------------------------------
-#: dqn with its *defaults*: the `default` preset's grid row (harness_plugins.agents.dqn:
-#: adam 2e-3, no L2, batch 64, dueling + double, target copy every 50 updates, epsilon over
-#: 0.3 of the run to 0.05, update_ratio 0.5, binary wall/goal input planes), so one update per
-#: step here is half an update per environment step. More plans with fewer updates per step
-#: beat more updates on fewer plans on the grid (measured: 94 % at 1,200 plans x 0.5 updates per step against 60 % at 400 x 2).
-GRID_BATCHES = 4
-GRID_PLANS = 400  # per batch
-GRID_UPS = 1.0  # x update_ratio 0.5: about 10,500 updates, ~80 s on one core (idle machine)
-#: SAR stores four rotated copies per step, so the same network must learn four orientations:
-#: it gets a third more plans. Plain dqn does not catch up on vertical maps with more plans
-#: (23 % at 1,600).
-SAR_BATCHES = 5
+#: dqn with its *defaults*: the `default` preset's grid row (harness_plugins.agents.dqn), so
+#: one update per step here is half an update per environment step (its update_ratio 0.5).
+GRID = dict(batches=2, plans=300, updates_per_step=1.0)  # per seed; SAR gets the same
 EVAL_PLANS = 200
-#: RATD floors. Measured (seed 0, defaults with epsilon over half the run, 2026-12-15):
-#: dqn 92 % horizontal / 26 % vertical; dqn+sar 86.5 % / 88 % (docs/agents.md, "Learning
-#: tests"); random ~5 %, greedy ~53 %. SAR learns four orientations with the same network, so
-#: its floor on the training family is lower.
-GRID_MIN_HORIZONTAL = 88.0
-GRID_MIN_HORIZONTAL_SAR = 80.0
-GRID_MIN_SAR_GAIN_VERTICAL = 30.0
+#: bars on the median over seeds 0-2 (random ~5 %, greedy ~55 % on toy-horizontal)
+GRID_MIN_HORIZONTAL = 70.0
+GRID_MIN_HORIZONTAL_SAR = 60.0
+GRID_MIN_SAR_GAIN_VERTICAL = 25.0
 
 
 def grid_env(family: str) -> GridWorldEnv:
     return GridWorldEnv(map=family, resample_layout=False)  # the map's seed-0 layout
 
 
-def train_grid(augmentation: str, batches: int) -> dict[str, float]:
-    env = grid_env("toy-horizontal")
-    agent = make_agent("dqn", env, seed=0)  # the defaults: preset 'default', family 'grid'
-    assert (agent.preset, agent.family) == ("default", "grid")
-    curve = train_keep_best(agent, env, grid_env("toy-horizontal"), batches, GRID_PLANS,
-                            augmentation, GRID_UPS)
-    out = {fam: evaluate(agent, grid_env(fam), EVAL_PLANS, seed=1000).ratd
-           for fam in ("toy-horizontal", "toy-vertical")}
-    print(f"\ngrid dqn+{augmentation}: test RATD per batch {curve}, evaluation {out}")
-    return out
+_GRID_RUNS: dict[tuple[str, int], dict[str, float]] = {}
 
 
-@pytest.fixture(scope="module")
-def grid_plain() -> dict[str, float]:
-    return train_grid("none", GRID_BATCHES)
-
-
-@pytest.fixture(scope="module")
-def grid_sar() -> dict[str, float]:
-    return train_grid("sar", SAR_BATCHES)
+def grid_run(augmentation: str, seed: int) -> dict[str, float]:
+    """dqn trained with ``augmentation`` on seed ``seed`` (once per process), evaluated on
+    both wall families."""
+    key = (augmentation, seed)
+    if key not in _GRID_RUNS:
+        env = grid_env("toy-horizontal")
+        agent = make_agent("dqn", env, seed=seed)  # the defaults: preset 'default', family 'grid'
+        assert (agent.preset, agent.family) == ("default", "grid")
+        curve = train_keep_best(agent, env, grid_env("toy-horizontal"), GRID["batches"],
+                                GRID["plans"], augmentation, GRID["updates_per_step"],
+                                first_plan_seed=1000 * seed)
+        _GRID_RUNS[key] = {fam: evaluate(agent, grid_env(fam), EVAL_PLANS, seed=1000).ratd
+                           for fam in ("toy-horizontal", "toy-vertical")}
+        print(f"\ngrid dqn+{augmentation} seed {seed}: test RATD per batch {curve}, "
+              f"evaluation {_GRID_RUNS[key]}")
+    return _GRID_RUNS[key]
 
 
 def test_grid_layouts_are_rotations():
@@ -107,47 +144,46 @@ def test_grid_layouts_are_rotations():
     assert (v.layout == np.rot90(h.layout)).all()
 
 
-def test_grid_dqn_learns_horizontal(grid_plain):
+@pytest.mark.xdist_group("learning-grid")
+def test_grid_dqn_learns_horizontal():
     env = grid_env("toy-horizontal")
     floor = evaluate(make_agent("random", env), env, EVAL_PLANS, seed=1000).ratd
-    assert grid_plain["toy-horizontal"] >= GRID_MIN_HORIZONTAL
-    assert grid_plain["toy-horizontal"] > floor + 35
+    bar = max(GRID_MIN_HORIZONTAL, floor + 35)
+    ok, done = median_reaches(lambda s: grid_run("none", s)["toy-horizontal"], bar)
+    assert ok, f"grid dqn's median horizontal RATD is below {bar:.0f} % (random {floor:.0f} %): {_line(done)}"
 
 
-def test_grid_sar_learns_horizontal_and_generalises_to_vertical(grid_plain, grid_sar):
-    assert grid_sar["toy-horizontal"] >= GRID_MIN_HORIZONTAL_SAR
-    assert grid_sar["toy-vertical"] >= grid_plain["toy-vertical"] + GRID_MIN_SAR_GAIN_VERTICAL
+@pytest.mark.xdist_group("learning-grid")
+def test_grid_sar_learns_horizontal_and_generalises_to_vertical():
+    ok, done = median_reaches(lambda s: grid_run("sar", s)["toy-horizontal"], GRID_MIN_HORIZONTAL_SAR)
+    assert ok, f"grid dqn+sar's median horizontal RATD is below {GRID_MIN_HORIZONTAL_SAR:.0f} %: {_line(done)}"
+    ok, done = median_reaches(lambda s: grid_run("sar", s)["toy-vertical"] - grid_run("none", s)["toy-vertical"],
+                              GRID_MIN_SAR_GAIN_VERTICAL)
+    assert ok, (f"SAR's median gain on toy-vertical is below {GRID_MIN_SAR_GAIN_VERTICAL:.0f} "
+                f"points: {_line(done)}")
 
 
 # -- Halifax ---------------------------------------------------------------------------------
 HALIFAX_EVAL = dict(plans=100, seed=12345)
-#: (batches, plans per batch, updates per step) with the agents' *defaults* (the `default`
-#: preset's nav row): the budget of suites/defaults-halifax.yaml. Over its 5 seeds (other
-#: plans than these) dqn gave 61-72 % (its nav row's lr 1e-3, 2026-12-21; 27-68 % with 1e-4),
-#: ddpg 45-84 %, td3 75-90 % (its actor lr 3e-4, 2026-12-22; docs/agents.md); random 1-4 %. Here
-#: (seed 0, 2026-12-15, dqn with the lr-1e-4 row): dqn 64 %, ddpg 67 %, td3 58 %,
-#: random 5 %; 112 / 52 / 185 s on a loaded 2-core machine (td3 is over the ~2-minute budget).
-#: ddpg and td3 train at half an update per step: their nav row's update_ratio 2 makes that
-#: one gradient step per environment step, the cost these tests had before the row got it
-#: (the suites give them 1 update per step, i.e. two gradient steps).
-HALIFAX_BUDGETS = {"dqn": (2, 100, 1.0), "ddpg": (2, 100, 0.5), "td3": (2, 100, 0.5)}
-HALIFAX_MARGIN = 20  # RATD points above random on the same plans
+HALIFAX_TEST_PLANS = 50
+#: per agent, with its *defaults* (the `default` preset's nav row): (batches, plans per batch,
+#: updates per step), d_max, and the bar on the median over seeds 0-2 in RATD points above
+#: random on the same plans (random 3 - 6 %). One update per step is what the suites give:
+#: ddpg's and td3's update_ratio 2 makes it two gradient steps per environment step; at half
+#: that (one step, the budget these tests had before) td3 collapsed to <= 5 % in 4 of 6 seeds
+#: and ddpg in 2 of 8. Plans of at most 0.01 degrees keep their runs to ~150 s on one core.
+HALIFAX = {"dqn": ((2, 50, 1.0), 0.02, 25.0), "ddpg": ((2, 100, 1.0), 0.01, 40.0),
+           "td3": ((2, 100, 1.0), 0.01, 40.0)}
 
 
-@pytest.fixture(scope="module")
-def halifax():
-    envs = {}
+_ENVS: dict[tuple[str, float], object] = {}
 
-    def get(action_type: str):
-        if action_type not in envs:
-            try:
-                envs[action_type] = gymnasium.make("harness/VesselNav-v0", map="halifax",
-                                                   d_max=0.02, action_type=action_type)
-            except Exception as exc:  # the map needs basemap-data-hires
-                pytest.skip(f"halifax map unavailable: {exc}")
-        return envs[action_type]
 
-    return get
+def halifax_env(action_type: str, d_max: float = 0.02):
+    if (action_type, d_max) not in _ENVS:  # the map is a dependency (GSHHG): no skip if it fails
+        _ENVS[action_type, d_max] = gymnasium.make("harness/VesselNav-v0", map="halifax",
+                                                   d_max=d_max, action_type=action_type)
+    return _ENVS[action_type, d_max]
 
 
 def _ratd(name: str, env, **hp) -> float:
@@ -155,56 +191,41 @@ def _ratd(name: str, env, **hp) -> float:
 
 
 @pytest.mark.parametrize("action_type", ["discrete", "continuous"])
-def test_halifax_baselines(halifax, action_type):
-    env = halifax(action_type)
+def test_halifax_baselines(action_type):
+    env = halifax_env(action_type)
     rnd, greedy = _ratd("random", env), _ratd("greedy", env)
     print(f"\nhalifax {action_type}: random {rnd:.0f} %, greedy (planner only) {greedy:.0f} %")
     assert rnd < 20 and greedy > rnd + 40
 
 
-#: seeds tried in turn until one reaches the margin: one seed's run is not the same run on
-#: every CPU. Float rounding differs between instruction sets (oneDNN picks AVX-512 or AVX2
-#: kernels), and an RL run amplifies it: with seed 0, ddpg reached 67 % and td3 58 % on a
-#: Xeon (AVX-512) but 24 % and 20 % on an AVX2-only EPYC (2026-12-21), where the fresh-clone
-#: CI failed. So the test asserts that the defaults learn on at least one of these seeds, and
-#: prints every seed it tried; how well they learn over 5 seeds is suites/defaults-halifax.
-HALIFAX_SEEDS = (0, 1, 2)
-
-
 def _halifax_threads() -> int:
     """Two torch threads in a serial run (the paper CNN gains from them), one under an xdist
-    worker (``make test``): there a second thread only contends with the other worker's test
-    on 2 cores — the Halifax dqn test took 114 - 526 s across three such runs."""
+    worker (``make test``): there a second thread only contends with the other worker."""
     return 1 if os.environ.get("PYTEST_XDIST_WORKER") else min(2, os.cpu_count() or 1)
 
 
-def _train_on_halifax(name: str, env, test_env, seed: int) -> tuple[list[float], float]:
+def _train_on_halifax(name: str, action_type: str, seed: int) -> float:
+    (batches, plans, ups), d_max, _ = HALIFAX[name]
+    env, test_env = halifax_env(action_type, d_max), gymnasium.make(
+        "harness/VesselNav-v0", map="halifax", d_max=d_max, action_type=action_type)
     agent = make_agent(name, env, seed=seed)  # the defaults: preset 'default', family 'nav'
     assert (agent.preset, agent.family) == ("default", "nav")
-    batches, plans, ups = HALIFAX_BUDGETS[name]
-    threads = torch.get_num_threads()
     torch.set_num_threads(_halifax_threads())
-    try:
-        curve = train_keep_best(agent, env, test_env, batches, plans, "none", ups, test_plans=50,
-                                first_plan_seed=1000 * seed)
-    finally:
-        torch.set_num_threads(threads)
-    return curve, evaluate(agent, env, **HALIFAX_EVAL).ratd
+    curve = train_keep_best(agent, env, test_env, batches, plans, "none", ups,
+                            test_plans=HALIFAX_TEST_PLANS, first_plan_seed=1000 * seed)
+    ratd = evaluate(agent, env, **HALIFAX_EVAL).ratd
+    print(f"\nhalifax {name} seed {seed}: test RATD per batch {curve} -> evaluation {ratd:.0f} %")
+    return ratd
 
 
-@pytest.mark.parametrize("name,action_type", [("dqn", "discrete"), ("ddpg", "continuous"),
-                                              ("td3", "continuous")])
-def test_halifax_agent_beats_random(halifax, name, action_type):
-    env = halifax(action_type)
-    test_env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02, action_type=action_type)
-    rnd = _ratd("random", env)
-    tried = []
-    for seed in HALIFAX_SEEDS:
-        curve, ratd = _train_on_halifax(name, env, test_env, seed)
-        tried.append(f"seed {seed}: test RATD per batch {curve} -> evaluation {ratd:.0f} %")
-        print(f"\nhalifax {name}: {tried[-1]} (random {rnd:.0f} %)")
-        if ratd >= rnd + HALIFAX_MARGIN:
-            break
-    else:
-        pytest.fail(f"{name} with its defaults did not beat random ({rnd:.0f} %) by "
-                    f"{HALIFAX_MARGIN} points on any of seeds {HALIFAX_SEEDS}: " + "; ".join(tried))
+@pytest.mark.parametrize("name,action_type", [
+    pytest.param("dqn", "discrete", marks=pytest.mark.xdist_group("learning-dqn")),
+    pytest.param("ddpg", "continuous", marks=pytest.mark.xdist_group("learning-ddpg")),
+    pytest.param("td3", "continuous", marks=pytest.mark.xdist_group("learning-td3"))])
+def test_halifax_defaults_learn_over_seeds(name, action_type):
+    _, d_max, margin = HALIFAX[name]
+    rnd = _ratd("random", halifax_env(action_type, d_max))
+    bar = rnd + margin
+    ok, done = median_reaches(lambda s: _train_on_halifax(name, action_type, s), bar)
+    assert ok, (f"{name} with its defaults: the median RATD over seeds {SEEDS} is below "
+                f"{bar:.0f} % (random {rnd:.0f} % + {margin:.0f}): {_line(done)}")
