@@ -147,7 +147,7 @@ def leaderboard(args: argparse.Namespace) -> int:
         board, summary = write_tables(out)
     else:  # only read: printing a committed reference folder never modifies it
         board = build_leaderboard(out)
-        summary = build_summary(board)
+        summary = build_summary(board) if args.summary else None  # its bootstrap is most of it
     print(summary.to_string(index=False) if args.summary else format_board(board, max_rows=10_000))
     return 0
 

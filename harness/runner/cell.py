@@ -365,7 +365,8 @@ def _num(value: float) -> float | None:
 
 
 def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict[str, Any]:
-    """Run one cell and write its ``result.json`` (status ``ok`` or ``failed`` with traceback)."""
+    """Run one cell and write its ``result.json`` (status ``ok`` or ``failed`` with traceback),
+    compact, after its per-plan records (``plans.parquet``, :mod:`harness.runner.records`)."""
     from harness import __version__
 
     out_dir = Path(out_dir)
@@ -391,7 +392,11 @@ def run_cell(cell: Cell, out_dir: str | Path, progress: Progress = None) -> dict
         kept = _finished_elsewhere(path)
         if kept is not None:  # e.g. an orphaned worker of a killed run: never undo a finished cell
             return kept
-    atomic_write_text(path, json.dumps(result, indent=2, default=str))
+    if result["status"] == "ok":  # the per-plan rows first: result.json counts them
+        from harness.runner.records import write_cell_records
+
+        write_cell_records(cell_dir, cell.key, result["evaluation"])
+    atomic_write_text(path, json.dumps(result, separators=(",", ":"), default=str))
     return result
 
 

@@ -291,6 +291,9 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
         finally:
             report("close", {})
             from harness.runner.leaderboard import write_tables
+            from harness.runner.records import pack
+
+            pack(out)  # the cells' per-plan records into the folder's one plans.parquet
 
             write_tables(out)
     summary.wall_s = time.perf_counter() - t0

@@ -48,10 +48,15 @@ def _status(res: dict[str, Any], cell: Cell, changed: str | None) -> str | None:
     return res.get("status")
 
 
-def _read_result(out_dir: Path, cell: Cell) -> dict[str, Any] | None:
+def _read_result(out_dir: Path, cell: Cell, records: Any = None) -> dict[str, Any] | None:
+    """The cell's result, or ``None`` when it is missing or damaged (harness.runner.results)
+    or, given the folder's :class:`~harness.runner.records.RecordsIndex`, finished but without
+    its per-plan records: ``--resume`` reruns the cell."""
     res, _ = read_result(out_dir / "cells" / cell.dirname / "result.json")
     if res is None or res.get("cell") != cell.key:
-        return None  # missing or damaged (harness.runner.results): --resume reruns the cell
+        return None
+    if records is not None and res.get("status") == "ok" and not records.has(res):
+        return None
     return res
 
 
@@ -96,12 +101,17 @@ def supersede(out_dir: Path, dirname: str) -> Path:
     so that rerunning it loses no finished result."""
     import shutil
 
+    from harness.runner.records import extract_cell
+
     dest_dir = out_dir / SUPERSEDED
     dest_dir.mkdir(exist_ok=True)
     dest, n = dest_dir / dirname, 1
     while dest.exists():
         n += 1
         dest = dest_dir / f"{dirname}.{n}"
+    res, _ = read_result(out_dir / "cells" / dirname / "result.json")
+    if res is not None:  # its packed per-plan rows go with it
+        extract_cell(out_dir, dirname, res["cell"], out_dir / "cells" / dirname)
     shutil.move(str(out_dir / "cells" / dirname), str(dest))
     return dest
 
@@ -213,7 +223,7 @@ def remove_stale_tmp(out: Path) -> int:
     """Delete ``*.tmp`` files left by interrupted atomic writes (call with the lock held:
     no writer can be mid-write then)."""
     n = 0
-    for tmp in [*out.glob("*.tmp"), *out.glob("cells/*/*.tmp")]:
+    for tmp in [*out.glob("*.tmp"), *out.glob("cells/*/*.tmp")]:  # plans.parquet.tmp too
         with contextlib.suppress(OSError):
             tmp.unlink()
             n += 1
@@ -239,11 +249,14 @@ def resume_plan(out: Path, cells: Sequence[Cell]) -> tuple[list[Cell], list[str]
     """What ``--resume`` does with ``out``'s cells: (the cells to run, the names of the finished
     ones it keeps, (name, changed hyper-parameters) of finished ones it reruns because their
     agent resolves to other values now). Reads only."""
+    from harness.runner.records import RecordsIndex
+
     todo: list[Cell] = []
     kept: list[str] = []
     rerun_changed: list[tuple[str, str]] = []
+    records = RecordsIndex(out)
     for cell in cells:
-        res = _read_result(out, cell)
+        res = _read_result(out, cell, records)
         changed = changed_hyperparameters(res, cell) if res is not None else None
         if res is not None and _status(res, cell, changed) == "ok":
             kept.append(cell.dirname)

@@ -4,7 +4,7 @@
 ``--scale``) expands to, each finished ``ok`` (else a :class:`HarnessError` naming how many
 are missing and the ``harness run --resume`` that finishes them; nothing is written). Then it
 builds the reference folder beside its destination — ``suite.json``, ``suite.yaml``, each
-cell's ``result.json`` (no checkpoints or training logs), ``leaderboard.csv`` /
+cell's ``result.json`` and the per-plan records (``plans.parquet``; no checkpoints or training logs), ``leaderboard.csv`` /
 ``summary.csv`` rebuilt from them, the figures of ``harness plot`` and the read-only
 ``.reference`` marker (:mod:`harness.runner.reference`) — and only then swaps it in for
 ``ROOT/NAME`` (the folder it replaces is removed; its ``README.md``, if any, is carried over
@@ -31,6 +31,7 @@ MARKER_TEXT = (
 def finished_cells(run: Path) -> list[str]:
     """The cell folder names of a finished run; a :class:`HarnessError` when it is not one."""
     from harness.runner.folder import stored_suite_cells
+    from harness.runner.records import RecordsIndex
     from harness.runner.results import read_result, read_suite_record
 
     if not (run / "suite.json").is_file() or not (run / "cells").is_dir():
@@ -40,10 +41,11 @@ def finished_cells(run: Path) -> list[str]:
         raise HarnessError(f"{run}/suite.json is unreadable; rerun the suite into a new folder")
     names = [cell.dirname for cell in stored_suite_cells(text)]
     missing = []
+    records = RecordsIndex(run)
     for name in names:
         res, _ = read_result(run / "cells" / name / "result.json")  # the readers' one schema
-        if res is None or res.get("status") != "ok":
-            missing.append(name)
+        if res is None or res.get("status") != "ok" or not records.has(res):
+            missing.append(name)  # unfinished, failed, or its per-plan records are damaged
     if missing:
         suite = run / "suite.yaml"
         raise HarnessError(f"{run}: {len(missing)} of {len(names)} cells are not finished (e.g. {missing[0]}); "
@@ -56,6 +58,7 @@ def install(run: Path, root: Path, name: str, keep: bool = False) -> Path:
     from harness.runner.folder import FolderLock
     from harness.runner.leaderboard import write_tables
     from harness.runner.plots import write_figures
+    from harness.runner.records import RECORDS_NAME, pack
     from harness.runner.reference import REFERENCE_MARKER
 
     run, root = Path(run), Path(root)
@@ -75,7 +78,12 @@ def install(run: Path, root: Path, name: str, keep: bool = False) -> Path:
                 shutil.copy2(run / f, staging / f)
         for cell in names:
             (staging / "cells" / cell).mkdir()
-            shutil.copy2(run / "cells" / cell / "result.json", staging / "cells" / cell / "result.json")
+            for f in ("result.json", RECORDS_NAME):  # a cell's records not packed yet, if any
+                if (run / "cells" / cell / f).is_file():
+                    shutil.copy2(run / "cells" / cell / f, staging / "cells" / cell / f)
+        if (run / RECORDS_NAME).is_file():
+            shutil.copy2(run / RECORDS_NAME, staging / RECORDS_NAME)
+        pack(staging)  # one plans.parquet with the rows of the installed cells only
         if (dest / "README.md").is_file():
             shutil.copy2(dest / "README.md", staging / "README.md")
             print(f"carried over {dest}/README.md: check that it describes this run")

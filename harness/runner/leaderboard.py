@@ -64,24 +64,65 @@ def _dynamics(env: dict[str, Any], env_kind: str) -> str | None:
 
 def read_results(out_dir: str | Path, problems: list[str] | None = None) -> list[dict[str, Any]]:
     """Every readable ``cells/*/result.json`` that fits the schema (:mod:`harness.runner
-    .results`). A damaged one is left out, named in ``problems`` when given, else in a one-line
-    warning on stderr (:func:`harness.errors.warn`); ``--resume`` reruns that cell."""
+    .results`) and whose per-plan records are readable (:mod:`harness.runner.records`); each
+    evaluation with records gets its ``spl`` (mean over the recorded plans, computed here).
+    A damaged result or records file is left out, named in ``problems`` when given, else in a
+    one-line warning on stderr (:func:`harness.errors.warn`); ``--resume`` reruns its cells."""
     from harness.errors import warn
+    from harness.runner.records import RecordsIndex
     from harness.runner.results import read_result
+
+    def report(line: str) -> None:
+        if problems is not None:
+            problems.append(line)
+        else:
+            warn(line)
 
     results = []
     for path in sorted(Path(out_dir).glob("cells/*/result.json")):
         res, problem = read_result(path)
         if res is None:
-            line = (f"{path}: not a result of `harness run` (damaged: {_brief(problem)}); left "
-                    "out, `harness run --resume` reruns the cell")
-            if problems is not None:
-                problems.append(line)
-            else:
-                warn(line)
+            report(f"{path}: not a result of `harness run` (damaged: {_brief(problem)}); left "
+                   "out, `harness run --resume` reruns the cell")
             continue
         results.append(res)
+    if any(ev.get("recorded") for r in results if r.get("status") == "ok"
+           for ev in r["evaluation"].values()):
+        records = RecordsIndex(out_dir)
+        for line in records.problems:
+            report(line)
+        missing = [r for r in results if r.get("status") == "ok" and not records.has(r)]
+        if missing:
+            report(f"{len(missing)} finished cell(s) have no per-plan records (e.g. "
+                   f"{missing[0].get('dirname') or missing[0]['cell']}); left out, `harness run "
+                   "--resume` reruns them")
+            results = [r for r in results if not any(r is m for m in missing)]
+        _add_spl(results, records)
     return results
+
+
+def _add_spl(results: list[dict[str, Any]], records: Any) -> None:
+    """Each recorded evaluation's mean SPL over its records (as :func:`_spl` computes it)."""
+    table = records.table()
+    if not table.num_rows or "planned" not in table.column_names:
+        return
+    df = table.select(["cell", "test_map", "plan", "success", "planned", "sailed"]).to_pandas()
+    spl = {}
+    for key, g in df.groupby(["cell", "test_map"], sort=False):
+        g = g.sort_values("plan")
+        planned, sailed = g["planned"].to_numpy(float), g["sailed"].to_numpy(float)
+        if np.isnan(planned).any() or np.isnan(sailed).any():
+            spl[key] = float("nan")
+            continue
+        longest = np.maximum(planned, sailed)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            vals = np.where(~g["success"].to_numpy(bool), 0.0,
+                            np.where(longest > 0, planned / longest, 1.0))
+        spl[key] = float(np.mean(vals)) if len(vals) else float("nan")
+    for res in results:
+        for tmap, ev in res.get("evaluation", {}).items():
+            if ev.get("recorded") and (res["cell"], tmap) in spl:
+                ev["spl"] = spl[res["cell"], tmap]
 
 
 def _brief(text: str | None, limit: int = 160) -> str:
@@ -135,7 +176,7 @@ def leaderboard_rows(results: list[dict[str, Any]], suite: str | None = None) ->
                 "hit_vessel": counts.get("hit_vessel", 0) / n,
                 "vanish": counts.get("vanish_target", 0) / n, "timeout": counts.get("timeout", 0) / n,
                 "collision": sum(counts.get(k, 0) for k in ("hit_land", "hit_obstacle", "hit_vessel")) / n,
-                "spl": _spl(ev.get("plan_records")), **_risk(ev.get("risk")),
+                "spl": ev["spl"] if "spl" in ev else _spl(ev.get("plan_records")), **_risk(ev.get("risk")),
                 "train_steps": res.get("train_steps", 0), "wall_s": round(res.get("wall_s", 0.0), 2),
                 "cell": res["cell"],
             })

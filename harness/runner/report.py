@@ -86,6 +86,18 @@ def read_folder(path: str | Path) -> ResultsFolder:
                             f"{str(res.get('error', 'no error recorded'))[:300]}")
         res["_dir"] = cell_dir
         results.append(res)
+    if any(ev.get("recorded") for r in results if r.get("status") == "ok"
+           for ev in r["evaluation"].values()):
+        from harness.runner.records import RecordsIndex, attach
+
+        records = RecordsIndex(path)
+        problems.extend(records.problems)
+        for res in results:
+            if res.get("status") == "ok" and not records.has(res):
+                problems.append(f"cell {res['_dir'].name}: its per-plan records are missing or "
+                                "damaged; `harness run SUITE --resume --out DIR` reruns it")
+        results = [r for r in results if r.get("status") != "ok" or records.has(r)]
+        attach(results, records)
     if not results and not problems:
         problems.append("no cells yet: the run has not finished any cell")
     return ResultsFolder(path, suite_text, results, problems)

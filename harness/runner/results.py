@@ -123,7 +123,8 @@ class EvaluationRecord(_Open):
     outcomes: dict[str, Count] = Field(default_factory=dict)
     episode_outcomes: dict[str, Count] = Field(default_factory=dict)
     steps: Count = 0
-    plan_records: PlanRecords | None = None
+    plan_records: PlanRecords | None = None  # the JSON layout (harness 0.x)
+    recorded: Count | None = None  # the Parquet layout: rows in plans.parquet
     risk: RiskRecord | None = None
     scenarios: list[ScenarioRecord] | None = None
 

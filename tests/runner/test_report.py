@@ -89,20 +89,28 @@ def _files(folder: Path) -> dict[str, int]:
 
 
 def test_result_json_keeps_bounded_per_plan_records_and_provenance(results_dir: Path) -> None:
+    from harness.results import PLAN_COLUMNS, load_plans
+
+    plans = load_plans(results_dir)
+    assert not list(results_dir.glob("cells/*/plans.parquet"))  # packed into the folder's file
+    assert (results_dir / "plans.parquet").is_file()
     for path in results_dir.glob("cells/*/result.json"):
-        res = json.loads(path.read_text())
+        text = path.read_text()
+        assert "\n" not in text  # compact
+        res = json.loads(text)
         assert res["packages"]["torch"] and res["packages"]["numpy"]
         assert res["cpu"]["capability"] and res["cpu"]["model"] and res["cpu"]["cores"] >= 1
         assert isinstance(res["hyperparameters"]["values"], dict)
-        for ev in res["evaluation"].values():
-            rec = ev["plan_records"]
-            n = len(rec["end"])
-            assert n == ev["plans"] == 12
-            assert all(len(rec[k]) == n for k in ("origin", "destination", "outcome", "success", "steps"))
-            assert sum(rec["success"]) == ev["successes"]
-            failed = [o for o, s in zip(rec["outcome"], rec["success"]) if not s]
-            for outcome in set(failed):
-                assert failed.count(outcome) == ev["outcomes"].get(outcome, 0)
+        for tmap, ev in res["evaluation"].items():
+            assert "plan_records" not in ev
+            rec = plans[(plans.cell == res["cell"]) & (plans.test_map == tmap)].sort_values("plan")
+            assert len(rec) == ev["recorded"] == ev["plans"] == 12
+            assert rec.plan.tolist() == list(range(12))
+            assert set(rec.columns) >= {c for c in PLAN_COLUMNS if c not in (
+                "min_distance_m", "near_miss", "encounters", "give_way", "compliant")}
+            assert rec.success.sum() == ev["successes"]
+            for outcome, n in rec[~rec.success].outcome.value_counts().items():
+                assert n == ev["outcomes"].get(outcome, 0)
 
 
 def test_evaluate_records_at_most_record_plans() -> None:
