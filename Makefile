@@ -11,13 +11,14 @@ OUT ?=
 # test workers (pytest-xdist): one per core, one torch thread each (tests/conftest.py)
 TEST_WORKERS ?= auto
 
-.PHONY: setup quick report run test lint bench bench-check bench-baseline bench-device compare-sb3 clean help
+.PHONY: setup quick report run test test-learning lint bench bench-check bench-baseline bench-device compare-sb3 clean help
 
 help:
 	@echo "make quick        set up and run the quick suite (the main job)"
 	@echo "make test         set up and run the tests (what CI runs)"
 	@echo "make run SUITE=…  run any suite file (JOBS=N SCALE=0.1 OUT=dir)"
 	@echo "make report       the HTML report of the last quick run (results/quick/report.html)"
+	@echo "make test-learning  the learning tests with every statement over seeds 0-2 (~10 min more)"
 	@echo "make lint         ruff"
 	@echo "make bench        run the pytest-benchmark suite, save JSON under results/benchmarks/"
 	@echo "make bench-check  compare against the committed baseline (fails on >30 % slower medians)"
@@ -47,6 +48,10 @@ report: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup --durations=10
+
+# the learning tests with every statement over seeds 0-2 (ddpg and td3 too: ~10 min more)
+test-learning: $(STAMP)
+	HARNESS_LEARNING=full $(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup tests/training/test_learning.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -91,6 +91,21 @@ def reference_data() -> Path:
     return REFERENCE_DATA
 
 
+#: the learning tests' xdist groups, longest first (seconds on a quiet AVX-512 EPYC): xdist
+#: hands groups out in collection order, so these start first and the short tests fill in
+#: around them, instead of one worker running the last long group alone at the end
+LONGEST_FIRST = ["learning-td3", "learning-ddpg", "learning-grid", "learning-dqn"]
+
+
+def pytest_collection_modifyitems(session, config, items) -> None:
+    def rank(item) -> int:
+        mark = item.get_closest_marker("xdist_group")
+        name = (mark.args[0] if mark and mark.args else mark.kwargs.get("name")) if mark else None
+        return LONGEST_FIRST.index(name) if name in LONGEST_FIRST else len(LONGEST_FIRST)
+
+    items.sort(key=rank)  # stable: the rest keep their order
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
     """How many documentation blocks ran and how many were skipped, and why (tests/test_docs.py)."""
     key = "test_docs.py::test_doc_block_runs"

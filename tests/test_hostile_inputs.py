@@ -514,7 +514,10 @@ DAMAGE = {
     "wall_s a string": lambda r: r.update(wall_s="x"),
     "wall_s NaN": lambda r: r.update(wall_s=float("nan")),
     "plan_records an int": lambda r: _ev(r).update(plan_records=5),
-    "plan_records ragged": lambda r: _ev(r)["plan_records"].update(planned=[1.0]),
+    # the JSON layout of older folders (records inside result.json) is still validated
+    "plan_records ragged": lambda r: _ev(r).update(plan_records={"success": [True, False],
+                                                                 "planned": [1.0]}),
+    "recorded negative": lambda r: _ev(r).update(recorded=-1),
     "risk a string": lambda r: _ev(r).update(risk="x"),
     "training_curve a dict": lambda r: r.update(training_curve={"a": 1}),
     "training_curve of strings": lambda r: r.update(training_curve=["x"]),

@@ -35,7 +35,7 @@ GROUP_COLUMNS = ["suite", "agent", "label", "augmentation", "planner", "simplifi
                  "dynamics"]
 
 
-def _env_mode(env: dict[str, Any]) -> dict[str, Any]:
+def env_mode(env: dict[str, Any]) -> dict[str, Any]:
     """``env`` "single" (VesselNav / GridWorld) or "multi" (MultiVesselNav, with its number
     of ego vessels and kind of traffic). A single vessel's moving traffic is named with its
     density, e.g. ``synthetic:50``, and ``/f2`` when the view stacks 2 frames (neither: None)."""
@@ -168,7 +168,7 @@ def leaderboard_rows(results: list[dict[str, Any]], suite: str | None = None) ->
                 "train_map": cfg["train_map"].get("label") or cfg["train_map"]["name"],
                 "test_map": test_map, "env_kind": cfg.get("env_kind", "nav"),
                 "d_max": env.get("d_max"), "velocity": env.get("velocity"),
-                "obstacles": env.get("obstacles"), **_env_mode(env),
+                "obstacles": env.get("obstacles"), **env_mode(env),
                 "dynamics": _dynamics(env, cfg.get("env_kind", "nav")),
                 "seed": cfg["seed"], "plans": n,
                 "ratd": 100.0 * succ / n if n else float("nan"), "ratd_low": low, "ratd_high": high,

@@ -179,3 +179,31 @@ def test_committed_tables_are_rebuilt_exactly_from_their_cells(folder: Path) -> 
         assert (folder / name).read_text() == text, (
             f"{folder.name}/{name} differs from the table its cells give; rebuild it with "
             f"harness.runner.leaderboard.write_tables")
+
+
+@pytest.mark.parametrize("folder", REFERENCE_FOLDERS, ids=[p.name for p in REFERENCE_FOLDERS])
+def test_reference_folders_are_in_the_parquet_layout(folder: Path) -> None:
+    """Every committed reference folder keeps its per-plan records in one plans.parquet and
+    compact result.json files (`harness results migrate`), none left in a cell."""
+    from harness.runner.records import RECORDS_NAME, RecordsIndex
+    from harness.runner.results import read_result
+
+    index = RecordsIndex(folder)
+    assert not index.problems and not list(folder.glob(f"cells/*/{RECORDS_NAME}"))
+    for path in folder.glob("cells/*/result.json"):
+        res, problem = read_result(path)
+        assert res is not None, problem
+        assert "\n" not in path.read_text().strip(), f"{path} is indented"
+        assert all("plan_records" not in ev for ev in res.get("evaluation", {}).values()), path
+        assert res.get("status") != "ok" or index.has(res), f"{path}: records missing"
+
+
+def test_the_tracked_results_fit_in_10_mb() -> None:
+    """Issue "Results that fit in git": the committed results stay small enough to clone."""
+    import subprocess
+
+    repo = REFERENCE.parents[1]
+    files = subprocess.run(["git", "ls-files", "-z", "results"], cwd=repo, capture_output=True,
+                           check=True).stdout.decode().split("\0")
+    total = sum((repo / f).stat().st_size for f in files if f and (repo / f).is_file())
+    assert total <= 10_000_000, f"results/ holds {total / 1e6:.1f} MB of tracked files"

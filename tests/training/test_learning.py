@@ -1,7 +1,8 @@
 """Learning is real: each agent's *defaults* learn, over seeds, at small budgets.
 
 Every statement here is about the median over seeds 0, 1 and 2, not about one lucky seed: a
-learner that works in one seed of three fails. The median of three is at least the bar
+learner that works in one seed of three fails. ddpg and td3 are the exception under `make test`
+(seed 0, see ACTOR_CRITIC_SEEDS); `make test-learning` runs them over the three seeds. The median of three is at least the bar
 exactly when two of the three seeds reach it, so the seeds run in order and a test stops as
 soon as two agree (:func:`median_reaches`): two seeds when the defaults learn, three when one
 seed does not. One seed's run is not the same run on every CPU (oneDNN picks AVX-512 or AVX2
@@ -33,6 +34,11 @@ from harness.training import evaluate, train
 
 pytestmark = pytest.mark.slow
 SEEDS = (0, 1, 2)
+#: ddpg's and td3's statement runs on seed 0 in `make test` (CI), over SEEDS under
+#: `make test-learning` (HARNESS_LEARNING=full): a seed of theirs costs ~150 s at the budget
+#: where every measured seed learned (85 - 95 %), and over seeds they alone would take CI
+#: past its 20 minutes on the slower machines (docs/lab-notes/2026-12-24-learning-tests.md)
+ACTOR_CRITIC_SEEDS = SEEDS if os.environ.get("HARNESS_LEARNING") == "full" else (0,)
 
 
 def median_reaches(run: Callable[[int], float], bar: float, seeds: Sequence[int] = SEEDS,
@@ -226,6 +232,7 @@ def test_halifax_defaults_learn_over_seeds(name, action_type):
     _, d_max, margin = HALIFAX[name]
     rnd = _ratd("random", halifax_env(action_type, d_max))
     bar = rnd + margin
-    ok, done = median_reaches(lambda s: _train_on_halifax(name, action_type, s), bar)
-    assert ok, (f"{name} with its defaults: the median RATD over seeds {SEEDS} is below "
+    seeds = SEEDS if name == "dqn" else ACTOR_CRITIC_SEEDS
+    ok, done = median_reaches(lambda s: _train_on_halifax(name, action_type, s), bar, seeds)
+    assert ok, (f"{name} with its defaults: the median RATD over seeds {seeds} is below "
                 f"{bar:.0f} % (random {rnd:.0f} % + {margin:.0f}): {_line(done)}")
