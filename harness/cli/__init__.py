@@ -89,6 +89,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("harness: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `harness leaderboard DIR | head`: the reader has all it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit's flush
+        return 0
     except OSError as exc:  # a file the user named cannot be read or written
         where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
         print(f"harness: error: {exc.strerror or exc}{where}", file=sys.stderr)

@@ -23,13 +23,15 @@ from harness.errors import ConfigError
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("ais", help="AIS traffic: synthetic traffic, track plots, load reports",
                        description="Read, clean, draw and synthesise AIS vessel traffic "
-                                   "(see docs/multi-vessel.md).")
+                                   "(see docs/multi-vessel.md).",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness ais check track.csv --map halifax\n  harness ais synth --map halifax --vessels 20 --out synth.csv")
     actions = p.add_subparsers(dest="ais_command", metavar="ACTION", required=True)
 
     s = actions.add_parser("synth", help="write SYNTHETIC traffic as an AIS CSV",
                            description="Vessels sailing planner paths between random water "
                                        "points of a map at 5-15 knots, written as "
-                                       "mmsi,time,lon,lat,sog,cog (synthetic, not real AIS).")
+                                       "mmsi,time,lon,lat,sog,cog (synthetic, not real AIS).",
+                           formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness ais synth --map halifax --vessels 20 --out synth.csv")
     _map_options(s)
     s.add_argument("--vessels", type=int, default=50, help="number of vessels (default 50)")
     s.add_argument("--duration", type=float, default=3600.0, metavar="S",
@@ -49,7 +51,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
     for name, text in (("show", "draw the cleaned tracks of an AIS file on a map (PNG)"),
                        ("check", "print the load report of an AIS file")):
-        a = actions.add_parser(name, help=text, description=text)
+        a = actions.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".",
+                               formatter_class=argparse.RawDescriptionHelpFormatter, epilog=f"examples:\n  harness ais {name} track.csv --map halifax"
+                                      + (" --out tracks.png" if name == "show" else ""))
         a.add_argument("file", metavar="FILE", help="AIS CSV or NMEA (!AIVDM) file")
         _map_options(a)
         a.add_argument("--format", default="auto", choices=("auto", "csv", "nmea"),

@@ -16,6 +16,16 @@ _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 
+def add_command(sub: argparse._SubParsersAction, name: str, summary: str, examples: Iterable[str],
+                description: str | None = None, **kw: Any) -> argparse.ArgumentParser:
+    """A sub-command whose ``--help`` says what it does (``summary``, then ``description``)
+    and ends with examples."""
+    text = summary[0].upper() + summary[1:].rstrip(".") + "." + (f"\n\n{description}" if description else "")
+    return sub.add_parser(name, help=summary, description=text,
+                          formatter_class=argparse.RawDescriptionHelpFormatter,
+                          epilog="examples:\n" + "\n".join(f"  {e}" for e in examples), **kw)
+
+
 #: the largest ``--dpi`` of the commands that draw (a figure is at most 8 x 17 inches: 600 dpi
 #: is ~50 million pixels, ~200 MB while it is drawn)
 MAX_DPI = 600

@@ -17,7 +17,10 @@ import numpy as np
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("figures", help="write the README's environment figures (PNG)")
+    p = sub.add_parser("figures", help="write the README's environment figures (PNG)",
+                       description="Draw the environment figures of the README and the docs: a "
+                                   "VesselNav frame, a MultiVesselNav frame, or the harbour sheet.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness figures vesselnav\n  harness figures harbours --out harbours.png")
     p.add_argument("which", choices=["vesselnav", "multivessel", "harbours"], help="which figure")
     p.add_argument("--out", default=None,
                    help="PNG to write (default results/figures/<which>-frame.png; "

@@ -10,7 +10,11 @@ from harness.registry import get_registry
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("list", help="show every plugin with the distribution it came from")
+    p = sub.add_parser("list", help="show every plugin with the distribution it came from",
+                       description="Every plugin the registry found (built-in and installed packages): "
+                                   "kind, name, the distribution it came from, what it can do; broken "
+                                   "plugins are listed with their error.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness list\n  harness list --kind agent --json\n  harness list --params dqn\n  harness list --check")
     p.add_argument("--kind", choices=sorted(KINDS), help="only this kind")
     p.add_argument("--json", action="store_true", help="print a JSON list of objects")
     p.add_argument("--check", action="store_true",

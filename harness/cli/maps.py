@@ -23,13 +23,16 @@ LAND_COLOUR = "#d9c89e"
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("map", help="export or draw a map (see `harness list --kind map`)",
-                       description="Build a map plugin's land raster and export or draw it.")
+                       description="Build a map plugin's land raster and export or draw it.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness map list\n  harness map show montreal --out montreal.png\n  harness map export halifax --resolution 0.0005 --out h.npz")
     actions = p.add_subparsers(dest="map_command", metavar="ACTION", required=True)
     for action, suffix, text in (
         ("export", ".npz", "write arrays land (bool, H x W, row 0 north), bbox, resolution"),
         ("show", ".png", "draw the map (water, land, axes in degrees) with matplotlib"),
     ):
-        a = actions.add_parser(action, help=text, description=text)
+        a = actions.add_parser(action, help=text, description=text[0].upper() + text[1:] + ".",
+                               formatter_class=argparse.RawDescriptionHelpFormatter, epilog=f"examples:\n  harness map {action} halifax --out halifax{suffix}\n"
+                                      f"  harness map {action} gshhs --param bbox=[-63.7,44.5,-63.4,44.8] --out h{suffix}")
         a.add_argument("name", metavar="NAME", help="map plugin name, e.g. halifax, montreal, gshhs, toy-horizontal")
         add_param_option(a, "map")
         a.add_argument("--resolution", type=float, metavar="DEG",
@@ -41,7 +44,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     ls = actions.add_parser("list", help="every map plugin: kind, fixed box, distribution, description",
                             description="Every map plugin the registry found (the harbour catalogue "
                                         "included): its kind, its fixed box if it has one, the "
-                                        "distribution it came from and its description.")
+                                        "distribution it came from and its description.",
+                            formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness map list\n  harness map list --json")
     ls.add_argument("--json", action="store_true", help="one JSON object per map")
     ls.set_defaults(func=list_maps)
 

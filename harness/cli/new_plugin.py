@@ -22,7 +22,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("new-plugin", help="write a plugin package skeleton (pyproject, module, test)",
                        description="Write the skeleton of a third-party plugin package: "
                                    "pyproject.toml with the entry point, a plugin module with a "
-                                   "minimal class of KIND, and a harness.testing conformance test.")
+                                   "minimal class of KIND, and a harness.testing conformance test.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness new-plugin agent my-agent\n  harness new-plugin map my-harbour --out plugins/")
     p.add_argument("kind", choices=list(KINDS), help="plugin kind")
     p.add_argument("name", help="plugin name: lowercase letters, digits and dashes, e.g. my-agent")
     p.add_argument("--out", default=".", metavar="DIR",

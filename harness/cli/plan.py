@@ -36,7 +36,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "plan", help="plan a path on a map and simplify it (see `harness list --kind planner`)",
         description="Plan a shortest water path between two lon/lat points, simplify it and "
                     "print it (--json) or draw it (--out). Negative longitudes work as "
-                    "--from=-63.6,44.6 or --from -63.6,44.6.")
+                    "--from=-63.6,44.6 or --from -63.6,44.6.",
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness plan halifax --from -63.57,44.64 --to -63.52,44.62 --json\n  harness plan montreal --from -73.55,45.50 --to -73.50,45.55 --planner floyd --out plan.png")
     p.add_argument("map", help="map plugin name, e.g. halifax, montreal, gshhs")
     add_param_option(p, "map")
     p.add_argument("--resolution", type=float, metavar="DEG",

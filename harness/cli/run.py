@@ -6,13 +6,21 @@ import argparse
 import sys
 from pathlib import Path
 
+from harness.cli.common import add_command
 from harness.errors import ConfigError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("run", help="run a suite file: train cells, evaluate, write leaderboards")
+    p = add_command(sub, "run", "run a suite file: train every cell, evaluate it, write the tables",
+                    ["harness run suites/quick.yaml", "harness run suites/quick.yaml --resume",
+                     "harness run suites/harbours.yaml --seeds 0-4 --scale 0.1 --out results/try",
+                     "harness run suites/harbours.yaml --dry-run"],
+                    description="Writes the results folder --out DIR (default results/<suite name>): "
+                                "cells/, plans.parquet, leaderboard.csv, summary.csv, figures/. "
+                                "Progress with an ETA on a terminal, one line per finished cell "
+                                "otherwise.")
     p.add_argument("suite", help="suite YAML file (see suites/)")
-    p.add_argument("--out", help="output directory (default results/<suite name>)")
+    p.add_argument("--out", metavar="DIR", help="the results folder (default results/<suite name>)")
     p.add_argument("--resume", action="store_true",
                    help="keep finished cells, run only missing or failed ones")
     p.add_argument("--jobs", type=int, default=None, help="parallel cells (default: one per core)")
@@ -34,21 +42,33 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=run)
 
-    lb = sub.add_parser("leaderboard", help="print the leaderboard of a results directory (--write rebuilds its CSVs)")
-    lb.add_argument("dir", help="results directory of a run")
+    lb = add_command(sub, "leaderboard", "print a results folder's leaderboard (one row per cell and test map)",
+                     ["harness leaderboard results/quick", "harness leaderboard results/quick --summary",
+                      "harness leaderboard results/quick --write"],
+                     description="Rates are in %. Read only, unless --write.")
+    lb.add_argument("dir", help="results folder of a run")
     lb.add_argument("--summary", action="store_true", help="print the over-seeds summary instead")
     lb.add_argument("--write", action="store_true",
                     help="also rebuild DIR/leaderboard.csv and DIR/summary.csv from the cells")
     lb.set_defaults(func=leaderboard)
 
-    pl = sub.add_parser("plot", help="write the figures of a results directory")
-    pl.add_argument("dir", help="results directory of a run")
-    pl.add_argument("--out", help="folder for the figures (default DIR/figures)")
+    pl = add_command(sub, "plot", "draw a results folder's figures",
+                     ["harness plot results/quick", "harness plot results/quick --format pdf --out figs"],
+                     description="One colour per agent, a panel per test map and a row per value "
+                                 "of every factor the suite varies, 95 % intervals.")
+    pl.add_argument("dir", help="results folder of a run")
+    pl.add_argument("--out", metavar="DIR", help="the folder for the figures (default DIR/figures)")
+    pl.add_argument("--format", choices=["png", "svg", "pdf"], default="png",
+                    help="file format (default png)")
     pl.set_defaults(func=plot)
 
-    cp = sub.add_parser("compare", help="is B better than A? IQM difference and probability of "
-                                         "improvement with stratified bootstrap CIs")
-    cp.add_argument("dir", help="results directory of a run")
+    cp = add_command(sub, "compare", "is B better than A? IQM difference and probability of "
+                                      "improvement, with 95 % stratified-bootstrap intervals",
+                     ["harness compare results/quick greedy dqn",
+                      "harness compare results/quick label=dqn label=dqn,augmentation=sar --map montreal",
+                      "harness compare results/quick greedy dqn --metric spl --json"],
+                     description="Over the seeds both sides have, per test map and pooled.")
+    cp.add_argument("dir", help="results folder of a run")
     cp.add_argument("a", help="filter for A: a label (A1) or key=value pairs (label=A1,augmentation=sar)")
     cp.add_argument("b", help="filter for B, like A")
     cp.add_argument("--metric", default="ratd", help="ratd (default), spl, collision or timeout")
@@ -59,8 +79,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     cp.add_argument("--json", action="store_true", help="machine-readable output")
     cp.set_defaults(func=compare)
 
-    cl = sub.add_parser("claims", help="evaluate a suite's claims file on a results directory")
-    cl.add_argument("dir", help="results directory of a run")
+    cl = add_command(sub, "claims", "decide a suite's claims (e.g. the paper's) on a results folder",
+                     ["harness claims results/reference/paper-generalization-small",
+                      "harness claims results/paper-toy-sar-small --markdown"],
+                     description="Each claim reads agree, disagree or undecided; the rule is in "
+                                 "docs/results.md.")
+    cl.add_argument("dir", help="results folder of a run")
     cl.add_argument("--claims", help="claims YAML (default suites/<suite name>.claims.yaml)")
     cl.add_argument("--min-seeds", type=int, default=None, metavar="N",
                     help="fewer seeds than N make a claim undecided (default 5)")
@@ -68,9 +92,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     cl.add_argument("--json", action="store_true", help="machine-readable output")
     cl.set_defaults(func=claims)
 
-    rp = sub.add_parser("report", help="one self-contained HTML page of a results directory")
-    rp.add_argument("dir", help="results directory of a run")
-    rp.add_argument("--out", help="the HTML file to write (default DIR/report.html)")
+    rp = add_command(sub, "report", "write one self-contained HTML page of a results folder",
+                     ["harness report results/quick", "harness report results/reference/harbours --out harbours.html"],
+                     description="The answer first (best agent per map against the strongest "
+                                 "baseline), then figures, then the tables.")
+    rp.add_argument("dir", help="results folder of a run")
+    rp.add_argument("--out", metavar="FILE", help="the HTML file (default DIR/report.html)")
     rp.add_argument("--episodes", type=int, default=1, metavar="N",
                     help="render an episode of the N best and N worst cells (0: none; default 1)")
     rp.set_defaults(func=report)
@@ -157,7 +184,7 @@ def plot(args: argparse.Namespace) -> int:
 
     out = results_dir(args.dir)
     check_writable(Path(args.out) if args.out else out / "figures", "--out DIR")
-    for path in write_figures(out, fig_dir=args.out):
+    for path in write_figures(out, fig_dir=args.out, fmt=args.format):
         print(path)
     return 0
 

@@ -46,6 +46,16 @@ class RunSummary:
         return not self.failed
 
 
+def duration(seconds: float) -> str:
+    """``42s``, ``3m05s``, ``2h01m``."""
+    s = int(round(seconds))
+    if s < 60:
+        return f"{s}s"
+    if s < 3600:
+        return f"{s // 60}m{s % 60:02d}s"
+    return f"{s // 3600}h{s % 3600 // 60:02d}m"
+
+
 def _progress_printer(total: int) -> Callable[[str, dict[str, Any]], None]:
     """A bar over cells on a terminal, plain lines otherwise."""
     tty = sys.stderr.isatty()
@@ -54,17 +64,20 @@ def _progress_printer(total: int) -> Callable[[str, dict[str, Any]], None]:
         from tqdm import tqdm
 
         bar = tqdm(total=total, unit="cell", dynamic_ncols=True, file=sys.stderr)
-    state = {"done": 0}
+    state = {"done": 0, "t0": time.perf_counter()}
 
     def report(event: str, data: dict[str, Any]) -> None:
         if event == "cell_done":
             state["done"] += 1
             msg = f"{data['cell']} {data['status']}"
-            if bar is not None:
+            if bar is not None:  # tqdm shows the run's elapsed time and ETA
                 bar.update(1)
                 bar.set_postfix_str(msg[-60:])
-            else:
-                print(f"[{state['done']}/{total}] {msg}", file=sys.stderr, flush=True)
+            else:  # a log line per cell, with the run's elapsed time and ETA
+                done, elapsed = state["done"], time.perf_counter() - state["t0"]
+                left = elapsed / done * (total - done)
+                print(f"[{done}/{total}] {msg} ({duration(elapsed)} elapsed, ETA {duration(left)})",
+                      file=sys.stderr, flush=True)
         elif event == "cell_progress":
             done, n_plans = data.get("done", 0), data.get("total", 0)
             eta = ""

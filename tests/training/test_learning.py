@@ -1,8 +1,8 @@
 """Learning is real: each agent's *defaults* learn, over seeds, at small budgets.
 
 Every statement here is about the median over seeds 0, 1 and 2, not about one lucky seed: a
-learner that works in one seed of three fails. ddpg and td3 are the exception under `make test`
-(seed 0, see ACTOR_CRITIC_SEEDS); `make test-learning` runs them over the three seeds. The median of three is at least the bar
+learner that works in one seed of three fails. The actor-critics are the exception under
+`make test` (ddpg on seed 0, td3 not run: see FULL); `make test-learning` runs every statement. The median of three is at least the bar
 exactly when two of the three seeds reach it, so the seeds run in order and a test stops as
 soon as two agree (:func:`median_reaches`): two seeds when the defaults learn, three when one
 seed does not. One seed's run is not the same run on every CPU (oneDNN picks AVX-512 or AVX2
@@ -34,11 +34,13 @@ from harness.training import evaluate, train
 
 pytestmark = pytest.mark.slow
 SEEDS = (0, 1, 2)
-#: ddpg's and td3's statement runs on seed 0 in `make test` (CI), over SEEDS under
-#: `make test-learning` (HARNESS_LEARNING=full): a seed of theirs costs ~150 s at the budget
-#: where every measured seed learned (85 - 95 %), and over seeds they alone would take CI
-#: past its 20 minutes on the slower machines (docs/lab-notes/2026-12-24-learning-tests.md)
-ACTOR_CRITIC_SEEDS = SEEDS if os.environ.get("HARNESS_LEARNING") == "full" else (0,)
+#: `make test-learning` (HARNESS_LEARNING=full) runs every statement over SEEDS. `make test`
+#: (CI) runs ddpg, the paper's CVN and the TD3 code with DDPG's switches, on seed 0, and td3
+#: not at all: a seed of theirs costs ~150 s at the budget where every measured seed learned
+#: (85 - 95 %), and more would take CI past its 20 minutes on the slower machines
+#: (docs/lab-notes/2026-12-24-learning-tests.md). td3's own switches have unit tests.
+FULL = os.environ.get("HARNESS_LEARNING") == "full"
+ACTOR_CRITIC_SEEDS = SEEDS if FULL else (0,)
 
 
 def median_reaches(run: Callable[[int], float], bar: float, seeds: Sequence[int] = SEEDS,
@@ -227,7 +229,8 @@ def _train_on_halifax(name: str, action_type: str, seed: int) -> float:
 @pytest.mark.parametrize("name,action_type", [
     pytest.param("dqn", "discrete", marks=pytest.mark.xdist_group("learning-dqn")),
     pytest.param("ddpg", "continuous", marks=pytest.mark.xdist_group("learning-ddpg")),
-    pytest.param("td3", "continuous", marks=pytest.mark.xdist_group("learning-td3"))])
+    *([pytest.param("td3", "continuous", marks=pytest.mark.xdist_group("learning-td3"))]
+      if FULL else [])])
 def test_halifax_defaults_learn_over_seeds(name, action_type):
     _, d_max, margin = HALIFAX[name]
     rnd = _ratd("random", halifax_env(action_type, d_max))
