@@ -1,7 +1,7 @@
 # Claims of the paper's main experiment, as data: each says "B is better than A" (RATD unless
 # `metric` says otherwise). `harness claims DIR` evaluates them on a results folder of this
-# suite (or its -small copy): agree when P(B better than A)'s 95 % CI lies above 0.5, disagree
-# below, undecided otherwise or with fewer than 5 seeds.
+# suite (or its -small copy): agree when the IQM difference B - A has its 95 % CI above 0,
+# disagree below, undecided when the interval holds 0 or with fewer than 5 seeds.
 claims:
   - id: sar-vnplv-halifax
     text: SAR improves VNPLV on Halifax (A2 > A1)

@@ -175,7 +175,8 @@ def leaderboard(args: argparse.Namespace) -> int:
     else:  # only read: printing a committed reference folder never modifies it
         board = build_leaderboard(out)
         summary = build_summary(board) if args.summary else None  # its bootstrap is most of it
-    print(summary.to_string(index=False) if args.summary else format_board(board, max_rows=10_000))
+    print(summary.to_string(index=False, float_format=lambda v: f"{v:.1f}") if args.summary
+          else format_board(board, max_rows=10_000))
     return 0
 
 

@@ -4,8 +4,13 @@
 augmentation=sar``), each matching one configuration; their scores form (seeds x test maps)
 matrices, the test maps being the strata. Reported: the IQM of each with its stratified
 bootstrap CI, the IQM difference B - A with its CI, and the probability of improvement
-P(B better than A) with its CI; the verdict says "not distinguishable" when that interval
-holds 0.5. ``harness claims DIR`` evaluates a suite's claims file the same way.
+P(B better than A) with its CI. One rule decides, for ``compare`` and ``claims`` alike: the
+95 % interval of the IQM difference. B is better when it lies wholly on B's side of 0 (above
+for RATD and SPL, below for collision, timeout and near-miss rates), A is better when it
+lies wholly on A's side, and otherwise the two are not distinguishable, the interval then
+bounding how large the difference can be. P(B better than A) is reported beside it (how
+often B's run beats A's), not used to decide. ``harness claims DIR`` evaluates a suite's
+claims file: agree when B is better, disagree when A is, undecided otherwise.
 """
 
 from __future__ import annotations
@@ -29,11 +34,10 @@ from harness.runner.stats import (
     stratified_bootstrap_ci,
 )
 
-#: metric -> (leaderboard column, factor to %, higher is better)
-METRICS: dict[str, tuple[str, float, bool]] = {
-    "ratd": ("ratd", 1.0, True), "spl": ("spl", 100.0, True),
-    "collision": ("collision", 100.0, False), "timeout": ("timeout", 100.0, False),
-    "near_miss": ("near_miss", 100.0, False),
+#: metric -> (leaderboard column, higher is better); every rate is in % in the leaderboard
+METRICS: dict[str, tuple[str, bool]] = {
+    "ratd": ("ratd", True), "spl": ("spl", True), "collision": ("collision", False),
+    "timeout": ("timeout", False), "near_miss": ("near_miss", False),
 }
 FILTER_KEYS = [c for c in GROUP_COLUMNS if c not in ("suite", "test_map")] + ["agent"]
 REPS = 2000
@@ -86,7 +90,7 @@ class Side:
 def select(board: pd.DataFrame, filt: dict[str, str], metric: str, maps: list[str] | None,
            what: str) -> Side:
     """The (seeds x test maps) scores of the one configuration ``filt`` matches."""
-    column, factor, _ = METRICS[metric]
+    column, _ = METRICS[metric]
     mask = pd.Series(True, index=board.index)
     for key, value in filt.items():
         mask &= _value_matches(board[key], value)
@@ -114,7 +118,7 @@ def select(board: pd.DataFrame, filt: dict[str, str], metric: str, maps: list[st
                           f"({', '.join(sorted(part['test_map'].unique()))}); pick one with --map")
     return Side(filt, {k: _plain(v) for k, v in configs.iloc[0].items()},
                 [str(m) for m in table.columns], [int(s) for s in table.index],
-                (table.to_numpy(dtype=float) * factor).tolist())
+                table.to_numpy(dtype=float).tolist())
 
 
 def _plain(v: Any) -> Any:
@@ -148,16 +152,18 @@ def compare_sides(a: Side, b: Side, metric: str, reps: int = REPS, seed: int = 0
                           "in common to compare on")
     xa = np.asarray(a.scores)[:, [a.maps.index(m) for m in maps]]
     xb = np.asarray(b.scores)[:, [b.maps.index(m) for m in maps]]
-    higher = METRICS[metric][2]
+    higher = METRICS[metric][1]
     sign = 1.0 if higher else -1.0
     iqm_a = stratified_bootstrap_ci(xa, aggregate_iqm, reps=reps, seed=seed)
     iqm_b = stratified_bootstrap_ci(xb, aggregate_iqm, reps=reps, seed=seed)
     diff = independent_bootstrap_ci(xa, xb, iqm_difference, reps=reps, seed=seed)
     # P(B better than A): P(B > A) for RATD and SPL, P(B < A) for collision and timeout rates
     poi = independent_bootstrap_ci(sign * xb, sign * xa, probability_of_improvement, reps=reps, seed=seed)
-    if poi[1] > 0.5:
+    lo, hi = sign * diff[1], sign * diff[2]  # on the side where "B better" is positive
+    lo, hi = min(lo, hi), max(lo, hi)
+    if lo > 0:
         verdict = "B is better than A"
-    elif poi[2] < 0.5:
+    elif hi < 0:
         verdict = "A is better than B"
     else:
         verdict = "not distinguishable"
@@ -285,8 +291,9 @@ class ClaimResult:
 
 def evaluate_claims(results: str | Path, claims: list[Claim],
                     min_seeds: int = MIN_SEEDS) -> list[ClaimResult]:
-    """Each claim "B better than A": agree when P(B better than A)'s CI lies above 0.5,
-    disagree below, undecided otherwise, and undecided with fewer than ``min_seeds`` seeds."""
+    """Each claim "B better than A": agree when the IQM difference's 95 % CI lies on B's side
+    of 0, disagree on A's side, undecided otherwise, and undecided with fewer than
+    ``min_seeds`` seeds (the module says why)."""
     board = load_board(results)
     out = []
     for claim in claims:

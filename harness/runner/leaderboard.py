@@ -24,6 +24,11 @@ LEADERBOARD_COLUMNS = [
     "collision", "spl", "near_miss", "min_distance_m", "compliance", "train_steps", "wall_s",
     "cell",
 ]
+def pct(count: float, n: float) -> float:
+    """``count`` of ``n`` in %: every rate of every table is in % (0 - 100)."""
+    return 100.0 * count / n if n else float("nan")
+
+
 #: metrics summarised over seeds (all in %): RATD, collisions (land, obstacle, vessel),
 #: timeouts, SPL (success weighted by planned / sailed length), near misses (moving traffic)
 METRICS = {"ratd": "ratd", "collision": "collision", "timeout": "timeout", "spl": "spl",
@@ -171,12 +176,14 @@ def leaderboard_rows(results: list[dict[str, Any]], suite: str | None = None) ->
                 "obstacles": env.get("obstacles"), **env_mode(env),
                 "dynamics": _dynamics(env, cfg.get("env_kind", "nav")),
                 "seed": cfg["seed"], "plans": n,
-                "ratd": 100.0 * succ / n if n else float("nan"), "ratd_low": low, "ratd_high": high,
-                "hit_land": counts.get("hit_land", 0) / n, "hit_obstacle": counts.get("hit_obstacle", 0) / n,
-                "hit_vessel": counts.get("hit_vessel", 0) / n,
-                "vanish": counts.get("vanish_target", 0) / n, "timeout": counts.get("timeout", 0) / n,
-                "collision": sum(counts.get(k, 0) for k in ("hit_land", "hit_obstacle", "hit_vessel")) / n,
-                "spl": ev["spl"] if "spl" in ev else _spl(ev.get("plan_records")), **_risk(ev.get("risk")),
+                "ratd": pct(succ, n), "ratd_low": low, "ratd_high": high,
+                "hit_land": pct(counts.get("hit_land", 0), n),
+                "hit_obstacle": pct(counts.get("hit_obstacle", 0), n),
+                "hit_vessel": pct(counts.get("hit_vessel", 0), n),
+                "vanish": pct(counts.get("vanish_target", 0), n), "timeout": pct(counts.get("timeout", 0), n),
+                "collision": pct(sum(counts.get(k, 0) for k in ("hit_land", "hit_obstacle", "hit_vessel")), n),
+                "spl": 100.0 * (ev["spl"] if "spl" in ev else _spl(ev.get("plan_records"))),
+                **_risk(ev.get("risk")),
                 "train_steps": res.get("train_steps", 0), "wall_s": round(res.get("wall_s", 0.0), 2),
                 "cell": res["cell"],
             })
@@ -195,9 +202,9 @@ def _risk(risk: dict[str, Any] | None) -> dict[str, Any]:
         return {"near_miss": nan, "min_distance_m": nan, "compliance": nan}
     dist = risk.get("min_distance_m_median")
     gw = int(risk.get("give_way", 0))
-    return {"near_miss": risk["near_miss"] / risk["plans"],
+    return {"near_miss": pct(risk["near_miss"], risk["plans"]),
             "min_distance_m": nan if dist is None else float(dist),
-            "compliance": risk.get("compliant", 0) / gw if gw else nan}
+            "compliance": pct(risk.get("compliant", 0), gw) if gw else nan}
 
 
 def _spl(records: dict[str, Any] | None) -> float:
@@ -252,9 +259,8 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
         row = {**dict(zip(keys, group)), "seeds": len(part), "few_seeds": len(part) < MIN_SEEDS,
                "ratd_mean": mean, "ratd_ci_low": lo, "ratd_ci_high": hi,
                "ratd_median": float(np.median(ratd))}
-        for metric, scale in (("ratd", 1.0), ("collision", 100.0), ("timeout", 100.0), ("spl", 100.0),
-                              ("near_miss", 100.0)):
-            vals = part[metric].to_numpy(dtype=float) * scale
+        for metric in ("ratd", "collision", "timeout", "spl", "near_miss"):
+            vals = part[metric].to_numpy(dtype=float)
             if np.isfinite(vals).all():
                 point, ilo, ihi = stratified_bootstrap_ci(vals, aggregate_iqm, reps=reps)
             else:
@@ -359,5 +365,5 @@ def format_board(board: pd.DataFrame, max_rows: int = 40) -> str:
     for c in ("hit_land", "hit_obstacle", "hit_vessel", "vanish", "timeout", "near_miss"):
         if c not in view:
             continue
-        view[c] = view[c].map(lambda v: f"{v:.2f}")
+        view[c] = view[c].map(lambda v: f"{v:.1f}")
     return view.to_string(index=False)

@@ -62,7 +62,7 @@ def test_leaderboard_and_summary_from_results(tmp_path):
     assert len(board) == 6
     assert board["ratd"].tolist() == sorted(board["ratd"], reverse=True)
     row = board[(board.cell == "c1") & (board.test_map == "montreal")].iloc[0]
-    assert row.ratd == 30 and row.hit_land == 0.7 and row.ratd_low < 30 < row.ratd_high
+    assert row.ratd == 30 and row.hit_land == 70 and row.ratd_low < 30 < row.ratd_high
     a1_m = summary[(summary.label == "A1") & (summary.test_map == "montreal")].iloc[0]
     assert a1_m.seeds == 2 and a1_m.ratd_mean == 40
     assert a1_m.generalisation_gap == pytest.approx(40 - 70)
@@ -207,3 +207,18 @@ def test_the_tracked_results_fit_in_10_mb() -> None:
                            check=True).stdout.decode().split("\0")
     total = sum((repo / f).stat().st_size for f in files if f and (repo / f).is_file())
     assert total <= 10_000_000, f"results/ holds {total / 1e6:.1f} MB of tracked files"
+
+
+def test_every_rate_is_in_percent_in_both_tables():
+    """One unit rule (docs/reference/results.md): rates in % in leaderboard.csv and summary.csv."""
+    import pandas as pd
+
+    folder = REFERENCE / "quick"
+    board = pd.read_csv(folder / "leaderboard.csv")
+    summary = pd.read_csv(folder / "summary.csv")
+    rates = ["ratd", "hit_land", "hit_obstacle", "vanish", "timeout", "collision", "spl"]
+    assert ((board[rates] >= 0) & (board[rates] <= 100)).all().all()
+    assert board["spl"].max() > 1 and board["ratd"].max() > 1  # percent, not fractions
+    for metric in ("ratd", "spl", "timeout", "collision"):
+        lo, hi = summary[f"{metric}_iqm"].min(), summary[f"{metric}_iqm"].max()
+        assert board[metric].min() - 1e-9 <= lo and hi <= board[metric].max() + 1e-9, metric
