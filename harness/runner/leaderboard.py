@@ -107,27 +107,35 @@ def read_results(out_dir: str | Path, problems: list[str] | None = None) -> list
 
 
 def _add_spl(results: list[dict[str, Any]], records: Any) -> None:
-    """Each recorded evaluation's mean SPL over its records (as :func:`_spl` computes it)."""
+    """Each recorded evaluation's mean SPL over its records, as :func:`_spl` computes it (one
+    ``np.mean`` per evaluation, in plan order), from the records' columns."""
+    import pyarrow.compute as pc
+
     table = records.table()
     if not table.num_rows or "planned" not in table.column_names:
         return
-    df = table.select(["cell", "test_map", "plan", "success", "planned", "sailed"]).to_pandas()
+    t = table.select(["cell", "test_map", "plan", "success", "planned", "sailed"]).sort_by(
+        [("cell", "ascending"), ("test_map", "ascending"), ("plan", "ascending")])
+    cell = pc.dictionary_encode(t["cell"]).combine_chunks()
+    tmap = pc.dictionary_encode(t["test_map"]).combine_chunks()
+    ci, mi = cell.indices.to_numpy(), tmap.indices.to_numpy()
+    planned = t["planned"].to_numpy().astype(float)  # null -> nan
+    sailed = t["sailed"].to_numpy().astype(float)
+    success = t["success"].to_numpy().astype(bool)
+    longest = np.maximum(planned, sailed)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vals = np.where(~success, 0.0, np.where(longest > 0, planned / longest, 1.0))
+    starts = np.flatnonzero(np.r_[True, (ci[1:] != ci[:-1]) | (mi[1:] != mi[:-1])])
+    ends = np.r_[starts[1:], len(ci)]
+    names, maps = cell.dictionary.to_pylist(), tmap.dictionary.to_pylist()
     spl = {}
-    for key, g in df.groupby(["cell", "test_map"], sort=False):
-        g = g.sort_values("plan")
-        planned, sailed = g["planned"].to_numpy(float), g["sailed"].to_numpy(float)
-        if np.isnan(planned).any() or np.isnan(sailed).any():
-            spl[key] = float("nan")
-            continue
-        longest = np.maximum(planned, sailed)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            vals = np.where(~g["success"].to_numpy(bool), 0.0,
-                            np.where(longest > 0, planned / longest, 1.0))
-        spl[key] = float(np.mean(vals)) if len(vals) else float("nan")
+    for a, b in zip(starts, ends):
+        bad = np.isnan(planned[a:b]).any() or np.isnan(sailed[a:b]).any()
+        spl[names[ci[a]], maps[mi[a]]] = float("nan") if bad else float(np.mean(vals[a:b]))
     for res in results:
-        for tmap, ev in res.get("evaluation", {}).items():
-            if ev.get("recorded") and (res["cell"], tmap) in spl:
-                ev["spl"] = spl[res["cell"], tmap]
+        for tm, ev in res.get("evaluation", {}).items():
+            if ev.get("recorded") and (res["cell"], tm) in spl:
+                ev["spl"] = spl[res["cell"], tm]
 
 
 def _brief(text: str | None, limit: int = 160) -> str:

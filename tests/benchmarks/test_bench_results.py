@@ -1,7 +1,7 @@
 """Reading results (issue "Results that fit in git"): ``harness leaderboard``'s tables rebuilt
 from the largest reference folder, in the Parquet layout and in the JSON layout it replaced
 (the same folder with its per-plan records put back into every indented result.json),
-side by side. Target: the Parquet layout at least 5x faster."""
+side by side. Target: the Parquet layout at least 5x faster (checked when timed)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from _bench import sized
+from _bench import seconds, sized
 from _results_support import to_json_layout
 
 from harness.runner.leaderboard import build_leaderboard, table_texts
@@ -39,6 +39,9 @@ def folders(tmp_path_factory) -> dict[str, Path]:
     return out
 
 
+MEDIANS: dict[str, float | None] = {}
+
+
 @pytest.mark.parametrize("layout", ["parquet", "json"])
 def test_bench_leaderboard(benchmark, folders, layout):
     """What `harness leaderboard DIR` computes: every cell read, one row per cell and map."""
@@ -48,6 +51,11 @@ def test_bench_leaderboard(benchmark, folders, layout):
     benchmark.extra_info["folder"] = folder.name
     benchmark.extra_info["result_json_mb"] = round(_size(folder) / 1e6, 2)
     assert len(board) == len(build_leaderboard(folders["parquet"]))
+    MEDIANS[layout] = seconds(benchmark, "median")
+    if layout == "json" and MEDIANS.get("parquet"):  # timed (make bench): the issue's target
+        speedup = MEDIANS["json"] / MEDIANS["parquet"]
+        benchmark.extra_info["parquet_speedup"] = round(speedup, 2)
+        assert speedup >= 5, f"the Parquet layout is only {speedup:.1f}x faster than the JSON one"
 
 
 def test_both_layouts_give_the_committed_tables(folders):
