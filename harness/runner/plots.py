@@ -111,6 +111,15 @@ class _Grid:
             if id(ax) not in used:
                 ax.set_visible(False)
 
+    def finish(self, ylabel: str, title: str, colours: dict[str, Any], keys: Sequence[str],
+               kind: str = "patch", few: bool = False):
+        """The y label on the first column, the wrapped title and the one legend."""
+        for ax in self.first_column:
+            ax.set_ylabel(ylabel, fontsize=8)
+        _suptitle(self.fig, title)
+        _legend(self.fig, colours, keys, kind=kind, few=few)
+        return self.fig
+
     def select(self, df: pd.DataFrame, cond: dict[str, str], tmap: str) -> pd.DataFrame:
         mask = df["test_map"] == tmap
         for c, v in cond.items():
@@ -192,11 +201,7 @@ def _bar_figure(plt, summary: pd.DataFrame, colours, keys, value: str, low: str,
         ax.set_xticks([])
         ax.set_ylim(0, 100)
         ax.grid(axis="y", alpha=0.3)
-    for ax in grid.first_column:
-        ax.set_ylabel(ylabel, fontsize=8)
-    _suptitle(grid.fig, title)
-    _legend(grid.fig, colours, keys, few=bool(summary["few_seeds"].astype(bool).any()))
-    return grid.fig
+    return grid.finish(ylabel, title, colours, keys, few=bool(summary["few_seeds"].astype(bool).any()))
 
 
 def figure_kinds(board: pd.DataFrame) -> list[str]:
@@ -271,11 +276,9 @@ def make_figures(board: pd.DataFrame, summary: pd.DataFrame, results: list[dict[
         ax.set_xlim(0, 100)
         ax.grid(alpha=0.3)
         ax.set_xlabel("RATD τ (%)", fontsize=8)
-    for ax in grid.first_column:
-        ax.set_ylabel("runs with RATD > τ", fontsize=8)
-    _suptitle(grid.fig, f"{suite}: performance profiles (rliable), one run per seed")
-    _legend(grid.fig, colours, keys, kind="line")
-    out["performance_profiles"] = grid.fig
+    out["performance_profiles"] = grid.finish(
+        "runs with RATD > τ", f"{suite}: performance profiles (rliable), one run per seed",
+        colours, keys, kind="line")
 
     if "ratd_vs_dmax" in figure_kinds(board):
         grid = _Grid(plt, summary, varying(summary, exclude=["d_max"]))
@@ -295,11 +298,9 @@ def make_figures(board: pd.DataFrame, summary: pd.DataFrame, results: list[dict[
             ax.set_ylim(0, 100)
             ax.grid(alpha=0.3)
             ax.set_xlabel("d_max (degrees)", fontsize=8)
-        for ax in grid.first_column:
-            ax.set_ylabel("RATD (%)", fontsize=8)
-        _suptitle(grid.fig, f"{suite}: RATD against origin-destination distance (95 % CI)")
-        _legend(grid.fig, colours, keys, kind="marker")
-        out["ratd_vs_dmax"] = grid.fig
+        out["ratd_vs_dmax"] = grid.finish(
+            "RATD (%)", f"{suite}: RATD against origin-destination distance (95 % CI)", colours,
+            keys, kind="marker")
 
     if "planner_ablation" in figure_kinds(board):
         pairs = sorted(set(summary["pair"]))
@@ -313,11 +314,9 @@ def make_figures(board: pd.DataFrame, summary: pd.DataFrame, results: list[dict[
             ax.set_xticks(range(len(pairs)), [p.replace("+", "\n") for p in pairs], fontsize=7)
             ax.set_ylim(0, 100)
             ax.grid(axis="y", alpha=0.3)
-        for ax in grid.first_column:
-            ax.set_ylabel("RATD (%)", fontsize=8)
-        _suptitle(grid.fig, f"{suite}: planner pairs (planner, simplifier), mean RATD, 95 % CI")
-        _legend(grid.fig, colours, keys, few=bool(summary["few_seeds"].astype(bool).any()))
-        out["planner_ablation"] = grid.fig
+        out["planner_ablation"] = grid.finish(
+            "RATD (%)", f"{suite}: planner pairs (planner, simplifier), mean RATD, 95 % CI",
+            colours, keys, few=bool(summary["few_seeds"].astype(bool).any()))
 
     curves = _curves(results)
     if not curves.empty:
