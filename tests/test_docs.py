@@ -38,7 +38,10 @@ from filelock import FileLock
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("HARNESS_SHARED", REPO.parent / "shared"))
-PAGES = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+#: README, CONTRIBUTING and every docs page (the dated studies of docs/lab-notes/ record how
+#: a figure was measured; they are not instructions)
+PAGES = [REPO / "README.md", REPO / "CONTRIBUTING.md",
+         *sorted(p for p in (REPO / "docs").rglob("*.md") if "lab-notes" not in p.parts)]
 RUN_LANGS = {"bash": "bash", "sh": "bash", "shell": "bash", "python": "python", "py": "python"}
 SKIP = re.compile(r"#\s*docs-test:\s*skip\b\s*[—–:-]*\s*(.*)$")
 FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*([\w+-]*)")
@@ -342,12 +345,12 @@ FIGURES = [
     Figure("docs/planners.md", r"`rdp` keeps (\d+) points and one of\nits segments cuts across a "
            r"point of land, `lardp` keeps (\d+)",
            lambda: (_figure_plans()["floyd+rdp"], _figure_plans()["floyd+lardp"]), 0),
-    Figure("README.md", r"A1 ([\d.]+) → ([\d.]+) % on Halifax",
+    Figure("docs/results.md", r"A1 ([\d.]+) → ([\d.]+) % on Halifax",
            lambda: (_summary_ratd("paper-generalization-small", "A1", "none", "halifax"),
                     _summary_ratd("paper-generalization-small", "A2", "sar", "halifax")), 0.05),
-    Figure("README.md", r"([\d.]+) % vs ([\d.]+) % without, [\d.]+ % with HER",
+    Figure("docs/results.md", r"([\d.]+) % vs ([\d.]+) % without, [\d.]+ % with HER",
            lambda: (_mean_vertical("sar"), _mean_vertical("none")), 0.05),
-    Figure("README.md", r"IQM ([\d.]+) % in `defaults-grid`",
+    Figure("docs/results.md", r"IQM ([\d.]+) % in `defaults-grid`",
            lambda: _summary_ratd("defaults-grid", "dqn", "none", "toy-horizontal", "ratd_iqm"), 0.05),
 ]
 
@@ -514,3 +517,10 @@ def test_output_blocks_match_doctest_style() -> None:
         page.write_text("\n".join(lines) + "\n")
         blocks = collect_blocks(page)
     assert len(blocks) == 1 and blocks[0].expect == "hi\n"
+
+
+def test_the_readme_fits_a_screen_or_two():
+    """Issue "The product's face": the README is at most 1,300 words (reference material and
+    run logs live in docs/)."""
+    words = len((REPO / "README.md").read_text().split())
+    assert words <= 1300, f"README.md has {words} words"

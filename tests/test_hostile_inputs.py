@@ -720,8 +720,7 @@ def test_the_readme_limits_table_states_the_caps_in_the_code():
     from harness.runner.results import MAX_RESULT_BYTES, MAX_SUITE_RECORD_BYTES
     from harness_plugins.maps.shapefile import MAX_GEOJSON_BYTES
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    section = readme[readme.index("### Limits and errors"):readme.index("## Results so far")]
+    section = (Path(__file__).resolve().parents[1] / "docs" / "reference" / "limits.md").read_text()
     rows = {
         "`velocity`": [f"at most {MAX_VELOCITY:g} degree", f"{MAX_STEP_PX:,} pixels"],
         "`d_max`": [f"at most {MAX_D_MAX:g} degrees"],
@@ -737,7 +736,7 @@ def test_the_readme_limits_table_states_the_caps_in_the_code():
     lines = section.splitlines()
     for start, needles in rows.items():
         row = next((ln for ln in lines if ln.startswith(f"| {start}")), None)
-        assert row is not None, f"no README limits row for {start}"
+        assert row is not None, f"no limits row (docs/reference/limits.md) for {start}"
         for needle in needles:
             assert needle in row, (start, needle, row)
     assert f"at most {MAX_NAME_LENGTH} characters" in " ".join(section.split())

@@ -23,7 +23,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        description="Write the skeleton of a third-party plugin package: "
                                    "pyproject.toml with the entry point, a plugin module with a "
                                    "minimal class of KIND, and a harness.testing conformance test.",
-                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness new-plugin agent my-agent\n  harness new-plugin map my-harbour --out plugins/")
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="examples:\n  harness new-plugin agent my-agent   # writes ./harness-my-agent/\n  harness new-plugin map my-harbour --out ~/src   # writes ~/src/harness-my-harbour/")
     p.add_argument("kind", choices=list(KINDS), help="plugin kind")
     p.add_argument("name", help="plugin name: lowercase letters, digits and dashes, e.g. my-agent")
     p.add_argument("--out", default=".", metavar="DIR",

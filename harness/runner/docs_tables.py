@@ -1,4 +1,5 @@
-"""Regenerate the claims tables and the d_max table of docs/results.md from the committed results.
+"""Regenerate the claims tables and the d_max table of docs/results.md (and README.md's
+headline claims table) from the committed results.
 
     .venv/bin/python -m harness.runner.docs_tables [--check]     # in the checkout's root
 
@@ -25,13 +26,16 @@ from typing import Any
 
 from harness.errors import HarnessError
 
-__all__ = ["BLOCK", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "main", "regenerate"]
+__all__ = ["BLOCK", "BRIEF_BLOCK", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "PAGES", "main", "regenerate"]
 
 #: the page, relative to the checkout's root
 DOC = Path("docs") / "results.md"
 BLOCK = re.compile(r"(<!-- claims: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /claims -->)", re.S)
 DMAX_BLOCK = re.compile(r"(<!-- dmax-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dmax-table -->)", re.S)
 DYN_BLOCK = re.compile(r"(<!-- dynamics-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dynamics-table -->)", re.S)
+#: README.md's headline table: the claims of several folders, one short row each
+BRIEF_BLOCK = re.compile(r"(<!-- claims-brief: ([\w./ -]+?) -->\n)(.*?)(<!-- /claims-brief -->)", re.S)
+PAGES = (DOC, Path("README.md"))
 
 
 def claims_markdown(folder: str, root: Path = Path(".")) -> str:
@@ -46,6 +50,22 @@ def claims_markdown(folder: str, root: Path = Path(".")) -> str:
     path = Path(root) / folder
     claims = load_claims(default_claims_file(path, Path(root) / "suites"))
     return format_claims(evaluate_claims(path, claims), markdown=True) + "\n"
+
+
+def brief_markdown(folders: str, root: Path = Path(".")) -> str:
+    """One table of the claims of every folder named (space-separated): the statement, the
+    IQM difference B - A with its 95 % interval, the seeds and the verdict."""
+    from harness.runner.compare import default_claims_file, evaluate_claims, load_claims
+
+    lines = ["| claim | B - A, IQM RATD points [95 % CI] | seeds | verdict |", "| --- | --- | --- | --- |"]
+    for folder in folders.split():
+        path = Path(root) / folder
+        for r in evaluate_claims(path, load_claims(default_claims_file(path, Path(root) / "suites"))):
+            c = r.comparison
+            diff = (f"{c.iqm_diff[0]:+.1f} [{c.iqm_diff[1]:+.1f}, {c.iqm_diff[2]:+.1f}]" if c else "")
+            seeds = str(min(len(c.a.seeds), len(c.b.seeds))) if c else ""
+            lines.append(f"| {r.claim.text.replace('|', '/')} | {diff} | {seeds} | **{r.status}** |")
+    return "\n".join(lines) + "\n"
 
 
 def dmax_markdown(folder: str, root: Path = Path(".")) -> str:
@@ -118,6 +138,7 @@ def regenerate(text: str, root: Path = Path(".")) -> str:
     """``text`` (docs/results.md) with every generated block rewritten from the committed
     results under ``root`` (the checkout)."""
     text = BLOCK.sub(lambda m: m.group(1) + claims_markdown(m.group(2), root) + m.group(4), text)
+    text = BRIEF_BLOCK.sub(lambda m: m.group(1) + brief_markdown(m.group(2), root) + m.group(4), text)
     text = DYN_BLOCK.sub(lambda m: m.group(1) + dynamics_markdown(m.group(2), root) + m.group(4), text)
     return DMAX_BLOCK.sub(lambda m: m.group(1) + dmax_markdown(m.group(2), root) + m.group(4), text)
 
@@ -130,25 +151,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--root", type=Path, default=Path("."),
                         help="the checkout (default: the current folder)")
     args = parser.parse_args(argv)
-    doc = args.root / DOC
-    try:
-        text = doc.read_text()
-        new = regenerate(text, args.root)
-    except HarnessError as exc:
-        print(f"docs_tables: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:  # run outside the checkout, or a results file missing
-        print(f"docs_tables: error: {exc.strerror or exc}: {exc.filename} (run it in the "
-              "checkout's root, or give --root)", file=sys.stderr)
-        return 2
-    if args.check:
-        if new != text:
-            print(f"{doc} is out of date: run python -m harness.runner.docs_tables", file=sys.stderr)
-            return 1
-        return 0
-    doc.write_text(new)
-    print(f"{doc}: {len(BLOCK.findall(new))} claims tables, {len(DMAX_BLOCK.findall(new))} d_max table(s), "
-          f"{len(DYN_BLOCK.findall(new))} vessel-model table(s)")
+    stale = []
+    for page in PAGES:
+        doc = args.root / page
+        try:
+            text = doc.read_text()
+            new = regenerate(text, args.root)
+        except HarnessError as exc:
+            print(f"docs_tables: error: {exc}", file=sys.stderr)
+            return 2
+        except OSError as exc:  # run outside the checkout, or a results file missing
+            print(f"docs_tables: error: {exc.strerror or exc}: {exc.filename} (run it in the "
+                  "checkout's root, or give --root)", file=sys.stderr)
+            return 2
+        if args.check:
+            if new != text:
+                stale.append(str(doc))
+            continue
+        doc.write_text(new)
+        print(f"{doc}: {len(BLOCK.findall(new)) + len(BRIEF_BLOCK.findall(new))} claims tables, "
+              f"{len(DMAX_BLOCK.findall(new))} d_max table(s), "
+              f"{len(DYN_BLOCK.findall(new))} vessel-model table(s)")
+    if stale:
+        print(f"{', '.join(stale)} out of date: run python -m harness.runner.docs_tables", file=sys.stderr)
+        return 1
     return 0
 
 
