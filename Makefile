@@ -11,7 +11,7 @@ OUT ?=
 # test workers (pytest-xdist): one per core, one torch thread each (tests/conftest.py)
 TEST_WORKERS ?= auto
 
-.PHONY: setup quick report run test test-learning lint bench bench-check bench-baseline bench-device compare-sb3 clean help
+.PHONY: setup quick report run test test-learning docs lint bench bench-check bench-baseline bench-device compare-sb3 clean help
 
 help:
 	@echo "make quick        set up and run the quick suite (the main job)"
@@ -19,6 +19,7 @@ help:
 	@echo "make run SUITE=…  run any suite file (JOBS=N SCALE=0.1 OUT=dir)"
 	@echo "make report       the HTML report of the last quick run (results/quick/report.html)"
 	@echo "make test-learning  the learning tests with every statement over seeds 0-2 (~10 min more)"
+	@echo "make docs         the documentation site in site/ (mkdocs-material, --strict)"
 	@echo "make lint         ruff"
 	@echo "make bench        run the pytest-benchmark suite, save JSON under results/benchmarks/"
 	@echo "make bench-check  compare against the committed baseline (fails on >30 % slower medians)"
@@ -30,7 +31,7 @@ help:
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install $(PIP_FLAGS) --upgrade "pip>=23.1" "setuptools>=68" wheel
-	$(BIN)/python -m pip install $(PIP_FLAGS) -c constraints.txt -e ".[test,ray,ais,marl]"
+	$(BIN)/python -m pip install $(PIP_FLAGS) -c constraints.txt -e ".[test,ray,ais,marl,docs]"
 	touch $(STAMP)
 
 setup: $(STAMP)
@@ -48,6 +49,10 @@ report: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup --durations=10
+
+# the documentation site, built into site/ (open site/index.html)
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 # the learning tests with every statement over seeds 0-2 (ddpg and td3 too: ~10 min more)
 test-learning: $(STAMP)

@@ -524,3 +524,16 @@ def test_the_readme_fits_a_screen_or_two():
     run logs live in docs/)."""
     words = len((REPO / "README.md").read_text().split())
     assert words <= 1300, f"README.md has {words} words"
+
+
+def test_the_docs_site_builds_strict(tmp_path):
+    """`make docs`: mkdocs-material with mkdocstrings, every page in the nav, no warning (a
+    broken anchor, a missing page, a docstring mkdocstrings cannot read fails the build)."""
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+                       cwd=REPO, capture_output=True, text=True, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},
+                       timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert (tmp_path / "site" / "reference" / "api" / "index.html").read_text().count("register_agents") >= 1
