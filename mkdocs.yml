@@ -32,7 +32,6 @@ nav:
       - Your plugin: plugins.md
       - Maps and your harbour: maps.md
       - AIS data, traffic, many vessels: multi-vessel.md
-      - Benchmarks, Ray, GPUs: benchmarks.md
   - Reference:
       - Commands: reference/cli.md
       - Suite files: reference/suites.md
@@ -46,5 +45,7 @@ nav:
       - Statistics: explanation/statistics.md
       - Results against the paper: results.md
       - Architecture: architecture.md
+      - Benchmarks, CI time, Ray, GPUs: benchmarks.md
   - Lab notes:
+      - Defaults over 5 seeds (2026-12-23): lab-notes/2026-12-23-defaults-over-seeds.md
       - Learning tests (2026-12-24): lab-notes/2026-12-24-learning-tests.md
