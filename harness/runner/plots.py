@@ -64,7 +64,7 @@ def varying(df: pd.DataFrame, exclude: Sequence[str] = ()) -> list[str]:
             and df[c].astype(str).nunique(dropna=False) > 1]
 
 
-def _natural(text: str) -> tuple[Any, ...]:
+def natural_key(text: str) -> tuple[Any, ...]:
     """Sort key that puts ``synthetic:50`` before ``synthetic:200``."""
     import re
 
@@ -76,7 +76,7 @@ def _conditions(df: pd.DataFrame, factors: Sequence[str]) -> pd.DataFrame:
     if not factors:
         return pd.DataFrame([{}])
     conds = df[list(factors)].astype(str).drop_duplicates()
-    return conds.sort_values(list(factors), key=lambda col: col.map(_natural)).reset_index(drop=True)
+    return conds.sort_values(list(factors), key=lambda col: col.map(natural_key)).reset_index(drop=True)
 
 
 def _condition(row: Any, factors: Sequence[str]) -> str:

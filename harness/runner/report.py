@@ -304,6 +304,44 @@ function sortTable(id, col){
 """
 
 
+def _answer_section(board: pd.DataFrame, summary: pd.DataFrame, path: Path) -> list[str]:
+    """The answer first: per condition and test map, the best agent against the strongest
+    baseline (:mod:`harness.runner.answer`), then the suite's claims if it has a file."""
+    from harness.runner.answer import answers, claims_of
+
+    def ci(v: tuple[float, float, float], fmt: str = "+.1f") -> str:
+        return f"{v[0]:{fmt}} [{v[1]:{fmt}}, {v[2]:{fmt}}]"
+
+    rows = []
+    for a in answers(board, summary):
+        c = a.comparison
+        rows.append({"condition": a.condition, "test map": a.test_map, "best learned agent": a.best,
+                     "best IQM [95 % CI]": ci(c.iqm_b, ".1f") if c else "",
+                     "strongest baseline": a.baseline or "(none in the suite)",
+                     "baseline IQM [95 % CI]": ci(c.iqm_a, ".1f") if c else "",
+                     "best - baseline [95 % CI]": ci(c.iqm_diff) if c else "",
+                     "P(best better) [95 % CI]": ci(c.p_b_better, ".2f") if c else "",
+                     "verdict": ({"B is better than A": "above the baseline",
+                                  "A is better than B": "below the baseline"}
+                                 .get(c.verdict, "not distinguishable") if c else "")})
+    df = pd.DataFrame(rows)
+    if not df["condition"].astype(bool).any():
+        df = df.drop(columns="condition")
+    out = ["<h2>The answer</h2><p class='note'>Per test map (and condition): the learned agent "
+           "with the highest IQM RATD over seeds against the strongest agent that does not learn "
+           "(random, greedy, avoid). Decided by the 95 % interval of the IQM difference (stratified "
+           "bootstrap), as <code>harness compare</code> decides.</p>",
+           '<div class="scroll">' + _table(df, "answer", list(df.columns)) + "</div>"]
+    claims = claims_of(path)
+    if claims:
+        crow = [{"claim": r.claim.text, "B - A [95 % CI]": ci(r.comparison.iqm_diff) if r.comparison else "",
+                 "verdict": r.status + (f" ({r.note})" if r.note else "")} for r in claims]
+        out += ["<h3>The suite's claims</h3>",
+                '<div class="scroll">' + _table(pd.DataFrame(crow), "claims", ["claim", "B - A [95 % CI]", "verdict"])
+                + "</div>"]
+    return out
+
+
 def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolder]:
     """The page's HTML and what was read. ``episodes``: best and worst cells rendered (each)."""
     import matplotlib
@@ -328,20 +366,21 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
         if seeds < 5:
             body.append(f'<p class="warn">Fewer than 5 seeds per group (min {int(seeds)}): '
                         "differences between agents are not established by this run.</p>")
-        body.append("<h2>Summary over seeds</h2><p class='note'>Mean RATD (%) over seeds with a "
-                    "95 % bootstrap interval; gap = RATD on the test map minus on the train map.</p>")
+        body += _answer_section(board, summary, folder.path)
+        tables = ["<h2>Summary over seeds</h2><p class='note'>Mean RATD (%) over seeds with a "
+                  "95 % bootstrap interval; gap = RATD on the test map minus on the train map.</p>"]
         moving = bool(board["traffic"].notna().any())  # moving traffic: its risk metrics
         steered = ["dynamics"] if board["dynamics"].dropna().ne("kinematic").any() else []
-        body.append('<div class="scroll">' + _table(summary, "summary", [
+        tables.append('<div class="scroll">' + _table(summary, "summary", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
             *(["traffic"] if moving else []), *steered,
             "seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "ratd_median",
             "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high", "collision_iqm", "timeout_iqm", "spl_iqm",
             *(["near_miss_iqm", "near_miss_iqm_low", "near_miss_iqm_high"] if moving else []),
             "generalisation_gap"]) + "</div>")
-        body.append("<h2>Leaderboard</h2><p class='note'>One row per cell and test map; "
-                    "95 % Wilson interval over plans; outcome shares of all plans.</p>")
-        body.append('<div class="scroll">' + _table(board, "leaderboard", [
+        tables.append("<h2>Leaderboard</h2><p class='note'>One row per cell and test map; "
+                      "95 % Wilson interval over plans; outcome shares of all plans (%).</p>")
+        tables.append('<div class="scroll">' + _table(board, "leaderboard", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
             *(["traffic"] if moving else []), *steered,
             "seed", "plans", "ratd", "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
@@ -363,6 +402,8 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
         notes += enotes
         body.append("<h2>Episodes of the best and the worst cells</h2>")
         body += blocks or ["<p>No episode rendered (see the notes above).</p>"]
+        body.append("<details><summary><b>The tables</b> (summary over seeds, then one row per "
+                    "cell and test map)</summary>" + "".join(tables) + "</details>")
     body.append("<h2>Provenance</h2>")
     body.append('<div class="scroll">' + _provenance(folder) + "</div>")
     if folder.suite_text is not None:

@@ -228,3 +228,25 @@ def test_a_real_browser_renders_the_table_and_the_images(results_dir: Path, tmp_
     img = cv2.imread(str(shot))
     assert img is not None and img.shape[:2] == (1600, 1280)
     assert float(np.std(img)) > 10, "the screenshot is blank"
+
+
+def test_the_report_leads_with_the_answer_and_keeps_the_tables_last() -> None:
+    """The first section is the answer (best learned agent against the strongest baseline, per
+    test map and condition), with the suite's claims when it has a file; the tables come last,
+    collapsed."""
+    import re
+
+    from harness.runner.report import build_report
+
+    folder = Path(__file__).resolve().parents[2] / "results" / "reference" / "paper-generalization-small"
+    page, _ = build_report(folder, episodes=0)
+    heads = re.findall(r"<h[23]>(.*?)</h[23]>", page)
+    assert heads[:2] == ["The answer", "The suite's claims"] and heads.index("Figures") == 2
+    answer = page.split('id="answer"')[1].split("</table>")[0]
+    assert answer.count("<tr>") == 1 + 2  # halifax and montreal
+    assert "planner-only" in answer and ("above the baseline" in answer or "below the baseline" in answer
+                                          or "not distinguishable" in answer)
+    claims = page.split('id="claims"')[1].split("</table>")[0]
+    assert "CVN beats VNPLV" in claims and "undecided" in claims
+    details = page.index("<details>")
+    assert details > page.index("<h2>Figures</h2>") and page.index('id="leaderboard"') > details
