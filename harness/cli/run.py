@@ -175,8 +175,13 @@ def leaderboard(args: argparse.Namespace) -> int:
     else:  # only read: printing a committed reference folder never modifies it
         board = build_leaderboard(out)
         summary = build_summary(board) if args.summary else None  # its bootstrap is most of it
-    print(summary.to_string(index=False, float_format=lambda v: f"{v:.1f}") if args.summary
-          else format_board(board, max_rows=10_000))
+    if args.summary:  # rates and intervals to one decimal; settings (d_max, ...) as they are
+        rates = [c for c in summary.columns if c.startswith(("ratd_", "collision_", "timeout_",
+                                                               "spl_", "near_miss_", "gap_"))
+                 or c in ("train_map_ratd", "generalisation_gap")]
+        print(summary.round({c: 1 for c in rates}).to_string(index=False))
+    else:
+        print(format_board(board, max_rows=10_000))
     return 0
 
 
