@@ -4,6 +4,8 @@
 # dqn+sar on vertical >= plain dqn on vertical + 20 points.
 # updates_per_step 1 here: the grid row's update_ratio 0.5 makes it half an update per step.
 # Results: results/reference/defaults-grid/ (IQM table: `harness leaderboard DIR --summary`), docs/agents.md.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
+# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
 name: defaults-grid
 seeds: [0, 1, 2, 3, 4]
 agents:

@@ -3,6 +3,8 @@
 # Target: IQM RATD >= 60 % for dqn, ddpg and td3; no td3 seed below 40 %; at least 4 of 5
 # ddpg seeds above 40 %. greedy (the planner-follower) and random on the same plans.
 # Results: results/reference/defaults-halifax/ (IQM table: `harness leaderboard DIR --summary`), docs/agents.md.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
+# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
 name: defaults-halifax
 seeds: [0, 1, 2, 3, 4]
 agents:

@@ -7,6 +7,8 @@
 # maximum origin-destination distance d_max on Halifax for VNPLV (DQN, 0.25 updates per step),
 # CVN (DDPG, 1 update per step) and the planner-only `greedy`. d_max 0.16 and
 # 0.32 are left out to keep the copy short: their plans are 8-16x longer than at 0.02.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
+# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
 name: paper-dmax-small
 seeds: [0, 1, 2, 3, 4]
 agents:

@@ -9,6 +9,8 @@
 # at, 2 batches x (100 training + 50 test plans), one update per step (x each agent's
 # update_ratio), best batch kept, 100 evaluation plans per map; 5 seeds. The paper: 40 x
 # (1000 + 100) plans, 10,000 evaluation plans.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
+# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
 name: paper-generalization-small
 seeds: [0, 1, 2, 3, 4]
 agents:

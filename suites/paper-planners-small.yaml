@@ -2,6 +2,8 @@
 # results/reference/paper-planners-small/ and docs/results.md come from it. Floyd / Modified-Floyd x
 # RDP / Land-Attended RDP on Montreal, with VNPLV (DQN, 0.25 updates per step, default
 # hyper-parameters) and the planner-only `greedy` agent, whose RATD isolates the planner.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
+# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
 name: paper-planners-small
 seeds: [0, 1, 2, 3, 4]
 agents:

@@ -8,6 +8,8 @@
 # x (400 training + 50 test plans), one update per step (x the grid row's update_ratio), the
 # best batch kept by test RATD, then 200 evaluation plans per family; 5 seeds.
 # The paper: 200 x (1000 + 100) episodes.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
+# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
 name: paper-toy-sar-small
 seeds: [0, 1, 2, 3, 4]
 agents:

@@ -69,6 +69,7 @@ def render(kind: str, name: str, dist: str | None = None) -> dict[str, str]:
         f"src/{pkg}/{n['module']}.py": fill(f"classes/{kind}.py.tmpl"),
         "tests/conftest.py": fill("conftest.py.tmpl"),
         f"tests/test_{pkg}.py": fill(f"tests/{kind}.py.tmpl"),
+        **({"suite.yaml": fill("suite.yaml.tmpl")} if kind == "agent" else {}),
     }
 
 
@@ -114,4 +115,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"  pip install -e {root}        # register it (entry point group 'harness')")
     print(f"  harness list --kind {args.kind}   # shows {args.name} from {n['dist']}")
     print(f"  pytest {root}/tests          # the harness.testing conformance check")
+    if args.kind == "agent":
+        print(f"  harness run {root}/suite.yaml   # a tiny suite: {args.name} beside random and greedy")
     return 0

@@ -36,7 +36,8 @@ def test_skeleton_is_valid_and_conforms(kind, tmp_path, monkeypatch, capsys):
     files = sorted(p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file())
     pkg = n["package"]
     assert files == sorted(["README.md", "pyproject.toml", f"src/{pkg}/__init__.py",
-                            f"src/{pkg}/{kind}.py", "tests/conftest.py", f"tests/test_{pkg}.py"])
+                            f"src/{pkg}/{kind}.py", "tests/conftest.py", f"tests/test_{pkg}.py",
+                            *(["suite.yaml"] if kind == "agent" else [])])
     for py in root.rglob("*.py"):
         ast.parse(py.read_text(), filename=str(py))
     text = (root / "pyproject.toml").read_text()
@@ -60,6 +61,10 @@ def test_skeleton_is_valid_and_conforms(kind, tmp_path, monkeypatch, capsys):
         check_plugin(kind, cls)
         test_mod = importlib.import_module(f"test_{pkg}")
         test_mod.test_conforms()  # the generated test itself
+        if kind == "agent":  # the skeleton learns: far above random on the grid in 200 plans
+            test_mod.test_learns_on_the_grid()
+            suite = (root / "suite.yaml").read_text()
+            assert f"- {{name: {name}}}" in suite and "- {name: greedy}" in suite
     finally:
         for mod in [m for m in sys.modules if m == pkg or m.startswith(f"{pkg}.")
                     or m == f"test_{pkg}"]:
