@@ -26,7 +26,7 @@ from typing import Any
 
 from harness.errors import HarnessError
 
-__all__ = ["BLOCK", "BRIEF_BLOCK", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "PAGES", "main", "regenerate"]
+__all__ = ["BLOCK", "BRIEF_BLOCK", "CLI_BLOCK", "cli_markdown", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "PAGES", "main", "regenerate"]
 
 #: the page, relative to the checkout's root
 DOC = Path("docs") / "results.md"
@@ -35,7 +35,9 @@ DMAX_BLOCK = re.compile(r"(<!-- dmax-table: (results/reference/[\w.-]+) -->\n)(.
 DYN_BLOCK = re.compile(r"(<!-- dynamics-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dynamics-table -->)", re.S)
 #: README.md's headline table: the claims of several folders, one short row each
 BRIEF_BLOCK = re.compile(r"(<!-- claims-brief: ([\w./ -]+?) -->\n)(.*?)(<!-- /claims-brief -->)", re.S)
-PAGES = (DOC, Path("README.md"))
+#: docs/reference/cli.md: every command's --help, generated from the parser
+CLI_BLOCK = re.compile(r"(<!-- cli-help -->\n)(.*?)(<!-- /cli-help -->)", re.S)
+PAGES = (DOC, Path("README.md"), Path("docs") / "reference" / "cli.md")
 
 
 def claims_markdown(folder: str, root: Path = Path(".")) -> str:
@@ -66,6 +68,37 @@ def brief_markdown(folders: str, root: Path = Path(".")) -> str:
             seeds = str(min(len(c.a.seeds), len(c.b.seeds))) if c else ""
             lines.append(f"| {r.claim.text.replace('|', '/')} | {diff} | {seeds} | **{r.status}** |")
     return "\n".join(lines) + "\n"
+
+
+def cli_markdown() -> str:
+    """Every command's ``--help`` (100 columns wide), in the order ``harness --help`` lists them."""
+    import argparse
+    import os
+
+    from harness.cli import build_parser
+
+    def walk(parser: argparse.ArgumentParser, path: tuple[str, ...]):
+        yield path, parser
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                seen: set[int] = set()
+                for name, sub in action.choices.items():
+                    if id(sub) not in seen:
+                        seen.add(id(sub))
+                        yield from walk(sub, (*path, name))
+
+    old = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = "100"
+    try:
+        parts = []
+        for path, parser in walk(build_parser(), ("harness",)):
+            parts.append(f"### `{' '.join(path)}`\n\n```text\n{parser.format_help().rstrip()}\n```\n")
+    finally:
+        if old is None:
+            os.environ.pop("COLUMNS", None)
+        else:
+            os.environ["COLUMNS"] = old
+    return "\n".join(parts)
 
 
 def dmax_markdown(folder: str, root: Path = Path(".")) -> str:
@@ -139,6 +172,8 @@ def regenerate(text: str, root: Path = Path(".")) -> str:
     results under ``root`` (the checkout)."""
     text = BLOCK.sub(lambda m: m.group(1) + claims_markdown(m.group(2), root) + m.group(4), text)
     text = BRIEF_BLOCK.sub(lambda m: m.group(1) + brief_markdown(m.group(2), root) + m.group(4), text)
+    if CLI_BLOCK.search(text):
+        text = CLI_BLOCK.sub(lambda m: m.group(1) + cli_markdown() + m.group(3), text)
     text = DYN_BLOCK.sub(lambda m: m.group(1) + dynamics_markdown(m.group(2), root) + m.group(4), text)
     return DMAX_BLOCK.sub(lambda m: m.group(1) + dmax_markdown(m.group(2), root) + m.group(4), text)
 
