@@ -26,7 +26,7 @@ from typing import Any
 
 from harness.errors import HarnessError
 
-__all__ = ["BLOCK", "BRIEF_BLOCK", "CLI_BLOCK", "cli_markdown", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "PAGES", "main", "regenerate"]
+__all__ = ["BLOCK", "BRIEF_BLOCK", "CLI_BLOCK", "SCHEMA_BLOCK", "cli_markdown", "schema_markdown", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "PAGES", "main", "regenerate"]
 
 #: the page, relative to the checkout's root
 DOC = Path("docs") / "results.md"
@@ -37,7 +37,10 @@ DYN_BLOCK = re.compile(r"(<!-- dynamics-table: (results/reference/[\w.-]+) -->\n
 BRIEF_BLOCK = re.compile(r"(<!-- claims-brief: ([\w./ -]+?) -->\n)(.*?)(<!-- /claims-brief -->)", re.S)
 #: docs/reference/cli.md: every command's --help, generated from the parser
 CLI_BLOCK = re.compile(r"(<!-- cli-help -->\n)(.*?)(<!-- /cli-help -->)", re.S)
-PAGES = (DOC, Path("README.md"), Path("docs") / "reference" / "cli.md")
+#: docs/reference/suites.md: the suite file's fields, generated from its pydantic schema
+SCHEMA_BLOCK = re.compile(r"(<!-- suite-schema -->\n)(.*?)(<!-- /suite-schema -->)", re.S)
+PAGES = (DOC, Path("README.md"), Path("docs") / "reference" / "cli.md",
+         Path("docs") / "reference" / "suites.md")
 
 
 def claims_markdown(folder: str, root: Path = Path(".")) -> str:
@@ -98,6 +101,48 @@ def cli_markdown() -> str:
             os.environ.pop("COLUMNS", None)
         else:
             os.environ["COLUMNS"] = old
+    return "\n".join(parts)
+
+
+def schema_markdown() -> str:
+    """One table per model of the suite file (``harness.suite.schema.Suite`` and what it
+    holds): field, type, default and constraints, from the pydantic JSON schema."""
+    import json
+
+    from harness.suite.schema import Suite
+
+    schema = Suite.model_json_schema()
+    defs = schema.get("$defs", {})
+
+    def kind(p: dict[str, Any]) -> str:
+        if "$ref" in p:
+            return p["$ref"].rsplit("/", 1)[-1]
+        if "anyOf" in p:
+            return " or ".join(kind(q) for q in p["anyOf"])
+        if p.get("type") == "array":
+            return f"list of {kind(p.get('items', {}))}"
+        if p.get("type") == "object":
+            return "mapping"
+        return str(p.get("type", "any")).replace("null", "none")
+
+    def limits(p: dict[str, Any]) -> str:
+        keys = {"minItems": "at least {} items", "maxLength": "at most {} characters",
+                "minimum": "≥ {}", "maximum": "≤ {}", "exclusiveMinimum": "> {}",
+                "exclusiveMaximum": "< {}", "pattern": "matches `{}`", "enum": "one of {}"}
+        out = [text.format(p[k]) for k, text in keys.items() if k in p]
+        for q in p.get("anyOf", []):
+            out += [text.format(q[k]) for k, text in keys.items() if k in q]
+        return "; ".join(out)
+
+    parts = []
+    for title, model in [("Suite", schema), *sorted(defs.items())]:
+        required = set(model.get("required", []))
+        rows = ["| field | type | default | constraints |", "| --- | --- | --- | --- |"]
+        for name, p in model.get("properties", {}).items():
+            default = "required" if name in required else (
+                f"`{json.dumps(p['default'])}`" if "default" in p else "")
+            rows.append(f"| `{name}` | {kind(p)} | {default} | {limits(p).replace('|', '/')} |")
+        parts.append(f"#### {title}\n\n" + "\n".join(rows) + "\n")
     return "\n".join(parts)
 
 
@@ -172,6 +217,8 @@ def regenerate(text: str, root: Path = Path(".")) -> str:
     results under ``root`` (the checkout)."""
     text = BLOCK.sub(lambda m: m.group(1) + claims_markdown(m.group(2), root) + m.group(4), text)
     text = BRIEF_BLOCK.sub(lambda m: m.group(1) + brief_markdown(m.group(2), root) + m.group(4), text)
+    if SCHEMA_BLOCK.search(text):
+        text = SCHEMA_BLOCK.sub(lambda m: m.group(1) + schema_markdown() + m.group(3), text)
     if CLI_BLOCK.search(text):
         text = CLI_BLOCK.sub(lambda m: m.group(1) + cli_markdown() + m.group(3), text)
     text = DYN_BLOCK.sub(lambda m: m.group(1) + dynamics_markdown(m.group(2), root) + m.group(4), text)
