@@ -2,8 +2,10 @@
 # and docs/results.md come from it). Agents trained on Halifax, tested on Halifax and on the
 # unseen Montreal:
 #   A1 VNPLV (DQN) v=0.001   C1 CVN (DDPG) v=0.001   A2, C2: the same with State-Action
-#   Rotation (SAR);  TD3 (not in the paper) v=0.001. The slower B1/B2 (v=0.0005: plans twice
-#   as many steps, the most expensive cells) are in the full suite only since the 5-seed rerun.
+#   Rotation (SAR);  TD3 (not in the paper) v=0.001; B1, B2: VNPLV and VNPLV + SAR at
+#   v=0.0005 (plans take twice the steps: the most expensive cells), so that the claim
+#   "SAR improves the slower VNPLV" is evaluated (back since 2026-12-24; the 5-seed reference
+#   run of 2026-12-15 has no B rows).
 # Every agent with its defaults (the `default` preset's `nav` row: `harness list
 # --hyperparameters dqn|ddpg|td3`). Budget: the one issue #12's Halifax targets are stated
 # at, 2 batches x (100 training + 50 test plans), one update per step (x each agent's
@@ -15,8 +17,10 @@ name: paper-generalization-small
 seeds: [0, 1, 2, 3, 4]
 agents:
   - {name: dqn, label: A1, augmentations: [none], env: {velocity: 0.001}}
+  - {name: dqn, label: B1, augmentations: [none], env: {velocity: 0.0005}}
   - {name: ddpg, label: C1, augmentations: [none], env: {velocity: 0.001}}
   - {name: dqn, label: A2, augmentations: [sar], env: {velocity: 0.001}}
+  - {name: dqn, label: B2, augmentations: [sar], env: {velocity: 0.0005}}
   - {name: ddpg, label: C2, augmentations: [sar], env: {velocity: 0.001}}
   - {name: td3, label: TD3, augmentations: [none], env: {velocity: 0.001}}
   - {name: greedy, label: planner-only, augmentations: [none]}
