@@ -49,3 +49,4 @@ nav:
   - Lab notes:
       - Defaults over 5 seeds (2026-12-23): lab-notes/2026-12-23-defaults-over-seeds.md
       - Learning tests (2026-12-24): lab-notes/2026-12-24-learning-tests.md
+      - Claims on reporting seeds (2026-12-24): lab-notes/2026-12-24-claims-on-reporting-seeds.md
