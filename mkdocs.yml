@@ -42,6 +42,8 @@ nav:
       - Agents: agents.md
       - Planners: planners.md
   - Explanation:
+      - The paper, and what is reproduced: explanation/paper.md
+      - What the metrics measure: explanation/metrics.md
       - Statistics: explanation/statistics.md
       - Results against the paper: results.md
       - Architecture: architecture.md
