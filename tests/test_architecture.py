@@ -23,7 +23,9 @@ LAYERS = [
     ["harness.suite", "harness.integrations"],
     ["harness.runner"],
     ["harness.cli"],
-    ["harness", "harness.agent"],  # harness.agent: the deprecated 0.1 name of harness.agents
+    # harness.agent: the deprecated 0.1 name of harness.agents; harness.runner.docs_tables: the
+    # maintainers' generator of the docs' tables, which documents the CLI too
+    ["harness", "harness.agent", "harness.runner.docs_tables"],
 ]
 MAX_LINES = 500
 

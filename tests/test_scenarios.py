@@ -238,7 +238,7 @@ def test_a_suite_tests_on_a_scenario_set_and_writes_per_scenario_outcomes(tmp_pa
     assert imazu.obstacles.eq(0).all() and imazu.d_max.isna().all()
     assert board[board.test_map == "halifax"].plans.eq(4).all()
     greedy = imazu[imazu.label == "greedy"]
-    assert greedy.ratd.iloc[0] == 0.0 and greedy.hit_vessel.iloc[0] == 1.0
+    assert greedy.ratd.iloc[0] == 0.0 and greedy.hit_vessel.iloc[0] == 100.0  # rates in %
     table = pd.read_csv(out / "scenarios.csv")
     assert len(table) == 4 * 3 and set(table.scenario) == {"imazu-01", "imazu-02", "imazu-03"}
     # the vessel model is a column, and summaries keep the two models apart

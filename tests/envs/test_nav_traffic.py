@@ -275,7 +275,7 @@ def test_results_doc_traffic_table_matches_the_committed_results():
             r = summary[(summary["label"] == label) & (summary["traffic"] == traffic)].iloc[0]
             assert nums(cells[k]) == pytest.approx([r.ratd_iqm, r.ratd_iqm_low, r.ratd_iqm_high], abs=0.051)
             hits = board[(board["label"] == label) & (board["traffic"] == traffic)]["hit_vessel"].mean()
-            assert nums(cells[k + 2])[0] == pytest.approx(100 * hits, abs=0.051)
+            assert nums(cells[k + 2])[0] == pytest.approx(hits, abs=0.051)  # in % (leaderboard.csv)
             if cells[k + 4] != "—":
                 assert nums(cells[k + 4]) == pytest.approx(
                     [r.near_miss_iqm, r.near_miss_iqm_low, r.near_miss_iqm_high], abs=0.051)
@@ -292,7 +292,7 @@ def test_results_doc_traffic_table_matches_the_committed_results():
             assert nums(cells[1 + k]) == pytest.approx([r.ratd_iqm, r.ratd_iqm_low, r.ratd_iqm_high], abs=0.051)
             hits = board[(board["label"] == label) & (board["augmentation"] == aug)
                          & (board["traffic"] == traffic)]["hit_vessel"].mean()
-            assert nums(cells[5 + k])[0] == pytest.approx(100 * hits, abs=0.051)
+            assert nums(cells[5 + k])[0] == pytest.approx(hits, abs=0.051)  # in %
             checked += 1
     assert checked == 18
 
