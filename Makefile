@@ -46,9 +46,10 @@ run: quick
 report: $(STAMP)
 	$(BIN)/harness report $(or $(OUT),results/quick)
 
+# every benchmark body (tests/benchmarks) runs too, once, untimed and small (--benchmark-disable)
 test: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup --durations=10
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup --durations=10 --benchmark-disable
 
 # the documentation site, built into site/ (open site/index.html)
 docs: $(STAMP)

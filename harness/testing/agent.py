@@ -147,18 +147,22 @@ def check_agent(agent: Any, *, env_factory: Callable[[str], Any] | None = None,
             b = cls(*args, seed=seed + 1, env_spec=spec, **hyperparams)
             b.load(path)
             got = [b.act(o, explore=False) for o in probe]
-        for i, (x, y) in enumerate(zip(expected, got)):
-            fail.check(actions_equal(x, y), "save/load",
-                       f"after save()/load() the agent acts differently on probe observation "
-                       f"{i}: {x!r} before, {y!r} after ({action_type} actions)")
+        _same_actions(fail, "save/load", "after save()/load()", expected, got, action_type)
         b.set_progress(1.0)
         b.begin_episode()
         state = a.state_dict()
         expected = [a.act(o, explore=False) for o in probe]
         b.load_state_dict(state)
         got = [b.act(o, explore=False) for o in probe]
-        for i, (x, y) in enumerate(zip(expected, got)):
-            fail.check(actions_equal(x, y), "state_dict",
-                       f"after load_state_dict(state_dict()) the agent acts differently on probe "
-                       f"observation {i}: {x!r} vs {y!r} ({action_type} actions)")
+        _same_actions(fail, "state_dict", "after load_state_dict(state_dict())", expected, got,
+                      action_type)
         env.close()
+
+
+def _same_actions(fail: Any, prop: str, after: str, expected: list[Any], got: list[Any],
+                  action_type: str) -> None:
+    """The restored agent acts as the original did on every probe observation."""
+    for i, (x, y) in enumerate(zip(expected, got)):
+        fail.check(actions_equal(x, y), prop,
+                   f"{after} the agent acts differently on probe observation {i}: {x!r} "
+                   f"before, {y!r} after ({action_type} actions)")
