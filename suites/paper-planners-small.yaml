@@ -1,11 +1,11 @@
-# A smaller copy of paper-planners.yaml (five seeds) that runs in ~13 minutes on 2 cores;
-# results/reference/paper-planners-small/ and docs/results.md come from it. Floyd / Modified-Floyd x
+# A smaller copy of paper-planners.yaml that runs in ~13 minutes per five seeds on 2 cores;
+# results/reference/paper-planners-small/ (seeds 100 - 109) and docs/results.md come from it. Floyd / Modified-Floyd x
 # RDP / Land-Attended RDP on Montreal, with VNPLV (DQN, 0.25 updates per step, default
 # hyper-parameters) and the planner-only `greedy` agent, whose RATD isolates the planner.
-# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
-# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): the
+# suite's seeds are reporting seeds that tuned nothing (`--seeds 100-104` for a quick look).
 name: paper-planners-small
-seeds: [0, 1, 2, 3, 4]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
 agents:
   - {name: dqn, label: A1}
   - {name: greedy, label: planner-only}

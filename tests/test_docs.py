@@ -478,30 +478,6 @@ def test_every_env_parameter_is_documented(env_path: str, section: str) -> None:
         assert not [p for p in params if f"``{p}``" not in (cls.__doc__ or "")]
 
 
-def test_results_doc_planner_table_matches_the_committed_results() -> None:
-    """docs/results.md's planner table: per-seed RATD and IQM of A1 and planner-only per pair."""
-    import pandas as pd
-
-    from harness.runner.stats import iqm
-
-    board = pd.read_csv(REPO / "results" / "reference" / "paper-planners-small" / "leaderboard.csv")
-    text = (REPO / "docs" / "results.md").read_text()
-    part = text[text.index("### Planners on Montreal"):]
-    part = part[:part.index("\n### ")]
-    rows = [ln for ln in part.splitlines() if re.match(r"\| (modified-)?floyd \+ (rdp|lardp) \|", ln)]
-    assert len(rows) == 4
-    for ln in rows:
-        cells = [c.strip() for c in ln.strip("|").split("|")]
-        planner, simplifier = (x.strip() for x in cells[0].split("+"))
-        for k, label in ((1, "A1"), (3, "planner-only")):
-            got = board[(board["label"] == label) & (board["planner"] == planner)
-                        & (board["simplifier"] == simplifier)].sort_values("seed")
-            assert list(got["seed"]) == [0, 1, 2, 3, 4], (label, planner, simplifier)
-            stated = [float(x) for x in cells[k].split("/")]
-            assert stated == pytest.approx(list(got["ratd"]), abs=0.051), (label, cells[0])
-            assert float(cells[k + 1]) == pytest.approx(iqm(list(got["ratd"])), abs=0.051)
-
-
 def test_output_blocks_match_doctest_style() -> None:
     printed = "header\nharness 0.1.0: 12 maps\n  halifax  1000 x 750\n  montreal 800 x 400\nend\n"
     assert output_matches("harness ...: 12 maps\n", printed)

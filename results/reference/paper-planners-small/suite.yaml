@@ -3,7 +3,7 @@
 # RDP / Land-Attended RDP on Montreal, with VNPLV (DQN, 0.25 updates per step, default
 # hyper-parameters) and the planner-only `greedy` agent, whose RATD isolates the planner.
 name: paper-planners-small
-seeds: [0, 1, 2, 3, 4]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
 agents:
   - {name: dqn, label: A1}
   - {name: greedy, label: planner-only}
@@ -18,3 +18,5 @@ test_maps: [montreal]
 env: {d_max: 0.02, obstacles: 30}
 train: {batches: 3, plans: 100, test_plans: 30, updates_per_step: 0.25}
 evaluate: {plans: 500}
+
+# --seeds 100,101,102,103,104,105,106,107,108,109
