@@ -37,6 +37,7 @@ nav:
       - Suite files: reference/suites.md
       - Results folders: reference/results.md
       - Limits and errors: reference/limits.md
+      - Rules of the road: reference/colregs.md
       - Public API: reference/api.md
       - Environments: environments.md
       - Agents: agents.md

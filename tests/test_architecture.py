@@ -16,7 +16,7 @@ LAYERS = [
      "harness.kinds", "harness.hookspecs", "harness.training.limits"],
     ["harness.registry"],
     ["harness.maps", "harness.planning", "harness.dynamics", "harness.augment",
-     "harness.scenarios", "harness.colregs", "harness.ais", "harness.agents.spec",
+     "harness.scenarios", "harness.colregs", "harness.reactive", "harness.ais", "harness.agents.spec",
      "harness.agents.config"],
     ["harness.agents", "harness.envs"],
     ["harness.training", "harness.testing"],

@@ -71,7 +71,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     cp.add_argument("dir", help="results folder of a run")
     cp.add_argument("a", help="filter for A: a label (A1) or key=value pairs (label=A1,augmentation=sar)")
     cp.add_argument("b", help="filter for B, like A")
-    cp.add_argument("--metric", default="ratd", help="ratd (default), spl, collision or timeout")
+    cp.add_argument("--metric", default="ratd",
+                    help="ratd (default), spl, collision, timeout, near_miss or a COLREG rule's "
+                         "share kept: rule_8, rule_13, rule_14, rule_15, rule_16, rule_17")
     cp.add_argument("--map", action="append", default=None, metavar="M",
                     help="compare on this test map only (repeatable; default: every map both have)")
     cp.add_argument("--min-seeds", type=int, default=None, metavar="N",

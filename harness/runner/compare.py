@@ -38,6 +38,8 @@ from harness.runner.stats import (
 METRICS: dict[str, tuple[str, bool]] = {
     "ratd": ("ratd", True), "spl": ("spl", True), "collision": ("collision", False),
     "timeout": ("timeout", False), "near_miss": ("near_miss", False),
+    # the share of encounters that kept each COLREG rule (harness.colregs.score_encounter)
+    **{f"rule_{r}": (f"rule_{r}", True) for r in (8, 13, 14, 15, 16, 17)},
 }
 FILTER_KEYS = [c for c in GROUP_COLUMNS if c not in ("suite", "test_map")] + ["agent"]
 REPS = 2000

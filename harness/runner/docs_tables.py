@@ -10,7 +10,9 @@ under suites/); each block between ``<!-- dmax-table: results/reference/NAME -->
 its 95 % stratified-bootstrap interval (summary.csv) and, for learning agents, the RATD of
 each seed (leaderboard.csv); each block between ``<!-- dynamics-table: results/reference/NAME
 -->`` and ``<!-- /dynamics-table -->`` by the RATD IQM [95 % CI] per vessel model x test map
-(rows) and label (columns, in the suite's order). tests/test_docs.py fails when a block is not
+(rows) and label (columns, in the suite's order); each block between ``<!-- iqm-table:
+results/reference/NAME by=COL,COL -->`` and ``<!-- /iqm-table -->`` by the same table with
+rows by those summary.csv columns. tests/test_docs.py fails when a block is not
 what this module writes. A maintainer's tool, so no ``harness`` sub-command; the
 cross-harbour tables of the same page come from ``harness gaps ... --write-doc``.
 """
@@ -26,21 +28,23 @@ from typing import Any
 
 from harness.errors import HarnessError
 
-__all__ = ["BLOCK", "BRIEF_BLOCK", "CLI_BLOCK", "SCHEMA_BLOCK", "cli_markdown", "schema_markdown", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "PAGES", "main", "regenerate"]
+__all__ = ["BLOCK", "BRIEF_BLOCK", "CLI_BLOCK", "SCHEMA_BLOCK", "cli_markdown", "schema_markdown", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "IQM_BLOCK", "PAGES", "RULES_BLOCK", "iqm_markdown", "rule_table_markdown", "main", "regenerate"]
 
 #: the page, relative to the checkout's root
 DOC = Path("docs") / "results.md"
 BLOCK = re.compile(r"(<!-- claims: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /claims -->)", re.S)
 DMAX_BLOCK = re.compile(r"(<!-- dmax-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dmax-table -->)", re.S)
 DYN_BLOCK = re.compile(r"(<!-- dynamics-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dynamics-table -->)", re.S)
+IQM_BLOCK = re.compile(r"(<!-- iqm-table: (results/reference/[\w.-]+) by=([\w,]+) -->\n)(.*?)(<!-- /iqm-table -->)", re.S)
 #: README.md's headline table: the claims of several folders, one short row each
 BRIEF_BLOCK = re.compile(r"(<!-- claims-brief: ([\w./ -]+?) -->\n)(.*?)(<!-- /claims-brief -->)", re.S)
 #: docs/reference/cli.md: every command's --help, generated from the parser
 CLI_BLOCK = re.compile(r"(<!-- cli-help -->\n)(.*?)(<!-- /cli-help -->)", re.S)
 #: docs/reference/suites.md: the suite file's fields, generated from its pydantic schema
+RULES_BLOCK = re.compile(r"(<!-- rule-table -->\n)(.*?)(<!-- /rule-table -->)", re.S)
 SCHEMA_BLOCK = re.compile(r"(<!-- suite-schema -->\n)(.*?)(<!-- /suite-schema -->)", re.S)
 PAGES = (DOC, Path("README.md"), Path("docs") / "reference" / "cli.md",
-         Path("docs") / "reference" / "suites.md")
+         Path("docs") / "reference" / "suites.md", Path("docs") / "reference" / "colregs.md")
 
 
 def claims_markdown(folder: str, root: Path = Path(".")) -> str:
@@ -102,6 +106,35 @@ def cli_markdown() -> str:
         else:
             os.environ["COLUMNS"] = old
     return "\n".join(parts)
+
+
+def rule_table_markdown() -> str:
+    """harness.colregs.RULE_TABLE: every entry, its value and what it decides; then the
+    settings of the rule-following targets (harness.reactive.ColregParams) with their
+    defaults and the comment beside each in the source."""
+    import inspect
+    from dataclasses import fields
+
+    from harness.colregs import RULE_TABLE, RULE_TABLE_DOC
+    from harness.reactive import ColregParams
+
+    lines = ["| entry | value | what it decides |", "| --- | --- | --- |"]
+    for f in fields(RULE_TABLE):
+        v = getattr(RULE_TABLE, f.name)
+        lines.append(f"| `{f.name}` | `{v}` | {RULE_TABLE_DOC[f.name]} |")
+    notes = {}
+    for ln in inspect.getsource(ColregParams).splitlines():
+        m = re.match(r"\s+(\w+): float = [^#]+# (.+)", ln)
+        if m:
+            notes[m.group(1)] = m.group(2).strip()
+    lines += ["", "`traffic_behaviour_params` (the rule-following targets, "
+              "`harness.reactive.ColregParams`):", "",
+              "| setting | default | meaning |", "| --- | --- | --- |"]
+    for f in fields(ColregParams):
+        if f.name in ("domain_m", "horizon_s"):
+            continue  # the env's risk_domain and risk_horizon
+        lines.append(f"| `{f.name}` | `{f.default}` | {notes.get(f.name, '')} |")
+    return "\n".join(lines) + "\n"
 
 
 def schema_markdown() -> str:
@@ -192,16 +225,29 @@ def suite_labels(path: Path, labels: Any) -> list[str]:
 
 def dynamics_markdown(folder: str, root: Path = Path(".")) -> str:
     """RATD IQM [95 % CI] per (vessel model, test map) row and label column (summary.csv)."""
+    return iqm_markdown(folder, ("dynamics", "test_map"), root,
+                        heads=("vessel model", "test map"), code_first=True)
+
+
+def iqm_markdown(folder: str, by: Sequence[str], root: Path = Path("."), *,
+                 heads: Sequence[str] | None = None, code_first: bool = False) -> str:
+    """RATD IQM [95 % CI] over seeds per row of the summary.csv columns ``by`` and per label
+    column, labels in the suite's order."""
     import pandas as pd
 
     path = Path(root) / folder
     summary = pd.read_csv(path / "summary.csv")
+    missing = [c for c in by if c not in summary.columns]
+    if missing:
+        raise HarnessError(f"{folder}/summary.csv has no column(s) {missing} (iqm-table by=)")
     labels = suite_labels(path, summary["label"])
-    lines = ["| vessel model | test map | " + " | ".join(f"`{lab}`" for lab in labels) + " |",
-             "| --- | --- | " + " | ".join("---" for _ in labels) + " |"]
-    for (dyn, test_map), rows in summary.groupby(["dynamics", "test_map"], sort=True):
+    heads = list(heads or [c.replace("_", " ") for c in by])
+    lines = ["| " + " | ".join(heads) + " | " + " | ".join(f"`{lab}`" for lab in labels) + " |",
+             "| " + " | ".join("---" for _ in heads) + " | " + " | ".join("---" for _ in labels) + " |"]
+    for key, rows in summary.groupby(list(by), sort=True):
+        key = key if isinstance(key, tuple) else (key,)
         by_label = rows.set_index("label")
-        row = [f"`{dyn}`", test_map]
+        row = [f"`{k}`" if code_first and i == 0 else str(k) for i, k in enumerate(key)]
         for lab in labels:
             if lab not in by_label.index:  # a label not tested on this model and map
                 row.append("—")
@@ -219,9 +265,13 @@ def regenerate(text: str, root: Path = Path(".")) -> str:
     text = BRIEF_BLOCK.sub(lambda m: m.group(1) + brief_markdown(m.group(2), root) + m.group(4), text)
     if SCHEMA_BLOCK.search(text):
         text = SCHEMA_BLOCK.sub(lambda m: m.group(1) + schema_markdown() + m.group(3), text)
+    if RULES_BLOCK.search(text):
+        text = RULES_BLOCK.sub(lambda m: m.group(1) + rule_table_markdown() + m.group(3), text)
     if CLI_BLOCK.search(text):
         text = CLI_BLOCK.sub(lambda m: m.group(1) + cli_markdown() + m.group(3), text)
     text = DYN_BLOCK.sub(lambda m: m.group(1) + dynamics_markdown(m.group(2), root) + m.group(4), text)
+    text = IQM_BLOCK.sub(lambda m: m.group(1) + iqm_markdown(m.group(2), m.group(3).split(","), root)
+                         + m.group(5), text)
     return DMAX_BLOCK.sub(lambda m: m.group(1) + dmax_markdown(m.group(2), root) + m.group(4), text)
 
 

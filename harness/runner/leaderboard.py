@@ -43,7 +43,8 @@ GROUP_COLUMNS = ["suite", "agent", "label", "augmentation", "planner", "simplifi
 def env_mode(env: dict[str, Any]) -> dict[str, Any]:
     """``env`` "single" (VesselNav / GridWorld) or "multi" (MultiVesselNav, with its number
     of ego vessels and kind of traffic). A single vessel's moving traffic is named with its
-    density, e.g. ``synthetic:50``, and ``/f2`` when the view stacks 2 frames (neither: None)."""
+    density, e.g. ``synthetic:50``, ``/colreg`` when it keeps the rules of the road and
+    ``/f2`` when the view stacks 2 frames (none of them: None)."""
     if env.get("kind") != "multi":
         kind = env.get("traffic") or ("ais" if env.get("traffic_ais") else "none")
         frames = int(env.get("frames") or 1)
@@ -52,7 +53,9 @@ def env_mode(env: dict[str, Any]) -> dict[str, Any]:
             return {"env": "single", "ego": None, "traffic": f"none{seen}" if seen else None}
         n = env.get("traffic_vessels")
         count = n if n is not None else (20 if kind == "synthetic" else "all")
-        return {"env": "single", "ego": None, "traffic": f"{kind}:{count}{seen}"}
+        reacts = env.get("traffic_behaviour") or "replay"
+        how = "" if reacts == "replay" else f"/{reacts}"  # e.g. synthetic:50/colreg/f2
+        return {"env": "single", "ego": None, "traffic": f"{kind}:{count}{how}{seen}"}
     traffic = env.get("traffic") or ("ais" if env.get("ais") else "synthetic")
     return {"env": "multi", "ego": env.get("ego", 4), "traffic": traffic}
 
@@ -204,15 +207,25 @@ def leaderboard_rows(results: list[dict[str, Any]], suite: str | None = None) ->
 
 def _risk(risk: dict[str, Any] | None) -> dict[str, Any]:
     """Near-miss share of plans, median closest distance (m) and give-way compliance share
-    of a moving-traffic evaluation (NaN without traffic or give-way encounters)."""
+    of a moving-traffic evaluation (NaN without traffic or give-way encounters), and where
+    the evaluation scored the rules, the share of encounters that kept each rule
+    (``rule_8`` ... ``rule_17``, NaN where a rule never applied)."""
     nan = float("nan")
     if not risk or not risk.get("plans"):
         return {"near_miss": nan, "min_distance_m": nan, "compliance": nan}
     dist = risk.get("min_distance_m_median")
     gw = int(risk.get("give_way", 0))
-    return {"near_miss": pct(risk["near_miss"], risk["plans"]),
-            "min_distance_m": nan if dist is None else float(dist),
-            "compliance": pct(risk.get("compliant", 0), gw) if gw else nan}
+    out = {"near_miss": pct(risk["near_miss"], risk["plans"]),
+           "min_distance_m": nan if dist is None else float(dist),
+           "compliance": pct(risk.get("compliant", 0), gw) if gw else nan}
+    for rule, tally in (risk.get("rules") or {}).items():
+        out[f"rule_{rule}"] = pct(tally["kept"], tally["applicable"])
+    return out
+
+
+#: the per-rule columns (harness.colregs.SCORED_RULES), in leaderboard.csv and summary.csv
+#: only where some cell scored the rules (traffic evaluated since rule table version 1)
+RULE_COLUMNS = [f"rule_{r}" for r in (8, 13, 14, 15, 16, 17)]
 
 
 def _spl(records: dict[str, Any] | None) -> float:
@@ -234,7 +247,10 @@ def build_leaderboard(out_dir: str | Path, problems: list[str] | None = None) ->
 
 def board_from_results(results: list[dict[str, Any]], suite: str | None = None) -> pd.DataFrame:
     """The leaderboard of already-read results, sorted by RATD."""
-    df = pd.DataFrame(leaderboard_rows(results, suite), columns=LEADERBOARD_COLUMNS)
+    rows = leaderboard_rows(results, suite)
+    scored = any(c in r for r in rows for c in RULE_COLUMNS)
+    cols = LEADERBOARD_COLUMNS[:-3] + (RULE_COLUMNS if scored else []) + LEADERBOARD_COLUMNS[-3:]
+    df = pd.DataFrame(rows, columns=cols)
     if not df.empty:
         df = df.sort_values(["ratd", "label", "test_map", "seed"], ascending=[False, True, True, True],
                             kind="mergesort").reset_index(drop=True)
@@ -252,9 +268,12 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
     rates, SPL and (moving traffic) the near-miss rate (all in %), and the generalisation gap
     (test-map minus train-map mean RATD) with a 95 % bootstrap CI paired by seed
     (``gap_seeds``: the seeds with both)."""
+    rules = [c for c in RULE_COLUMNS if c in board.columns]
     cols = GROUP_COLUMNS + ["seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high",
                             "ratd_median", "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high",
-                            *SUMMARY_METRIC_COLUMNS, "train_map_ratd", "generalisation_gap",
+                            *SUMMARY_METRIC_COLUMNS,
+                            *[f"{c}_{s}" for c in rules for s in ("iqm", "iqm_low", "iqm_high")],
+                            "train_map_ratd", "generalisation_gap",
                             "gap_ci_low", "gap_ci_high", "gap_seeds"]
     if board.empty:
         return pd.DataFrame(columns=cols)
@@ -267,7 +286,7 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
         row = {**dict(zip(keys, group)), "seeds": len(part), "few_seeds": len(part) < MIN_SEEDS,
                "ratd_mean": mean, "ratd_ci_low": lo, "ratd_ci_high": hi,
                "ratd_median": float(np.median(ratd))}
-        for metric in ("ratd", "collision", "timeout", "spl", "near_miss"):
+        for metric in ("ratd", "collision", "timeout", "spl", "near_miss", *rules):
             vals = part[metric].to_numpy(dtype=float)
             if np.isfinite(vals).all():
                 point, ilo, ihi = stratified_bootstrap_ci(vals, aggregate_iqm, reps=reps)

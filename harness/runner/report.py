@@ -377,6 +377,7 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
             "seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "ratd_median",
             "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high", "collision_iqm", "timeout_iqm", "spl_iqm",
             *(["near_miss_iqm", "near_miss_iqm_low", "near_miss_iqm_high"] if moving else []),
+            *[c for c in summary.columns if c.startswith("rule_") and c.endswith("_iqm")],
             "generalisation_gap"]) + "</div>")
         tables.append("<h2>Leaderboard</h2><p class='note'>One row per cell and test map; "
                       "95 % Wilson interval over plans; outcome shares of all plans (%).</p>")
@@ -386,6 +387,7 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
             "seed", "plans", "ratd", "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
             "hit_vessel", "vanish", "timeout",
             *(["near_miss", "min_distance_m", "compliance"] if moving else []),
+            *[c for c in board.columns if c.startswith("rule_")],
             "train_steps", "wall_s"]) + "</div>")
         body.append("<h2>Figures</h2>")
         body += [_img(png, name) for name, png in _figures(folder)]

@@ -103,7 +103,19 @@ class PlanRecords(_Open):
         return self
 
 
+class RuleTally(_Open):
+    kept: Count = 0
+    applicable: Count = 0
+
+    @model_validator(mode="after")
+    def _kept_within(self) -> RuleTally:
+        if self.kept > self.applicable:
+            raise ValueError(f"a rule kept in {self.kept} encounters of {self.applicable}")
+        return self
+
+
 class RiskRecord(_Open):
+    rules: dict[str, RuleTally] | None = None  # COLREG rule number -> its tally
     plans: Count = 0
     near_miss: Count = 0
     encounters: Count = 0

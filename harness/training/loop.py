@@ -145,13 +145,22 @@ def risk_summary(risks: list[dict[str, Any]]) -> dict[str, Any]:
     ``near_miss`` (plans with a near miss), ``min_distance_m_median`` (median over plans of
     the closest centre distance to traffic, metres), ``dcpa_m_median`` (median DCPA of the
     encounters when they were classified), ``encounters``, ``give_way``,
-    ``compliant`` and ``kinds`` (encounters per COLREG kind)."""
+    ``compliant``, ``kinds`` (encounters per COLREG kind) and ``rules`` (per COLREG rule the
+    encounters in which it applied and in which it was kept)."""
     kinds: Counter[str] = Counter()
     for r in risks:
         kinds.update(r.get("kinds", {}))
     dists = [r["min_distance_m"] for r in risks if math.isfinite(r["min_distance_m"])]
     dcpa = [d["dcpa_m"] for r in risks for d in r.get("details", [])]
+    rules: dict[str, list[int]] = {}
+    for r in risks:
+        for k, (kept, n) in r.get("rules", {}).items():
+            tally = rules.setdefault(k, [0, 0])
+            tally[0] += int(kept)
+            tally[1] += int(n)
     return {"plans": len(risks), "near_miss": sum(bool(r["near_miss"]) for r in risks),
+            "rules": {k: {"kept": v[0], "applicable": v[1]}
+                      for k, v in sorted(rules.items(), key=lambda kv: int(kv[0]))},
             "min_distance_m_median": float(np.median(dists)) if dists else None,
             "dcpa_m_median": float(np.median(dcpa)) if dcpa else None,
             "encounters": sum(int(r["encounters"]) for r in risks),

@@ -3,7 +3,8 @@
 Targets (issue "Environments"): VesselNav-v0 with random discrete actions on Halifax, 30
 obstacles, plans re-planned as they end, >= 20,000 steps/s on one core (unwrapped; the
 Gymnasium-wrapped figure is reported beside it); with 50 moving vessels >= 10,000 steps/s
-(issue "traffic that moves"); the batched local-view cutter >= 200,000 views/s. ``extra_info`` of each benchmark carries the rate computed from the fastest round.
+(issue "traffic that moves"), and rule-following vessels at most 2x the replayed step (issue
+"Traffic that keeps the rules"); the batched local-view cutter >= 200,000 views/s. ``extra_info`` of each benchmark carries the rate computed from the fastest round.
 """
 
 from __future__ import annotations
@@ -92,6 +93,19 @@ def test_bench_vesselnav_moving_traffic(benchmark, halifax, frames):
     """50 moving synthetic vessels (issue "traffic that moves": >= 10,000 random-action
     steps/s on one core), with 1, 2 and 4 stacked frames (what seeing motion costs)."""
     env = _vessel_env(halifax, False, traffic="synthetic", traffic_vessels=50, frames=frames)
+    n = _steps(benchmark)
+    actions = np.random.default_rng(0).integers(0, 8, n).tolist()
+    benchmark.pedantic(_run, args=(env, actions), rounds=5, iterations=1, warmup_rounds=1)
+    record_rate(benchmark, "steps_per_s", n)
+    benchmark.extra_info["plans_ended"] = env.plans_ended
+
+
+@pytest.mark.parametrize("behaviour", ["replay", "colreg"])
+def test_bench_vesselnav_reactive_traffic(benchmark, halifax, behaviour):
+    """50 synthetic vessels replayed or rule-following (issue "Traffic that keeps the rules":
+    reactive traffic costs at most 2x the replayed step), random actions, ``frames=1``."""
+    env = _vessel_env(halifax, False, traffic="synthetic", traffic_vessels=50,
+                      traffic_behaviour=behaviour)
     n = _steps(benchmark)
     actions = np.random.default_rng(0).integers(0, 8, n).tolist()
     benchmark.pedantic(_run, args=(env, actions), rounds=5, iterations=1, warmup_rounds=1)

@@ -27,17 +27,13 @@ import gymnasium as gym
 import numpy as np
 
 from harness.dynamics import make_dynamics
-from harness.envs.nav.core import (
-    NavCore,
-)
+from harness.envs.nav.core import NavCore
 from harness.envs.nav.episode import PlanState
 from harness.envs.nav.plans import PlanSampler
-from harness.envs.nav.settings import (
-    NavSettings,
-)
+from harness.envs.nav.settings import NavSettings, checked_action
 from harness.envs.nav.traffic import PlanTraffic, TrafficSettings
 from harness.envs.render import render_vessel_frame
-from harness.envs.views import GOAL, LAND, real_array, reset_options
+from harness.envs.views import GOAL, LAND, reset_options
 from harness.errors import ConfigError
 from harness.maps import GeoMap, MapSource
 from harness.planning import PathPlanner, Simplifier
@@ -54,7 +50,8 @@ _NOT_SETTINGS = ("self", "map", "map_params", "planner", "planner_params", "simp
 #: the moving-traffic settings (checked by :class:`TrafficSettings`)
 _TRAFFIC_PARAMS = ("traffic", "traffic_ais", "traffic_vessels", "traffic_pattern", "traffic_duration",
                    "traffic_speed", "traffic_seed", "time_step", "frames", "near_miss",
-                   "risk_domain", "risk_horizon")
+                   "risk_domain", "risk_horizon", "traffic_behaviour", "traffic_behaviour_params",
+                   "reward_colreg")
 
 
 class VesselNavEnv(PlanState, gym.Env):
@@ -179,6 +176,15 @@ class VesselNavEnv(PlanState, gym.Env):
         metres: a DCPA below this (0 <= TCPA <= risk_horizon) is a risk of collision
     ``risk_horizon`` (default ``600.0``)
         seconds: the largest TCPA that makes an encounter
+    ``traffic_behaviour`` (default ``"replay"``)
+        how the traffic moves: "replay" (its record, blind to everyone) or "colreg" (target
+        ships that give way and stand on as COLREG rules 13 - 17 ask and then rejoin their
+        record; :mod:`harness.reactive`); docs/environments.md "Reactive traffic"
+    ``traffic_behaviour_params`` (default ``None``)
+        settings of "colreg" (:class:`harness.reactive.ColregParams`)
+    ``reward_colreg`` (default ``0.0``)
+        the COLREG reward term: this is subtracted from a step's reward when its move breaks
+        a rule against a target at risk (:func:`harness.colregs.step_violation`; 0: off)
     ``dynamics`` (default ``"kinematic"``)
         a dynamics plugin name, class or instance: "kinematic" (the paper's: an action sets
         the velocity), "nomoto" (first-order steering, an action is a heading to steer),
@@ -277,6 +283,9 @@ class VesselNavEnv(PlanState, gym.Env):
         near_miss: float = 100.0,
         risk_domain: float = 500.0,
         risk_horizon: float = 600.0,
+        traffic_behaviour: str = "replay",
+        traffic_behaviour_params: dict[str, Any] | None = None,
+        reward_colreg: float = 0.0,
         dynamics: Any = "kinematic",
         dynamics_params: dict[str, Any] | None = None,
         render_mode: str | None = None,
@@ -302,7 +311,9 @@ class VesselNavEnv(PlanState, gym.Env):
             traffic=traffic, traffic_ais=traffic_ais, traffic_vessels=traffic_vessels,
             traffic_pattern=traffic_pattern, traffic_duration=traffic_duration, traffic_speed=traffic_speed,
             traffic_seed=traffic_seed, time_step=time_step, frames=frames, near_miss=near_miss,
-            risk_domain=risk_domain, risk_horizon=risk_horizon)
+            risk_domain=risk_domain, risk_horizon=risk_horizon,
+            traffic_behaviour=traffic_behaviour, traffic_behaviour_params=traffic_behaviour_params,
+            reward_colreg=reward_colreg)
         self.traffic_settings = tset
         self.traffic_kind, self.frames, self.time_step = tset.kind, tset.frames, tset.time_step
 
@@ -339,7 +350,13 @@ class VesselNavEnv(PlanState, gym.Env):
 
         # -- moving traffic (none by default: the paper's static obstacles only) -----------
         moving = tset.kind != "none" and not (tset.kind == "synthetic" and tset.vessels == 0)
-        self.traffic: PlanTraffic | None = PlanTraffic(core, tset, traffic_ais) if moving else None
+        self.traffic: PlanTraffic | None = None
+        if moving and tset.behaviour == "colreg":
+            from harness.envs.nav.reactive import ReactiveTraffic
+
+            self.traffic = ReactiveTraffic(core, tset, traffic_ais, dict(tset.behaviour_params))
+        elif moving:
+            self.traffic = PlanTraffic(core, tset, traffic_ais)
         self._t = 0  # steps since the plan started (the traffic clock)
         self._track: list[tuple[float, float]] = []  # the plan's positions, per step
         self._pos_step: dict[tuple[float, float], int] = {}  # position -> its step (relabelling)
@@ -399,7 +416,7 @@ class VesselNavEnv(PlanState, gym.Env):
         if self._kinematic:
             dlon, dlat = self.core.action_delta(action)
         else:
-            dlon, dlat = self.dynamics.step(self._checked_action(action))
+            dlon, dlat = self.dynamics.step(checked_action(self.action_space, action))
         prev = self._pos
         pos = (prev[0] + dlon, prev[1] + dlat)
         goal = self._goal
@@ -407,6 +424,8 @@ class VesselNavEnv(PlanState, gym.Env):
             reward, outcome = self._evaluate(prev, pos, goal)
         else:
             reward, outcome = self._evaluate(prev, pos, goal, self._t)
+            if self.traffic_settings.reward_colreg and self._t and outcome == "normal":
+                reward -= self.traffic_settings.reward_colreg * self._colreg_violation(pos)
             self._t += 1
             self._track.append(pos)
             self._pos_step[pos] = self._t
@@ -446,24 +465,6 @@ class VesselNavEnv(PlanState, gym.Env):
         if not self._kinematic:
             info["vessel_state"] = self.dynamics.state()
         return self._observe(), reward, terminated, truncated, info
-
-    def _checked_action(self, action: Any) -> Any:
-        """``action`` when it is valid for the dynamics' action space; ValueError otherwise."""
-        space = self.action_space
-        if isinstance(space, gym.spaces.Discrete):
-            try:
-                a = int(action)
-            except (TypeError, ValueError):
-                raise ValueError(f"invalid action {action!r}: expected an integer in "
-                                 f"[0, {space.n})") from None
-            if not 0 <= a < space.n or a != action:
-                raise ValueError(f"invalid action {action!r}: expected an integer in [0, {space.n})")
-            return a
-        arr = real_array(action).reshape(-1)  # a complex action is refused, not cut to its real part
-        if arr.shape != space.shape or not np.isfinite(arr).all() or np.abs(arr).max() > 1.0 + 1e-6:
-            raise ValueError(f"invalid action {arr.tolist()}: expected {space.shape[0]} finite "
-                             "numbers in [-1, 1]")
-        return arr
 
     # ==================================================================================
     # rendering and read-only state

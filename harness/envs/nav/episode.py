@@ -129,6 +129,7 @@ class PlanState:
             else:
                 self.traffic.s0 = int(check_number("traffic_start", traffic_start, low=0,
                                                    strict=False, integer=True))
+            self.traffic.begin_plan()
             self._t = 0
             self._track = [self._pos]
             self._pos_step = {self._pos: 0}
@@ -226,6 +227,30 @@ class PlanState:
                   - rw["reward_land_coef"] * (float(dl[int(y0), int(x0)]) - float(dl[int(y1), int(x1)]))
                   + rw["reward_step"])
         return reward, "normal"
+
+    def _colreg_violation(self, pos: tuple[float, float]) -> float:
+        """1.0 when the move of this step to ``pos`` breaks a rule against a target at risk
+        (:func:`harness.colregs.step_violation`), else 0.0."""
+        from harness.colregs import step_violation
+        from harness.dynamics import METRES_PER_DEG
+
+        core, tset = self.core, self.traffic_settings
+        k = np.array([METRES_PER_DEG * math.cos(math.radians(
+            0.5 * (core.geomap.bbox[2] + core.geomap.bbox[3]))), METRES_PER_DEG])
+        o = np.array([core.lon_min, core.lat_max])
+
+        def metres(lonlat: Any) -> np.ndarray:
+            return (np.asarray(lonlat, float) - o) * k
+
+        def traffic_m(s: int) -> np.ndarray:
+            y, x = self.traffic.px_at(s)
+            return np.column_stack([(x - core.pad) * core.resolution * k[0],
+                                    -(y - core.pad) * core.resolution * k[1]])
+
+        s = self.traffic.s0 + self._t
+        return float(step_violation(metres(self._track[-2]), metres(self._track[-1]), metres(pos),
+                                    traffic_m(s), traffic_m(s - 1), tset.time_step,
+                                    domain=tset.risk_domain, horizon=tset.risk_horizon))
 
     def evaluate_transition(self, prev_position: tuple[float, float], position: tuple[float, float],
                             goal: tuple[float, float]) -> tuple[float, bool, str]:

@@ -18,6 +18,7 @@ from harness.config import check_number
 from harness.errors import ConfigError
 
 __all__ = [
+    "checked_action",
     "OUTCOMES", "PLAN_FAILURES", "EPISODE_MODES",
     "VIEW_CHANNELS", "RENDER_MODES", "MAX_OBSTACLES", "MAX_STEPS", "MAX_VIEW", "MAX_VELOCITY",
     "MAX_D_MAX", "MAX_STEP_PX", "MAX_TRAFFIC_VESSELS", "NavSettings",
@@ -215,3 +216,25 @@ def documented_params(env_cls: type) -> list[dict[str, Any]]:
                     "doc": " ".join(entries.get(name, []))})
     return out
 
+
+def checked_action(space: Any, action: Any) -> Any:
+    """``action`` when it is valid for the dynamics' action space; ValueError otherwise."""
+    import gymnasium as gym
+    import numpy as np
+
+    from harness.envs.views import real_array
+
+    if isinstance(space, gym.spaces.Discrete):
+        try:
+            a = int(action)
+        except (TypeError, ValueError):
+            raise ValueError(f"invalid action {action!r}: expected an integer in "
+                             f"[0, {space.n})") from None
+        if not 0 <= a < space.n or a != action:
+            raise ValueError(f"invalid action {action!r}: expected an integer in [0, {space.n})")
+        return a
+    arr = real_array(action).reshape(-1)  # a complex action is refused, not cut to its real part
+    if arr.shape != space.shape or not np.isfinite(arr).all() or np.abs(arr).max() > 1.0 + 1e-6:
+        raise ValueError(f"invalid action {arr.tolist()}: expected {space.shape[0]} finite "
+                         "numbers in [-1, 1]")
+    return arr

@@ -66,7 +66,8 @@ class TrafficSettings:
     """The checked traffic settings of ``harness/VesselNav-v0`` (keyword names there:
     ``traffic``, ``traffic_ais``, ``traffic_vessels``, ``traffic_pattern``,
     ``traffic_duration``, ``traffic_speed``, ``traffic_seed``, ``time_step``, ``frames``,
-    ``near_miss``, ``risk_domain``, ``risk_horizon``)."""
+    ``near_miss``, ``risk_domain``, ``risk_horizon``, ``traffic_behaviour``,
+    ``traffic_behaviour_params``, ``reward_colreg``)."""
 
     kind: str
     pattern: str
@@ -79,12 +80,16 @@ class TrafficSettings:
     near_miss: float  # metres between centres
     risk_domain: float  # metres: DCPA below this is a risk of collision (COLREG rule 7)
     risk_horizon: float  # seconds: the largest TCPA that counts
+    behaviour: str = "replay"  # harness.reactive.BEHAVIOURS
+    behaviour_params: tuple[tuple[str, Any], ...] = ()
+    reward_colreg: float = 0.0  # weight of the COLREG reward term (0: off)
 
     @classmethod
     def check(cls, *, traffic: Any, traffic_ais: Any, traffic_vessels: Any, traffic_pattern: Any,
               traffic_duration: Any,
               traffic_speed: Any, traffic_seed: Any, time_step: Any, frames: Any, near_miss: Any,
-              risk_domain: Any, risk_horizon: Any) -> TrafficSettings:
+              risk_domain: Any, risk_horizon: Any, traffic_behaviour: Any = "replay",
+              traffic_behaviour_params: Any = None, reward_colreg: Any = 0.0) -> TrafficSettings:
         if traffic is None:
             traffic = "ais" if traffic_ais is not None else "none"
         if traffic not in TRAFFIC_KINDS:
@@ -117,7 +122,24 @@ class TrafficSettings:
         step = float(check_number("time_step", time_step, low=0.0))
         if traffic == "synthetic":
             check_traffic_reports(20 if vessels is None else vessels, duration, step)
+        from harness.reactive import ColregParams, check_behaviour
+
+        behaviour = check_behaviour(traffic_behaviour)
+        if traffic_behaviour_params is not None and not isinstance(traffic_behaviour_params, dict):
+            raise ConfigError("traffic_behaviour_params must be a mapping, got "
+                              f"{type(traffic_behaviour_params).__name__}")
+        if traffic_behaviour_params and behaviour == "replay":
+            raise ConfigError("traffic_behaviour_params is used with traffic_behaviour='colreg' "
+                              "only (a replay has no parameters)")
+        bparams = dict(traffic_behaviour_params or {})
+        ColregParams.check(bparams, domain_m=500.0, horizon_s=600.0)
+        w_colreg = float(check_number("reward_colreg", reward_colreg, low=0.0, strict=False))
+        if w_colreg and traffic == "none":
+            raise ConfigError("reward_colreg penalises breaking the rules against moving traffic; "
+                              "it needs traffic='synthetic' or 'ais' (or reward_colreg=0)")
         return cls(kind=traffic, pattern=traffic_pattern, vessels=vessels,
+                   reward_colreg=w_colreg,
+                   behaviour=behaviour, behaviour_params=tuple(sorted(bparams.items())),
                    duration=duration, speed=(lo, hi),
                    seed=int(check_number("traffic_seed", traffic_seed, low=0, strict=False,
                                          integer=True)),
@@ -134,8 +156,12 @@ class PlanTraffic:
     :meth:`start_plan` draws the plan's start step; :meth:`contact` sweeps the own move
     against the moving vessels; :meth:`paint` draws the vessels of given record steps into
     views; :attr:`s0` is the plan's start step in the record. Pixel centres and drawn discs
-    are computed per chunk of record steps and cached (LRU).
+    are computed per chunk of record steps and cached (LRU). The vessels replay the record
+    (``traffic_behaviour="replay"``); :class:`harness.envs.nav.reactive.ReactiveTraffic` is
+    the rule-following kind.
     """
+
+    reactive = False
 
     def __init__(self, core: Any, settings: TrafficSettings, ais: Any = None):
         self.core = core
@@ -217,6 +243,20 @@ class PlanTraffic:
         return ids, self.tracks.positions(s, ids)
 
     # -- per plan -----------------------------------------------------------------------
+    def begin_plan(self) -> None:
+        """Called once :attr:`s0` is set for a new plan (a replay keeps no plan state)."""
+
+    def plan_positions(self, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(ids, present (V, n), lon/lat (V, n, 2))`` of the vessels at record ``steps``
+        (only vessels present at some of them)."""
+        tr, ids = self.tracks, self.ids
+        start, length = tr.start[ids], tr.length[ids]
+        live = (start <= steps[-1]) & (start + length > steps[0])
+        ids, start, length = ids[live], start[live], length[live]
+        k = np.clip(steps[None, :] - start[:, None], 0, length[:, None] - 1)
+        present = (steps[None, :] >= start[:, None]) & (steps[None, :] < (start + length)[:, None])
+        return ids, present, tr.lonlat[tr.offset[ids][:, None] + k]
+
     def start_plan(self, rng: np.random.Generator, origin: tuple[float, float]) -> int:
         """Draw the plan's start step (at least half the busiest moment's vessels, no vessel
         within a pixel of touching the origin at the start or the end of the first step);
@@ -303,9 +343,18 @@ def plan_risk(track: np.ndarray, traffic: PlanTraffic) -> dict[str, Any]:
     :func:`harness.colregs.give_way_compliance` calls compliant (from the first risky step
     to the closest approach). ``kinds``: encounters per COLREG kind; ``details``: per
     encounter the vessel's MMSI, the plan step at which it was classified, kind, role, DCPA
-    (m) and TCPA (s) then, the closest distance reached (m) and, for give-way encounters, the
-    compliance verdict."""
-    from harness.colregs import classify_encounter, give_way_compliance, to_local
+    (m) and TCPA (s) then, the closest distance reached (m), for give-way encounters the
+    compliance verdict, and ``rules``: the verdict on each applicable rule
+    (:func:`harness.colregs.score_encounter`); ``rules``: per rule of
+    :data:`harness.colregs.SCORED_RULES` ``[kept, applicable]`` over the plan's encounters."""
+    from harness.colregs import (
+        RULE_TABLE,
+        SCORED_RULES,
+        classify_encounter,
+        give_way_compliance,
+        score_encounter,
+        to_local,
+    )
 
     s = traffic.settings
     tr = traffic.tracks
@@ -315,18 +364,17 @@ def plan_risk(track: np.ndarray, traffic: PlanTraffic) -> dict[str, Any]:
     origin = (float(track[0, 0]), float(track[0, 1]))
     own = to_local(track, origin)
     out: dict[str, Any] = {"min_distance_m": math.inf, "near_miss": False, "encounters": 0,
-                           "give_way": 0, "compliant": 0, "kinds": {}, "details": []}
-    ids = traffic.ids
-    start, length = tr.start[ids], tr.length[ids]
-    live = (start <= steps[-1]) & (start + length > steps[0])
-    if not live.any() or n < 2:
+                           "give_way": 0, "compliant": 0, "kinds": {}, "details": [],
+                           "rules": {str(r): [0, 0] for r in SCORED_RULES}}
+    if n < 2:
         return out
-    ids, start, length = ids[live], start[live], length[live]
-    # (V, n) positions; a vessel outside its track's time is absent (NaN)
-    k = np.clip(steps[None, :] - start[:, None], 0, length[:, None] - 1)
-    present = (steps[None, :] >= start[:, None]) & (steps[None, :] < (start + length)[:, None])
-    pos = tr.lonlat[tr.offset[ids][:, None] + k]
-    tgt = to_local(pos, origin)
+    # (V, n) positions as the vessels sailed (replayed or reactive); absent: NaN
+    ids, present, pos = traffic.plan_positions(steps)
+    keep = present.any(1)
+    if not keep.any():
+        return out
+    ids, present, pos = ids[keep], present[keep], pos[keep]
+    tgt = to_local(np.where(present[..., None], pos, 0.0), origin)
     tgt[~present] = np.nan
     dist = np.linalg.norm(tgt - own[None], axis=-1)
     with np.errstate(invalid="ignore"):
@@ -360,6 +408,21 @@ def plan_risk(track: np.ndarray, traffic: PlanTraffic) -> dict[str, Any]:
                   "dcpa_m": round(enc.dcpa, 1), "tcpa_s": round(enc.tcpa, 1),
                   "closest_m": round(float(per_vessel[i]), 1), "compliant": None}
         out["details"].append(detail)
+        # the per-rule verdicts, from the classification to the end of the encounter (after
+        # the closest approach, once the pair opens or clears the domain: the rule table's
+        # hysteresis)
+        seen_i = np.flatnonzero(present[i])
+        i_cpa = int(seen_i[np.argmin(dist[i, seen_i])])
+        b = i_cpa + 1
+        while b < n - 1 and ok[b] and not (tcpa[b] < 0 or dcpa[b] >= s.risk_domain * RULE_TABLE.exit_hysteresis):
+            b += 1
+        b = min(max(b + 1, j + 3), n)
+        if b - j >= 3 and present[i, j:b].all():
+            rules = score_encounter(own[j:b], tgt[i, j:b], enc.kind, enc.role, dt=dt)
+            detail["rules"] = {str(r): v for r, v in rules.items() if v is not None}
+            for r, v in detail["rules"].items():
+                out["rules"][r][0] += int(v)
+                out["rules"][r][1] += 1
         if enc.role != "give-way":
             continue
         out["give_way"] += 1

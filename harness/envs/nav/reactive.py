@@ -1,0 +1,144 @@
+"""Reactive traffic in ``harness/VesselNav-v0`` (``traffic_behaviour="colreg"``).
+
+:class:`ReactiveTraffic` is a :class:`~harness.envs.nav.traffic.PlanTraffic` whose vessels are
+a :class:`harness.reactive.RuleFollowingFleet`: the record gives each vessel's track and
+timetable, the fleet decides each step from the state at its start (the own ship's position
+and last move included) where every vessel goes. The plan's positions are kept per step, so
+views of earlier frames, goal relabelling and :func:`~harness.envs.nav.traffic.plan_risk` see
+the traffic as it sailed; record steps before the plan started are the record's.
+
+The own ship's move of step ``t`` is swept against the vessels' moves of the same step, as with
+replayed traffic; the vessels see the own ship as it was at the start of the step.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from harness.dynamics import METRES_PER_DEG
+from harness.envs.nav.traffic import TRAFFIC_PAINT, PlanTraffic, TrafficSettings
+from harness.envs.views import disc_pixels_many
+from harness.reactive import ColregParams, RuleFollowingFleet
+
+__all__ = ["ReactiveTraffic"]
+
+#: painted steps kept (frames of views and relabelling read recent steps)
+_PAINT_CACHE = 32
+
+
+class ReactiveTraffic(PlanTraffic):
+    """Traffic whose vessels keep the rules of the road (module docstring)."""
+
+    reactive = True
+
+    def __init__(self, core: Any, settings: TrafficSettings, ais: Any = None,
+                 params: dict[str, Any] | None = None):
+        super().__init__(core, settings, ais)
+        self.params = ColregParams.check(params, domain_m=settings.risk_domain,
+                                         horizon_s=settings.risk_horizon)
+        lon0, lat0 = core.lon_min, core.lat_max
+        self._o = np.array([lon0, lat0])
+        self._k = np.array([METRES_PER_DEG * math.cos(math.radians(0.5 * (core.geomap.bbox[2] + core.geomap.bbox[3]))),
+                            METRES_PER_DEG])
+        # two traffic discs touch at 2 x obstacle_radius; keep a half more between centres
+        sep = 1.5 * 2 * core.settings.obstacle_radius * METRES_PER_DEG
+        self.fleet = RuleFollowingFleet(self.params, settings.time_step, water=self._water,
+                                        separation_m=sep)
+        tr, ids = self.tracks, self.ids
+        self._start, self._len, self._off = tr.start[ids], tr.length[ids], tr.offset[ids]
+        self._nom = (tr.lonlat - self._o) * self._k  # every record row in metres
+        self._hist: list[np.ndarray] = []  # (V, 2) metres per plan step, NaN: absent
+        self._own: list[np.ndarray] = []  # own ship, metres, per plan step seen
+        self._paint: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    # -- frames ---------------------------------------------------------------------------
+    def _water(self, pts_m: np.ndarray) -> np.ndarray:
+        return self.core.on_water(pts_m / self._k + self._o)
+
+    def _lonlat(self, m: np.ndarray) -> np.ndarray:
+        return m / self._k + self._o
+
+    def _record_m(self, s: int) -> np.ndarray:
+        """(V, 2) metres of the record at step ``s`` (NaN: absent)."""
+        k = s - self._start
+        here = (k >= 0) & (k < self._len)
+        out = np.full((len(self.ids), 2), np.nan)
+        out[here] = self._nom[self._off[here] + k[here]]
+        return out
+
+    # -- per plan -------------------------------------------------------------------------
+    def begin_plan(self) -> None:
+        self.fleet.reset(len(self.ids))
+        self._hist = [self.fleet.admit(self._record_m(self.s0))]
+        self._own = []
+        self._paint = {}
+
+    def _advance(self, t: int, own_px: tuple[float, float]) -> None:
+        """Simulate until plan step ``t + 1``, the own ship at ``own_px`` (padded px) at ``t``."""
+        while len(self._hist) <= t + 1:
+            n = len(self._hist) - 1  # simulate n -> n + 1
+            if len(self._own) <= n:
+                y, x = own_px
+                lon = (x - self.core.pad) * self.core.resolution + self.core.lon_min
+                lat = self.core.lat_max - (y - self.core.pad) * self.core.resolution
+                own = (np.array([lon, lat]) - self._o) * self._k
+                self._own.extend([own] * (n + 1 - len(self._own)))
+            own = self._own[n]
+            own_v = (own - self._own[n - 1]) / self.settings.time_step if n else np.zeros(2)
+            s = self.s0 + n
+            nxt = self._record_m(s + 1)
+            nom_v = (nxt - self._record_m(s)) / self.settings.time_step
+            nom_v = np.where(np.isfinite(nom_v), nom_v, 0.0)
+            self._hist.append(self.fleet.step(self._hist[n], nxt, nom_v, own, own_v, decide=n > 0))
+
+    def _plan_m(self, s: int) -> np.ndarray:
+        n = s - self.s0
+        if 0 <= n < len(self._hist):
+            return self._hist[n]
+        return self._record_m(s)
+
+    def px_at(self, s: int) -> tuple[np.ndarray, np.ndarray]:
+        ll = self._lonlat(self._plan_m(int(s)))
+        return self.core.to_px(ll[:, 0], ll[:, 1])
+
+    def lonlat_at(self, s: int) -> tuple[np.ndarray, np.ndarray]:
+        m = self._plan_m(int(s))
+        here = np.isfinite(m[:, 0])
+        return self.ids[here], self._lonlat(m[here])
+
+    def contact(self, t: int, y0: float, x0: float, y1: float, x1: float) -> float | None:
+        self._advance(t, (y0, x0))
+        return super().contact(t, y0, x0, y1, x1)
+
+    def paint(self, views: np.ndarray, r0: int, c0: int, steps: list[int]) -> None:
+        n = views.shape[-1]
+        for j, s in enumerate(steps):
+            rows, cols = self._disc(int(s))
+            if not rows.size:
+                continue
+            vr, vc = rows - r0, cols - c0
+            ok = (vr.view(np.uint32) < n) & (vc.view(np.uint32) < n)
+            if ok.any():
+                v = views[j]
+                vr, vc = vr[ok], vc[ok]
+                v[vr, vc] = TRAFFIC_PAINT[v[vr, vc]]
+
+    def _disc(self, s: int) -> tuple[np.ndarray, np.ndarray]:
+        got = self._paint.get(s)
+        if got is None:
+            y, x = self.px_at(s)
+            here = np.isfinite(y)
+            rr, cc, _ = disc_pixels_many(y[here], x[here], self.core.r_obs_draw)
+            got = (rr.astype(np.int32), cc.astype(np.int32))
+            if len(self._paint) >= _PAINT_CACHE:
+                self._paint.pop(next(iter(self._paint)))
+            self._paint[s] = got
+        return got
+
+    def plan_positions(self, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        ll = np.stack([self._lonlat(self._plan_m(int(s))) for s in steps], axis=1)  # (V, n, 2)
+        present = np.isfinite(ll[..., 0])
+        return self.ids, present, ll

@@ -1,0 +1,397 @@
+"""Target ships that keep the rules of the road: the ``traffic_behaviour`` setting.
+
+Moving traffic is a record of tracks (synthetic vessels on planner paths, or AIS). With
+``traffic_behaviour="replay"`` (the default) every vessel sails its record, blind to the own
+vessel. With ``traffic_behaviour="colreg"`` every target ship is a :class:`RuleFollowingFleet`
+member: it sails its record exactly until a risk of collision arises with any vessel (the own
+ship or another target), then acts as COLREG 1972 asks and afterwards rejoins its record.
+
+Per time step, for every target ``i`` (positions in metres, velocities in m/s):
+
+1. **Intent.** ``v_des`` steers to the record's next position (its track), at most
+   ``catch_up`` times the record's speed: a vessel on its track sails the record exactly; one
+   that left it returns along the shortest line and catches up with its timetable.
+2. **Risk (rule 7).** Against every other vessel ``j`` on a straight course at its present
+   velocity: DCPA below ``domain_m`` with 0 <= TCPA <= ``horizon_s``.
+3. **Roles (rules 13 - 15)** by :data:`harness.colregs.RULE_TABLE` (the sectors of the
+   navigation-lights rules): overtaking -> give way; overtaken -> stand on; head-on -> both
+   give way; crossing -> the vessel with the other on her starboard side gives way. A target
+   that is not under way (under 0.1 m/s) never stands on against a moving ship.
+4. **Give way (rules 8, 16).** Take the first manoeuvre of :data:`MANOEUVRES` that clears every
+   risk (DCPA >= ``domain_m``) and keeps ``lookahead_s`` of water ahead: course alterations to
+   starboard of 35 - 90 degrees at the record's speed ("early and substantial"), then
+   reductions of speed ("slowing where a turn will not do"), then stopping; hold it until
+   every risk is past (the pair opens or DCPA of the intent >= ``exit_factor`` x domain:
+   hysteresis) and resume the track (rule 8(d): "until the other vessel is finally past and
+   clear").
+5. **Stand on (rule 17).** Keep course and speed (the intent). When the give-way vessel's
+   action does not come and the distance at CPA stays below ``critical_m`` with TCPA under
+   the table's ``stand_on_act_s``, act as in 4 (17(a)(ii), (b)); only starboard turns or slowing, never a turn to port
+   for a vessel on the port side (17(c)).
+
+Vessels decide simultaneously from the state at the start of the step (their neighbours'
+velocities of the last step; on a plan's first step they only watch and sail the record), as in the ISM-style traffic of CommonOcean and TUD_RL's
+rule-aware targets; the manoeuvre set is the course-offset x speed-factor grid of
+scenario-based MPC (Johansen et al. 2016, used by NTNU's colav-simulator), searched in the
+order the rules prefer instead of by a cost.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from harness.colregs import RULE_TABLE, roles_matrix
+from harness.config import check_number
+from harness.errors import ConfigError
+
+__all__ = ["BEHAVIOURS", "MANOEUVRES", "ColregParams", "RuleFollowingFleet", "check_behaviour"]
+
+#: the values of the env setting ``traffic_behaviour``
+BEHAVIOURS = ("replay", "colreg")
+#: (course alteration to starboard in degrees, speed factor), in the order tried
+#: (the smallest turn, 35 degrees, and the smallest slowing, to 0.4, lie beyond rule 8's 30
+#: degrees and half the speed in the rule table: "readily apparent" however a track is
+#: projected)
+MANOEUVRES = ((35.0, 1.0), (50.0, 1.0), (65.0, 1.0), (90.0, 1.0), (35.0, 0.4), (65.0, 0.4),
+              (0.0, 0.4), (90.0, 0.2), (0.0, 0.2), (0.0, 0.0))
+_TURNS = np.array([m[0] for m in MANOEUVRES])
+_SPEEDS = np.array([m[1] for m in MANOEUVRES])
+#: modes of a target
+FOLLOW, GIVE_WAY, LAST_MOMENT = 0, 1, 2
+#: below this speed (m/s) a vessel is not under way
+UNDER_WAY = 0.1
+
+
+@dataclass(frozen=True)
+class ColregParams:
+    """The settings of the rule-following targets (``traffic_behaviour_params``)."""
+
+    domain_m: float = 500.0  # DCPA below this is a risk of collision (the env's risk_domain)
+    horizon_s: float = 600.0  # the largest TCPA that counts (the env's risk_horizon)
+    exit_factor: float = RULE_TABLE.exit_hysteresis  # a risk ends at DCPA >= this x domain
+    # (with TCPA below RULE_TABLE.stand_on_act_s: the give-way vessel's action has not come)
+    critical_m: float = 150.0  # rule 17: the stand-on vessel acts below this DCPA
+    catch_up: float = 1.5  # rejoining the track: at most this multiple of the record's speed
+    lookahead_s: float = 120.0  # a manoeuvre must keep this much water ahead
+
+    @classmethod
+    def check(cls, params: dict | None, *, domain_m: float, horizon_s: float) -> ColregParams:
+        p = dict(params or {})
+        unknown = sorted(set(p) - set(cls.__dataclass_fields__) - {"domain_m", "horizon_s"})
+        if unknown:
+            raise ConfigError(f"traffic_behaviour_params: unknown key(s) {unknown}; known: "
+                              f"{sorted(cls.__dataclass_fields__)}")
+        if "domain_m" in p or "horizon_s" in p:
+            raise ConfigError("traffic_behaviour_params: the risk domain and horizon are the "
+                              "env's risk_domain and risk_horizon; set those instead")
+        kw = {k: float(check_number(f"traffic_behaviour_params.{k}", v, low=0.0))
+              for k, v in p.items()}
+        if kw.get("exit_factor", 1.2) < 1.0:
+            raise ConfigError("traffic_behaviour_params.exit_factor must be >= 1 (the hysteresis "
+                              "widens the domain), got " + str(kw["exit_factor"]))
+        if kw.get("catch_up", 1.5) < 1.0:
+            raise ConfigError("traffic_behaviour_params.catch_up must be >= 1 (a vessel that "
+                              "left its track must be able to rejoin it), got " + str(kw["catch_up"]))
+        return cls(domain_m=float(domain_m), horizon_s=float(horizon_s), **kw)
+
+
+def check_behaviour(behaviour: object) -> str:
+    if behaviour not in BEHAVIOURS:
+        raise ConfigError(f"traffic_behaviour must be one of {', '.join(map(repr, BEHAVIOURS))}, "
+                          f"got {behaviour!r}")
+    return str(behaviour)
+
+
+def _rotate(v: np.ndarray, deg: np.ndarray) -> np.ndarray:
+    """``v`` (..., 2) east/north turned ``deg`` degrees clockwise (to starboard)."""
+    a = np.radians(deg)
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([v[..., 0] * c + v[..., 1] * s, -v[..., 0] * s + v[..., 1] * c], axis=-1)
+
+
+def _cpa(p: np.ndarray, v: np.ndarray, q: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(DCPA, TCPA) of vessels at ``p`` with velocity ``v`` against ``q`` with ``w``
+    (``(..., 2)``, broadcast over leading axes; by components: a sum over an axis of 2 is
+    slow in numpy)."""
+    rx, ry = q[..., 0] - p[..., 0], q[..., 1] - p[..., 1]
+    vx, vy = w[..., 0] - v[..., 0], w[..., 1] - v[..., 1]
+    vv = vx * vx + vy * vy
+    moving = vv > 1e-12
+    t = np.where(moving, -(rx * vx + ry * vy) / np.where(moving, vv, 1.0), 0.0)
+    ex, ey = rx + vx * t, ry + vy * t
+    return np.sqrt(ex * ex + ey * ey), t
+
+
+class RuleFollowingFleet:
+    """The rule-following targets of one plan (module docstring), vectorised over vessels.
+
+    ``water(points)`` says which ``(n, 2)`` metre points are water (a manoeuvre must not run
+    aground); ``dt`` is seconds per step; ``separation_m``: the distance between centres below
+    which a target stops rather than move nearer to a vessel (the last resort), and within
+    which of another vessel a target whose record starts waits to enter. :meth:`reset`
+    starts a plan; :meth:`step` moves every target one step and returns the new positions.
+    """
+
+    def __init__(self, params: ColregParams, dt: float,
+                 water: Callable[[np.ndarray], np.ndarray] | None = None,
+                 separation_m: float = 0.0):
+        self.p, self.dt, self.water = params, float(dt), water
+        self.separation_m = float(separation_m)  # no two vessels' centres nearer (0: off)
+        self.actions = 0  # manoeuvres started this plan (for tests and the record)
+        self.reset(0)
+
+    def reset(self, n: int) -> None:
+        self.mode = np.zeros(n, np.int8)
+        self.held = np.zeros((n, 2))
+        self.vel = np.zeros((n, 2))
+        # per target, over every vessel (column n: the own ship): whom it keeps clear of,
+        # and astern of whom it must pass (rule 15)
+        self.trig = np.zeros((n, n + 1), bool)
+        self.astern = np.zeros((n, n + 1), bool)
+        self.actions = 0
+
+    def step(self, pos: np.ndarray, nominal_next: np.ndarray, nominal_vel: np.ndarray,
+             own_pos: np.ndarray | None, own_vel: np.ndarray | None, *,
+             decide: bool = True) -> np.ndarray:
+        """Positions after one step. ``pos`` (V, 2): the targets now (NaN: absent);
+        ``nominal_next`` (V, 2): their record's position at the next step (NaN: gone then);
+        ``nominal_vel`` (V, 2): the record's velocity there; ``own_pos`` / ``own_vel``: the own
+        ship now and its last velocity (``None``: no own ship); ``decide=False``: sail the
+        record and only note the velocities (a plan's first step)."""
+        P, dt = self.p, self.dt
+        here = np.isfinite(pos[:, 0])
+        out = nominal_next.copy()  # a vessel appearing or sailing its record
+        live = np.flatnonzero(here & np.isfinite(nominal_next[:, 0]))
+        gone = ~here
+        self.mode[gone] = FOLLOW
+        self.trig[gone] = False
+        self.astern[gone] = False
+        if not live.size:
+            self.vel = np.zeros_like(out)
+            return self._admit(out, live, own_pos, own_vel)
+        p = pos[live]
+        n = len(live)
+        v_des = (nominal_next[live] - p) / dt
+        u_vec = nominal_vel[live]
+        u = np.sqrt((u_vec ** 2).sum(1))
+        cap = np.maximum(P.catch_up * u, UNDER_WAY)
+        sp = np.sqrt((v_des ** 2).sum(1))
+        over = sp > cap
+        v_des[over] *= (cap[over] / sp[over])[:, None]
+        if not decide:  # watch: sail the record, keep apart
+            self.mode[:] = FOLLOW
+            return self._move(out, live, p, v_des, np.zeros(n, np.int8), nominal_next, own_pos,
+                              own_vel)
+        # everyone else on straight lines at the velocity of their last step
+        others_p, others_v = p, self.vel[live]
+        cols = live
+        if own_pos is not None:
+            others_p = np.vstack([p, own_pos[None]])
+            others_v = np.vstack([others_v, (own_vel if own_vel is not None else np.zeros(2))[None]])
+            cols = np.append(live, len(self.mode))
+        me = np.arange(n)
+        mode = self.mode[live]
+        held = self.held[live]
+        follow = mode == FOLLOW
+        intent = np.where(follow[:, None], v_des, held)
+        d, t = _cpa(p[:, None], intent[:, None], others_p[None], others_v[None])
+        risky = (d < P.domain_m) & (t >= 0.0) & (t <= P.horizon_s)
+        risky[me, me] = False
+        any_risk = risky.any(1)
+        new_v = intent.copy()
+        choose = np.zeros(n, bool)
+        trig = self.trig[live][:, cols]
+        astern = self.astern[live][:, cols]
+        # -- in an encounter: hold, re-choose, or rejoin the track (rule 8(d)) -------------
+        nf = np.flatnonzero(~follow)
+        if nf.size:
+            trig[nf] |= risky[nf]
+            dd, tt = _cpa(p[nf, None], v_des[nf, None], others_p[None], others_v[None])
+            still = (dd < P.exit_factor * P.domain_m) & (tt >= 0.0) & (tt <= P.horizon_s)
+            still[np.arange(nf.size), nf] = False
+            # past and clear: opening from every vessel kept clear of, on the held course and
+            # on the way back, and no risk on the way back
+            past = ~(trig[nf] & ((t[nf] >= 0.0) | (tt >= 0.0))).any(1) & ~still.any(1)
+            rejoin = nf[past]
+            mode[rejoin] = FOLLOW
+            new_v[rejoin] = v_des[rejoin]
+            trig[rejoin] = False
+            astern[rejoin] = False
+            # the held manoeuvre no longer clears: choose again (hysteresis: not for a risk
+            # that stays within the domain's outer band, DCPA >= domain / exit_factor)
+            worse = ((d[nf] < P.domain_m / P.exit_factor) & risky[nf]).any(1)
+            choose[nf[~past & worse]] = True
+        # -- a new risk: the roles decide (rules 13 - 17) ------------------------------------
+        fr = np.flatnonzero(follow & any_risk)
+        if fr.size:
+            course_v = np.where((u[fr, None] > UNDER_WAY), u_vec[fr], v_des[fr])
+            give, stand, crossing = roles_matrix(p[fr], course_v, others_p, others_v, RULE_TABLE)
+            r = risky[fr]
+            gw = (r & give).any(1)
+            crit = (r & stand & (d[fr] < P.critical_m) & (t[fr] < RULE_TABLE.stand_on_act_s)).any(1)
+            act = gw | crit  # otherwise rule 17(a): keep course and speed
+            rows = fr[act]
+            mode[fr[gw]] = GIVE_WAY
+            mode[fr[~gw & crit]] = LAST_MOMENT
+            trig[rows] = r[act]
+            astern[rows] = (r & give & crossing & gw[:, None])[act]
+            choose[rows] = True
+            self.actions += int(act.sum())
+        rows = np.flatnonzero(choose)
+        if rows.size:
+            new_v[rows] = self._choose(p[rows], u_vec[rows], v_des[rows], rows, others_p,
+                                       others_v, held[rows], ~follow[rows], astern[rows])
+        self.mode[live] = mode
+        self.held[live] = new_v
+        tr_full = self.trig[live]
+        tr_full[:, cols] = trig
+        self.trig[live] = tr_full
+        as_full = self.astern[live]
+        as_full[:, cols] = astern
+        self.astern[live] = as_full
+        return self._move(out, live, p, new_v, mode, nominal_next, own_pos, own_vel)
+
+    def _choose(self, p: np.ndarray, u_nom: np.ndarray, v_des: np.ndarray, me: np.ndarray,
+                others_p: np.ndarray, others_v: np.ndarray, held: np.ndarray,
+                has_held: np.ndarray, astern: np.ndarray) -> np.ndarray:
+        """Per row: the held manoeuvre (where ``has_held``) if it still clears, else the first
+        manoeuvre of :data:`MANOEUVRES` (from the record's course and speed) that clears
+        every risk, passes astern of the vessels of its ``astern`` row (rule 15) and stays on
+        water; else the first that clears and stays on water; else the one with the largest
+        smallest DCPA on water; else stop."""
+        P = self.p
+        k = len(p)
+        # only vessels that could come within the domain inside the horizon
+        speed = np.sqrt((others_v ** 2).sum(1))
+        top = float(np.sqrt((np.vstack([u_nom, v_des, held]) ** 2).sum(1)).max(initial=0.0))
+        gap = np.sqrt(((p[:, None] - others_p[None]) ** 2).sum(2))  # (k, m)
+        reach = (gap < P.domain_m + (top + speed[None]) * P.horizon_s).any(0)
+        reach[me] = True
+        keep = np.flatnonzero(reach)
+        where = np.searchsorted(keep, me)
+        others_p, others_v, astern = others_p[keep], others_v[keep], astern[:, keep]
+        me = where
+        base = np.where((np.sqrt((u_nom ** 2).sum(1)) > UNDER_WAY)[:, None], u_nom, v_des)
+        cands = _rotate(base[:, None, :], _TURNS[None, :]) * _SPEEDS[None, :, None]  # (k, C, 2)
+        first = np.where(has_held[:, None], held, cands[:, 0])
+        cands = np.concatenate([first[:, None], cands], axis=1)  # (k, C + 1, 2)
+        d, t = _cpa(p[:, None, None], cands[:, :, None], others_p[None, None], others_v[None, None])
+        risk = (d < P.domain_m) & (t >= 0.0) & (t <= P.horizon_s)
+        risk[np.arange(k), :, me] = False
+        clear = ~risk.any(2)
+        wet = self._on_water(p, cands)
+        ok = clear & wet
+        if astern.any():
+            tt = np.maximum(t, 0.0)[..., None]
+            rel = (p[:, None, None] + cands[:, :, None] * tt) - (others_p[None, None] + others_v[None, None] * tt)
+            behind = ((rel * others_v[None, None]).sum(-1) < 0.0) | ~astern[:, None, :]
+            best = ok & behind.all(2)
+        else:
+            best = ok
+        dmin = np.where(risk, d, np.inf).min(2)
+        dmin = np.where(wet, dmin, -1.0)
+        pick = np.where(best.any(1), best.argmax(1),
+                        np.where(ok.any(1), ok.argmax(1), dmin.argmax(1)))
+        out = cands[np.arange(k), pick]
+        out[~ok.any(1) & (dmin.max(1) < 0)] = 0.0  # every way out runs aground: stop
+        return out
+
+    def _on_water(self, p: np.ndarray, cands: np.ndarray) -> np.ndarray:
+        """(k, C): whether each candidate of each row keeps ``lookahead_s`` of water ahead."""
+        if self.water is None:
+            return np.ones(cands.shape[:2], bool)
+        n = max(1, math.ceil(self.p.lookahead_s / self.dt))
+        steps = np.arange(1, n + 1) * self.dt
+        pts = p[:, None, None] + cands[:, :, None] * steps[None, None, :, None]  # (k, C, n, 2)
+        return self.water(pts.reshape(-1, 2)).reshape(cands.shape[:2] + (n,)).all(2)
+
+    def _move(self, out: np.ndarray, live: np.ndarray, p: np.ndarray, new_v: np.ndarray,
+              mode: np.ndarray, nominal_next: np.ndarray, own_pos: np.ndarray | None,
+              own_vel: np.ndarray | None) -> np.ndarray:
+        """Move the ``live`` targets by ``new_v`` (kept apart), let waiting ones enter."""
+        new_v = self._separate(p, new_v, own_pos, own_vel)
+        moved = p + new_v * self.dt
+        # on the track: the record's position exactly (a replay until a risk arises)
+        on_track = (mode == FOLLOW) & (np.linalg.norm(moved - nominal_next[live], axis=1) < 1e-6)
+        moved[on_track] = nominal_next[live][on_track]
+        out[live] = moved
+        vel = np.zeros_like(out)
+        vel[live] = new_v
+        self.vel = vel
+        return self._admit(out, live, own_pos, own_vel)
+
+    def admit(self, pos: np.ndarray, own_pos: np.ndarray | None = None) -> np.ndarray:
+        """``pos`` (V, 2) at a plan's start without the vessels that lie within the
+        separation of one before them or of the own ship (NaN: they enter once clear)."""
+        return self._admit(pos, np.zeros(0, np.intp), own_pos, None)
+
+    def _admit(self, out: np.ndarray, placed: np.ndarray, own_pos: np.ndarray | None,
+               own_vel: np.ndarray | None) -> np.ndarray:
+        """A vessel whose record starts (or that waits to enter) enters where it is clear of
+        every vessel placed and of the own ship; otherwise it waits (NaN)."""
+        S = self.separation_m
+        if S <= 0:
+            return out
+        fresh = np.isfinite(out[:, 0])
+        fresh[placed] = False
+        if not fresh.any():
+            return out
+        taken = [out[placed]]
+        if own_pos is not None:
+            ahead = own_pos + (own_vel if own_vel is not None else 0.0) * self.dt
+            taken.append(np.vstack([own_pos, ahead]))
+        kept = np.concatenate(taken)
+        for i in np.flatnonzero(fresh).tolist():
+            if len(kept) and (((kept - out[i]) ** 2).sum(1) < S * S).any():
+                out[i] = np.nan
+                self.mode[i] = FOLLOW
+                self.vel[i] = 0.0
+                continue
+            kept = np.vstack([kept, out[i][None]])
+        return out
+
+    def _separate(self, p: np.ndarray, v: np.ndarray, own_pos: np.ndarray | None,
+                  own_vel: np.ndarray | None) -> np.ndarray:
+        """``v`` with every target stopped whose move this step would bring it nearer than
+        the separation to another vessel's move (the own ship's at its last velocity):
+        the last resort of rule 17(b), so that targets never touch each other."""
+        S = self.separation_m
+        if S <= 0 or len(p) < 1:
+            return v
+        n = len(p)
+        P0 = p if own_pos is None else np.vstack([p, own_pos[None]])
+        V0 = v if own_pos is None else np.vstack([v, (own_vel if own_vel is not None else np.zeros(2))[None]])
+        # only pairs that one step can bring within the separation
+        reach = np.sqrt((V0 ** 2).sum(1)) * self.dt
+        dx = P0[:, 0, None] - P0[None, :, 0]
+        dy = P0[:, 1, None] - P0[None, :, 1]
+        d0 = np.sqrt(dx * dx + dy * dy)
+        near = d0 < S + reach[:, None] + reach[None, :]
+        near[np.tril_indices(len(P0))] = False
+        i, j = np.nonzero(near)
+        if not i.size:
+            return v
+        v = v.copy()
+        V = V0.copy()
+        V[:n] = v
+        r0 = P0[i] - P0[j]
+        d0 = d0[i, j]
+        for _ in range(n + 1):
+            dv = (V[i] - V[j]) * self.dt
+            vv = (dv ** 2).sum(1)
+            t = np.clip(-(r0 * dv).sum(1) / np.where(vv > 1e-12, vv, 1.0), 0.0, 1.0)
+            dmin = np.sqrt(((r0 + dv * t[:, None]) ** 2).sum(1))
+            bad = (dmin < S) & (dmin < d0 - 1e-6)  # closing in below the separation
+            if not bad.any():
+                break
+            ends = np.concatenate([i[bad], j[bad]])
+            ends = ends[(ends < n)]
+            ends = ends[np.abs(V[ends]).sum(1) > 0]
+            if not ends.size:
+                break  # only the own ship moves into them: nothing a target can do
+            V[ends] = 0.0
+        return V[:n]
