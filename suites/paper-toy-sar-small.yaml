@@ -6,12 +6,12 @@
 # DQN with its defaults (no `params`: the `default` preset's `grid` row, `harness list
 # --hyperparameters dqn`). Budget: the one issue #12's grid targets are stated at, 2 batches
 # x (400 training + 50 test plans), one update per step (x the grid row's update_ratio), the
-# best batch kept by test RATD, then 200 evaluation plans per family; 5 seeds.
-# The paper: 200 x (1000 + 100) episodes.
-# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
-# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
+# best batch kept by test RATD, then 200 evaluation plans per family; ~33 min per 10 seeds on 2
+# cores. The paper: 200 x (1000 + 100) episodes.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): the
+# suite's seeds are reporting seeds that tuned nothing (the reference: 100 - 109).
 name: paper-toy-sar-small
-seeds: [0, 1, 2, 3, 4]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
 agents:
   - {name: dqn, label: DQN}
   - {name: greedy, label: planner-only, augmentations: [none]}

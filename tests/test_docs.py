@@ -348,7 +348,7 @@ FIGURES = [
     Figure("docs/results.md", r"A1 ([\d.]+) → ([\d.]+) % on Halifax",
            lambda: (_summary_ratd("paper-generalization-small", "A1", "none", "halifax"),
                     _summary_ratd("paper-generalization-small", "A2", "sar", "halifax")), 0.05),
-    Figure("docs/results.md", r"([\d.]+) % vs ([\d.]+) % without, [\d.]+ % with HER",
+    Figure("docs/results.md", r"\(([\d.]+) % vs ([\d.]+) % without, [\d.]+ % with HER",
            lambda: (_mean_vertical("sar"), _mean_vertical("none")), 0.05),
     Figure("docs/results.md", r"IQM ([\d.]+) % in `defaults-grid`",
            lambda: _summary_ratd("defaults-grid", "dqn", "none", "toy-horizontal", "ratd_iqm"), 0.05),

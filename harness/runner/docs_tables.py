@@ -12,7 +12,9 @@ each seed (leaderboard.csv); each block between ``<!-- dynamics-table: results/r
 -->`` and ``<!-- /dynamics-table -->`` by the RATD IQM [95 % CI] per vessel model x test map
 (rows) and label (columns, in the suite's order); each block between ``<!-- iqm-table:
 results/reference/NAME by=COL,COL -->`` and ``<!-- /iqm-table -->`` by the same table with
-rows by those summary.csv columns. tests/test_docs.py fails when a block is not
+rows by those summary.csv columns; each block between ``<!-- metric-table: results/reference/NAME
+by=COL,COL metrics=M,M -->`` and ``<!-- /metric-table -->`` by a row per group with each
+metric's IQM [95 % CI]. tests/test_docs.py fails when a block is not
 what this module writes. A maintainer's tool, so no ``harness`` sub-command; the
 cross-harbour tables of the same page come from ``harness gaps ... --write-doc``.
 """
@@ -28,7 +30,7 @@ from typing import Any
 
 from harness.errors import HarnessError
 
-__all__ = ["BLOCK", "BRIEF_BLOCK", "CLI_BLOCK", "SCHEMA_BLOCK", "cli_markdown", "schema_markdown", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "IQM_BLOCK", "PAGES", "RULES_BLOCK", "iqm_markdown", "rule_table_markdown", "main", "regenerate"]
+__all__ = ["BLOCK", "BRIEF_BLOCK", "CLI_BLOCK", "SCHEMA_BLOCK", "cli_markdown", "schema_markdown", "DMAX_BLOCK", "DOC", "DYN_BLOCK", "IQM_BLOCK", "METRIC_BLOCK", "PAGES", "metric_markdown", "RULES_BLOCK", "iqm_markdown", "rule_table_markdown", "main", "regenerate"]
 
 #: the page, relative to the checkout's root
 DOC = Path("docs") / "results.md"
@@ -36,6 +38,7 @@ BLOCK = re.compile(r"(<!-- claims: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- 
 DMAX_BLOCK = re.compile(r"(<!-- dmax-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dmax-table -->)", re.S)
 DYN_BLOCK = re.compile(r"(<!-- dynamics-table: (results/reference/[\w.-]+) -->\n)(.*?)(<!-- /dynamics-table -->)", re.S)
 IQM_BLOCK = re.compile(r"(<!-- iqm-table: (results/reference/[\w.-]+) by=([\w,]+) -->\n)(.*?)(<!-- /iqm-table -->)", re.S)
+METRIC_BLOCK = re.compile(r"(<!-- metric-table: (results/reference/[\w.-]+) by=([\w,]+) metrics=([\w,]+) -->\n)(.*?)(<!-- /metric-table -->)", re.S)
 #: README.md's headline table: the claims of several folders, one short row each
 BRIEF_BLOCK = re.compile(r"(<!-- claims-brief: ([\w./ -]+?) -->\n)(.*?)(<!-- /claims-brief -->)", re.S)
 #: docs/reference/cli.md: every command's --help, generated from the parser
@@ -241,20 +244,56 @@ def iqm_markdown(folder: str, by: Sequence[str], root: Path = Path("."), *,
     if missing:
         raise HarnessError(f"{folder}/summary.csv has no column(s) {missing} (iqm-table by=)")
     labels = suite_labels(path, summary["label"])
+    # a column per label, or per label + augmentation where a label has several
+    import yaml
+
+    aug_order = list(yaml.safe_load((path / "suite.yaml").read_text()).get("augmentations") or [])
+    augs = {lab: sorted(dict.fromkeys(summary.loc[summary["label"] == lab, "augmentation"]),
+                        key=lambda a: aug_order.index(a) if a in aug_order else len(aug_order))
+            for lab in labels}
+    columns = [(lab, a) for lab in labels for a in (augs[lab] if len(augs[lab]) > 1 else [None])]
+    names = [f"`{lab}`" if a is None else f"`{lab}` + {a}" for lab, a in columns]
     heads = list(heads or [c.replace("_", " ") for c in by])
-    lines = ["| " + " | ".join(heads) + " | " + " | ".join(f"`{lab}`" for lab in labels) + " |",
-             "| " + " | ".join("---" for _ in heads) + " | " + " | ".join("---" for _ in labels) + " |"]
+    lines = ["| " + " | ".join(heads) + " | " + " | ".join(names) + " |",
+             "| " + " | ".join("---" for _ in heads) + " | " + " | ".join("---" for _ in names) + " |"]
     for key, rows in summary.groupby(list(by), sort=True):
         key = key if isinstance(key, tuple) else (key,)
-        by_label = rows.set_index("label")
         row = [f"`{k}`" if code_first and i == 0 else str(k) for i, k in enumerate(key)]
-        for lab in labels:
-            if lab not in by_label.index:  # a label not tested on this model and map
+        for lab, a in columns:
+            hit = rows[(rows["label"] == lab) & ((rows["augmentation"] == a) if a else True)]
+            if hit.empty:  # a label not tested on this row's setting
                 row.append("—")
                 continue
-            s = by_label.loc[lab]
-            row.append(f"{s.ratd_iqm:.1f} [{s.ratd_iqm_low:.1f}, {s.ratd_iqm_high:.1f}]")
+            r = hit.iloc[0]
+            row.append(f"{r.ratd_iqm:.1f} [{r.ratd_iqm_low:.1f}, {r.ratd_iqm_high:.1f}]")
         lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def metric_markdown(folder: str, by: Sequence[str], metrics: Sequence[str],
+                    root: Path = Path(".")) -> str:
+    """Per row of the summary.csv columns ``by``: each metric's IQM [95 % CI] over seeds
+    (``METRIC_iqm`` columns; "—" where a metric is not measured) and the seeds."""
+    import pandas as pd
+
+    path = Path(root) / folder
+    summary = pd.read_csv(path / "summary.csv")
+    missing = [c for c in [*by, *(f"{m}_iqm" for m in metrics)] if c not in summary.columns]
+    if missing:
+        raise HarnessError(f"{folder}/summary.csv has no column(s) {missing} (metric-table)")
+    labels = suite_labels(path, summary["label"]) if "label" in by else []
+    order = {lab: i for i, lab in enumerate(labels)}
+    rows = summary.sort_values(list(by), key=lambda c: c.map(order) if c.name == "label" else c,
+                               kind="mergesort")
+    lines = ["| " + " | ".join([*(c.replace("_", " ") for c in by), *metrics, "seeds"]) + " |",
+             "| " + " | ".join(["---"] * len(by) + ["---:"] * (len(metrics) + 1)) + " |"]
+    for _, r in rows.iterrows():
+        cells = [str(r[c]) for c in by]
+        for m in metrics:
+            v, lo, hi = r[f"{m}_iqm"], r[f"{m}_iqm_low"], r[f"{m}_iqm_high"]
+            cells.append("—" if pd.isna(v) else f"{v:.1f} [{lo:.1f}, {hi:.1f}]")
+        cells.append(str(int(r["seeds"])))
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -272,6 +311,8 @@ def regenerate(text: str, root: Path = Path(".")) -> str:
     text = DYN_BLOCK.sub(lambda m: m.group(1) + dynamics_markdown(m.group(2), root) + m.group(4), text)
     text = IQM_BLOCK.sub(lambda m: m.group(1) + iqm_markdown(m.group(2), m.group(3).split(","), root)
                          + m.group(5), text)
+    text = METRIC_BLOCK.sub(lambda m: m.group(1) + metric_markdown(
+        m.group(2), m.group(3).split(","), m.group(4).split(","), root) + m.group(6), text)
     return DMAX_BLOCK.sub(lambda m: m.group(1) + dmax_markdown(m.group(2), root) + m.group(4), text)
 
 

@@ -33,8 +33,9 @@ __all__ = ["PLAN_COLUMNS", "RECORDS_NAME", "RecordsIndex", "load_plans", "pack",
 
 #: the records file of a folder, and of a cell not yet packed
 RECORDS_NAME = "plans.parquet"
-#: schema version in the file's metadata (a reader refuses a newer one)
-SCHEMA_VERSION = "1"
+#: schema version in the file's metadata (a reader refuses a newer one). 2: positions in
+#: float32 (~0.3 m at a harbour's longitude; version 1 wrote float64 and is read as 2)
+SCHEMA_VERSION = "2"
 
 #: column -> (Arrow type, unit, meaning). Positions are the env's: longitude / latitude in
 #: degrees on real maps, (row, column) cells on the grid; lengths in the same units.
@@ -42,12 +43,12 @@ PLAN_COLUMNS: dict[str, tuple[str, str, str]] = {
     "cell": ("string", "", "the cell's key (result.json's `cell`)"),
     "test_map": ("string", "", "the test map (a key of result.json's `evaluation`)"),
     "plan": ("int32", "", "the plan's index in the evaluation, from 0"),
-    "origin_x": ("float64", "deg lon | grid row", "where the plan started"),
-    "origin_y": ("float64", "deg lat | grid col", ""),
-    "destination_x": ("float64", "deg lon | grid row", "where it was headed"),
-    "destination_y": ("float64", "deg lat | grid col", ""),
-    "end_x": ("float64", "deg lon | grid row", "where its last episode ended"),
-    "end_y": ("float64", "deg lat | grid col", ""),
+    "origin_x": ("float32", "deg lon | grid row", "where the plan started"),
+    "origin_y": ("float32", "deg lat | grid col", ""),
+    "destination_x": ("float32", "deg lon | grid row", "where it was headed"),
+    "destination_y": ("float32", "deg lat | grid col", ""),
+    "end_x": ("float32", "deg lon | grid row", "where its last episode ended"),
+    "end_y": ("float32", "deg lat | grid col", ""),
     "outcome": ("string", "", "how its last episode ended: arrive_destination, hit_land, "
                 "hit_obstacle, hit_vessel, vanish_target, timeout"),
     "success": ("bool", "", "whether the plan reached its destination"),
@@ -163,13 +164,19 @@ def read_records(path: str | Path):
         raise HarnessError(f"records file {path} has schema {version}, newer than this harness "
                            f"reads ({SCHEMA_VERSION}); upgrade vessel-harness")
     missing = [c for c in _REQUIRED if c not in table.column_names]
-    wrong = [f.name for f in table.schema if f.name in PLAN_COLUMNS
-             and f.type != _pa().type_for_alias(PLAN_COLUMNS[f.name][0])]
+    pa = _pa()
+    # version 1's float64 positions are read as version 2's float32
+    narrowed = [f.name for f in table.schema if f.name in PLAN_COLUMNS and f.type == pa.float64()
+                and pa.type_for_alias(PLAN_COLUMNS[f.name][0]) == pa.float32()]
+    wrong = [f.name for f in table.schema if f.name in PLAN_COLUMNS and f.name not in narrowed
+             and f.type != pa.type_for_alias(PLAN_COLUMNS[f.name][0])]
     if missing or wrong:
         what = (f"no column {', '.join(missing)}" if missing else
                 f"column {', '.join(wrong)} of another type")
         raise HarnessError(f"records file {path} is damaged ({what}); `harness run --resume` "
                            "reruns its cells")
+    if narrowed:
+        table = table.cast(_schema(table.column_names))
     return table
 
 

@@ -153,3 +153,20 @@ def test_the_reference_docs_list_every_column_with_its_type():
     rows = {ln.split("|")[1].strip(" `"): ln.split("|")[2].strip()
             for ln in page.splitlines() if ln.startswith("| `")}
     assert rows == {name: spec[0] for name, spec in PLAN_COLUMNS.items()}
+
+
+def test_a_version_1_file_with_float64_positions_reads_as_version_2(tmp_path: Path) -> None:
+    """Schema 2 stores positions in float32; a file of schema 1 (float64) still reads, cast."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from harness.runner.records import read_records
+
+    cols = {"cell": ["c"], "test_map": ["halifax"], "plan": [0], "outcome": ["timeout"],
+            "success": [False], "end_x": [-63.512345678], "end_y": [44.612345678]}
+    types = {"plan": pa.int32(), "success": pa.bool_(), "end_x": pa.float64(), "end_y": pa.float64()}
+    schema = pa.schema([(k, types.get(k, pa.string())) for k in cols], metadata={"harness.records": "1"})
+    pq.write_table(pa.table(cols, schema=schema), tmp_path / RECORDS_NAME)
+    t = read_records(tmp_path / RECORDS_NAME)
+    assert t.schema.field("end_x").type == pa.float32()
+    assert abs(t.column("end_x")[0].as_py() - (-63.512345678)) < 1e-5  # ~0.3 m

@@ -9,7 +9,7 @@
 # best batch kept by test RATD, then 200 evaluation plans per family; 5 seeds.
 # The paper: 200 x (1000 + 100) episodes.
 name: paper-toy-sar-small
-seeds: [0, 1, 2, 3, 4]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
 agents:
   - {name: dqn, label: DQN}
   - {name: greedy, label: planner-only, augmentations: [none]}
@@ -19,3 +19,5 @@ train_maps: [toy-horizontal]
 test_maps: [toy-horizontal, toy-vertical, toy-diagonal]
 train: {batches: 2, plans: 400, test_plans: 50, updates_per_step: 1.0}
 evaluate: {plans: 200}
+
+# --seeds 100,101,102,103,104,105,106,107,108,109
