@@ -126,6 +126,16 @@ def _cpa(p: np.ndarray, v: np.ndarray, q: np.ndarray, w: np.ndarray) -> tuple[np
     return np.sqrt(ex * ex + ey * ey), t
 
 
+def _owns(own_pos: np.ndarray | None, own_vel: np.ndarray | None
+          ) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The own ships as ``(K, 2)`` positions and velocities (``None``: none)."""
+    if own_pos is None:
+        return None, None
+    pos = np.atleast_2d(np.asarray(own_pos, float))
+    vel = np.zeros_like(pos) if own_vel is None else np.atleast_2d(np.asarray(own_vel, float))
+    return pos, vel
+
+
 class RuleFollowingFleet:
     """The rule-following targets of one plan (module docstring), vectorised over vessels.
 
@@ -144,14 +154,16 @@ class RuleFollowingFleet:
         self.actions = 0  # manoeuvres started this plan (for tests and the record)
         self.reset(0)
 
-    def reset(self, n: int) -> None:
+    def reset(self, n: int, owns: int = 1) -> None:
+        """A new plan of ``n`` targets among ``owns`` own ships (the vessels the env moves)."""
+        self.owns = int(owns)
         self.mode = np.zeros(n, np.int8)
         self.held = np.zeros((n, 2))
         self.vel = np.zeros((n, 2))
-        # per target, over every vessel (column n: the own ship): whom it keeps clear of,
-        # and astern of whom it must pass (rule 15)
-        self.trig = np.zeros((n, n + 1), bool)
-        self.astern = np.zeros((n, n + 1), bool)
+        # per target, over every vessel (columns n ...: the own ships): whom it keeps clear
+        # of, and astern of whom it must pass (rule 15)
+        self.trig = np.zeros((n, n + self.owns), bool)
+        self.astern = np.zeros((n, n + self.owns), bool)
         self.actions = 0
 
     def step(self, pos: np.ndarray, nominal_next: np.ndarray, nominal_vel: np.ndarray,
@@ -160,9 +172,11 @@ class RuleFollowingFleet:
         """Positions after one step. ``pos`` (V, 2): the targets now (NaN: absent);
         ``nominal_next`` (V, 2): their record's position at the next step (NaN: gone then);
         ``nominal_vel`` (V, 2): the record's velocity there; ``own_pos`` / ``own_vel``: the own
-        ship now and its last velocity (``None``: no own ship); ``decide=False``: sail the
-        record and only note the velocities (a plan's first step)."""
+        ship now and its last velocity, ``(2,)``, or ``(K, 2)`` for K own ships, K at most
+        :meth:`reset`'s ``owns`` (``None``: no own ship); ``decide=False``: sail the record and
+        only note the velocities (a plan's first step)."""
         P, dt = self.p, self.dt
+        own_pos, own_vel = _owns(own_pos, own_vel)
         here = np.isfinite(pos[:, 0])
         out = nominal_next.copy()  # a vessel appearing or sailing its record
         live = np.flatnonzero(here & np.isfinite(nominal_next[:, 0]))
@@ -190,9 +204,9 @@ class RuleFollowingFleet:
         others_p, others_v = p, self.vel[live]
         cols = live
         if own_pos is not None:
-            others_p = np.vstack([p, own_pos[None]])
-            others_v = np.vstack([others_v, (own_vel if own_vel is not None else np.zeros(2))[None]])
-            cols = np.append(live, len(self.mode))
+            others_p = np.vstack([p, own_pos])
+            others_v = np.vstack([others_v, own_vel])
+            cols = np.append(live, len(self.mode) + np.arange(len(own_pos)))
         me = np.arange(n)
         mode = self.mode[live]
         held = self.held[live]
@@ -225,6 +239,9 @@ class RuleFollowingFleet:
             # that stays within the domain's outer band, DCPA >= domain / exit_factor)
             worse = ((d[nf] < P.domain_m / P.exit_factor) & risky[nf]).any(1)
             choose[nf[~past & worse]] = True
+            if self.water is not None:  # a held course that meets the shore: choose again
+                ahead = ~self.water(p[nf] + held[nf] * (2 * dt))
+                choose[nf[~past & ahead]] = True
         # -- a new risk: the roles decide (rules 13 - 17) ------------------------------------
         fr = np.flatnonzero(follow & any_risk)
         if fr.size:
@@ -315,6 +332,11 @@ class RuleFollowingFleet:
         """Move the ``live`` targets by ``new_v`` (kept apart), let waiting ones enter."""
         new_v = self._separate(p, new_v, own_pos, own_vel)
         moved = p + new_v * self.dt
+        if self.water is not None:  # a manoeuvre never runs aground: it stops at the shore
+            off = (mode != FOLLOW) & ~self.water(moved)
+            if off.any():
+                new_v[off] = 0.0
+                moved[off] = p[off]
         # on the track: the record's position exactly (a replay until a risk arises)
         on_track = (mode == FOLLOW) & (np.linalg.norm(moved - nominal_next[live], axis=1) < 1e-6)
         moved[on_track] = nominal_next[live][on_track]
@@ -327,7 +349,7 @@ class RuleFollowingFleet:
     def admit(self, pos: np.ndarray, own_pos: np.ndarray | None = None) -> np.ndarray:
         """``pos`` (V, 2) at a plan's start without the vessels that lie within the
         separation of one before them or of the own ship (NaN: they enter once clear)."""
-        return self._admit(pos, np.zeros(0, np.intp), own_pos, None)
+        return self._admit(pos, np.zeros(0, np.intp), *_owns(own_pos, None))
 
     def _admit(self, out: np.ndarray, placed: np.ndarray, own_pos: np.ndarray | None,
                own_vel: np.ndarray | None) -> np.ndarray:
@@ -342,8 +364,7 @@ class RuleFollowingFleet:
             return out
         taken = [out[placed]]
         if own_pos is not None:
-            ahead = own_pos + (own_vel if own_vel is not None else 0.0) * self.dt
-            taken.append(np.vstack([own_pos, ahead]))
+            taken.append(np.vstack([own_pos, own_pos + own_vel * self.dt]))
         kept = np.concatenate(taken)
         for i in np.flatnonzero(fresh).tolist():
             if len(kept) and (((kept - out[i]) ** 2).sum(1) < S * S).any():
@@ -363,8 +384,8 @@ class RuleFollowingFleet:
         if S <= 0 or len(p) < 1:
             return v
         n = len(p)
-        P0 = p if own_pos is None else np.vstack([p, own_pos[None]])
-        V0 = v if own_pos is None else np.vstack([v, (own_vel if own_vel is not None else np.zeros(2))[None]])
+        P0 = p if own_pos is None else np.vstack([p, own_pos])
+        V0 = v if own_pos is None else np.vstack([v, own_vel])
         # only pairs that one step can bring within the separation
         reach = np.sqrt((V0 ** 2).sum(1)) * self.dt
         dx = P0[:, 0, None] - P0[None, :, 0]

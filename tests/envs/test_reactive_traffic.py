@@ -260,3 +260,30 @@ def test_reward_colreg_needs_traffic() -> None:
 
     with pytest.raises(ConfigError, match="reward_colreg .* needs traffic"):
         VesselNavEnv.check_settings(reward_colreg=1.0)
+
+
+def test_multi_vessel_env_with_rule_following_traffic() -> None:
+    """MultiVesselNav-v0 takes traffic_behaviour too: with "colreg" its scripted vessels keep
+    apart from each other (and it still steps its egos), with "replay" nothing changes."""
+    from harness.envs.multi.env import MultiVesselNavEnv
+
+    counts = {}
+    for behaviour in ("replay", "colreg"):
+        env = MultiVesselNavEnv(map="halifax", ego=4, traffic="synthetic", traffic_vessels=50,
+                                traffic_behaviour=behaviour)
+        assert (env._fleet is None) == (behaviour == "replay")
+        env.reset(seed=0)
+        rng = np.random.default_rng(0)
+        touching = 0
+        for _ in range(150):
+            env.step({a: int(rng.integers(8)) for a in env.agents})
+            keys, _, q1 = env._records[-1]
+            tq = q1[np.asarray(keys) >= len(env.possible_agents)]
+            m = to_local(tq, (-63.6, 44.6)) if len(tq) else np.zeros((0, 2))
+            d = np.linalg.norm(m[:, None] - m[None], axis=-1)
+            np.fill_diagonal(d, np.inf)
+            touching += int((d < TOUCH_M).sum() // 2)
+            if not env.agents:
+                env.reset()
+        counts[behaviour] = touching
+    assert counts["replay"] > 0 and counts["colreg"] == 0, counts

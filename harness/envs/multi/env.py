@@ -73,7 +73,10 @@ class MultiVesselNavEnv(VesselState, ParallelEnv):
     ``traffic_vessels`` (synthetic: vessels
     generated, default 20; AIS: at most this many of the vessels present at the start,
     default all tracks); ``traffic_agents`` (the AIS vessels present at the start are
-    learning agents); ``time_step`` seconds per step; ``obstacles`` static obstacle
+    learning agents); ``traffic_behaviour`` ``"replay"`` (default) or ``"colreg"`` (the
+    replayed vessels keep the rules of the road against every controlled vessel and each
+    other, :mod:`harness.reactive`; ``traffic_behaviour_params`` its settings);
+    ``time_step`` seconds per step; ``obstacles`` static obstacle
     vessels per episode; ``episode`` ``"goal"``/``"plan"`` (what ``info
     ["episode_terminated"]`` means for learning); ``max_cycles`` steps per episode. See
     docs/multi-vessel.md.
@@ -102,6 +105,8 @@ class MultiVesselNavEnv(VesselState, ParallelEnv):
         traffic_speed: tuple[float, float] | list[float] = (5.0, 15.0),
         traffic_seed: int = 0,
         traffic_pattern: str = "random",
+        traffic_behaviour: str = "replay",
+        traffic_behaviour_params: dict[str, Any] | None = None,
         time_step: float = 20.0,
         ais_max_gap: float = 900.0,
         ais_max_speed: float = 50.0,
@@ -118,6 +123,7 @@ class MultiVesselNavEnv(VesselState, ParallelEnv):
 
         check_multi_settings(  # the checks the suite loader runs, before anything is built
             ego=ego, traffic=traffic, ais=ais, traffic_vessels=traffic_vessels,
+            traffic_behaviour=traffic_behaviour, traffic_behaviour_params=traffic_behaviour_params,
             traffic_duration=traffic_duration, traffic_speed=traffic_speed,
             traffic_seed=traffic_seed, time_step=time_step, ais_max_gap=ais_max_gap,
             ais_max_speed=ais_max_speed, obstacles=obstacles, reward_vessel=reward_vessel,
@@ -189,6 +195,9 @@ class MultiVesselNavEnv(VesselState, ParallelEnv):
             max_gap=ais_max_gap, max_speed=ais_max_speed, planner=core.planner,
             pattern=traffic_pattern)
         self.traffic_report = None if self.traffic is None else self.traffic.report
+        from harness.envs.multi.reactive import make_fleet
+
+        self._fleet = make_fleet(self, traffic_behaviour, traffic_behaviour_params)
         if self.traffic is not None:
             counts = self.traffic.counts()
             self._traffic_counts = counts
@@ -285,7 +294,9 @@ class MultiVesselNavEnv(VesselState, ParallelEnv):
             if self.traffic_agents:
                 agent_tracks = np.intersect1d(chosen, present)[:self.n_ais_agents]
             self._scripted = np.setdiff1d(chosen, agent_tracks)
-        tk0, tq0 = present_traffic(self.traffic, self._scripted, self._s0)
+        if self._fleet is not None:
+            self._fleet.begin(self._s0, self._scripted, len(self.possible_agents))
+        tk0, tq0 = self._present(self._s0)
 
         # -- plans ---------------------------------------------------------------------
         given = options.get("plans")
@@ -305,7 +316,7 @@ class MultiVesselNavEnv(VesselState, ParallelEnv):
             if static is None:
                 static = plans[0].obstacles if plans else np.zeros((0, 2))
         else:
-            _, tq_next = present_traffic(self.traffic, self._scripted, self._s0 + 1)
+            _, tq_next = present_traffic(self.traffic, self._scripted, self._s0 + 1)  # the record's
             plans, static = self.plan_sampler.make_plans_apart(
                 self.n_ego, self._take_plan_id, static, np.vstack([tq0, tq_next]))
         self._install_static(static)
@@ -372,9 +383,11 @@ class MultiVesselNavEnv(VesselState, ParallelEnv):
         p1 = p0 + deltas
         goals = self._goals[live]
         s = self._s0 + self._t
-        tk1, tq1 = present_traffic(self.traffic, self._scripted, s + 1)
+        if self._fleet is not None:  # the rule-following traffic decides its step
+            self._fleet.advance(self._t, p0)
+        tk1, tq1 = self._present(s + 1)
         # movers: the controlled vessels first, then the traffic present at the step's end
-        q0 = np.vstack([p0, traffic_positions(self.traffic, s, tk1)]) if len(tk1) else p0
+        q0 = np.vstack([p0, self._positions(s, tk1)]) if len(tk1) else p0
         q1 = np.vstack([p1, tq1]) if len(tk1) else p1
         rewards, codes, hit = self.move_checker.evaluate(p0, p1, goals, self._dests[live], q0, q1,
                                              np.arange(n))
@@ -449,6 +462,18 @@ class MultiVesselNavEnv(VesselState, ParallelEnv):
         if self.info_format == "numeric":
             infos = {a: numeric_info(i) for a, i in infos.items()}
         return obs, rew, terms, truncs, infos
+
+    def _present(self, s: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(track ids, lon/lat)`` of the scripted traffic present at record step ``s``."""
+        if self._fleet is not None:
+            return self._fleet.present(s)
+        return present_traffic(self.traffic, self._scripted, s)
+
+    def _positions(self, s: int, ids: np.ndarray) -> np.ndarray:
+        """Lon/lat at step ``s`` of tracks ``ids`` (one that appears later: where it appears)."""
+        if self._fleet is not None:
+            return self._fleet.positions(s, ids)
+        return traffic_positions(self.traffic, s, ids)
 
     def render(self) -> np.ndarray | None:
         """``render_mode="rgb_array"``: the map with every vessel, the egos' plans and goals,
