@@ -200,8 +200,10 @@ def leaderboard_rows(results: list[dict[str, Any]], suite: str | None = None) ->
             })
             if "scenarios" in ev:  # a scenario set fixes the plans, obstacles and traffic
                 frames = int(env.get("frames") or 1)
+                reacts = env.get("traffic_behaviour") or "replay"
                 rows[-1].update(d_max=None, obstacles=0,
-                                traffic="scenarios" + (f"/f{frames}" if frames > 1 else ""))
+                                traffic="scenarios" + ("" if reacts == "replay" else f"/{reacts}")
+                                + (f"/f{frames}" if frames > 1 else ""))
     return rows
 
 
