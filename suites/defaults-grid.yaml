@@ -1,13 +1,13 @@
 # Issue #12's grid-world target: `dqn` with its *defaults* (no `params`: the `default`
 # preset's `grid` row, `harness list --hyperparameters dqn`), trained on toy-horizontal
-# (a new layout every episode), 2 x 400 plans, 5 seeds. Target: dqn >= 80 % on horizontal;
+# (a new layout every episode), 2 x 400 plans, ~15 min per 10 seeds on 2 cores. Target: dqn >= 80 % on horizontal;
 # dqn+sar on vertical >= plain dqn on vertical + 20 points.
 # updates_per_step 1 here: the grid row's update_ratio 0.5 makes it half an update per step.
 # Results: results/reference/defaults-grid/ (IQM table: `harness leaderboard DIR --summary`), docs/agents.md.
-# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
-# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): the
+# suite's seeds are reporting seeds that tuned nothing (the reference: 100 - 109).
 name: defaults-grid
-seeds: [0, 1, 2, 3, 4]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
 agents:
   - {name: dqn}
   - {name: greedy, augmentations: [none]}

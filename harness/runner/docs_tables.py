@@ -47,7 +47,8 @@ CLI_BLOCK = re.compile(r"(<!-- cli-help -->\n)(.*?)(<!-- /cli-help -->)", re.S)
 RULES_BLOCK = re.compile(r"(<!-- rule-table -->\n)(.*?)(<!-- /rule-table -->)", re.S)
 SCHEMA_BLOCK = re.compile(r"(<!-- suite-schema -->\n)(.*?)(<!-- /suite-schema -->)", re.S)
 PAGES = (DOC, Path("README.md"), Path("docs") / "reference" / "cli.md",
-         Path("docs") / "reference" / "suites.md", Path("docs") / "reference" / "colregs.md")
+         Path("docs") / "reference" / "suites.md", Path("docs") / "reference" / "colregs.md",
+         Path("docs") / "agents.md")
 
 
 def claims_markdown(folder: str, root: Path = Path(".")) -> str:

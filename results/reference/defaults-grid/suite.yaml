@@ -3,9 +3,9 @@
 # (a new layout every episode), 2 x 400 plans, 5 seeds. Target: dqn >= 80 % on horizontal;
 # dqn+sar on vertical >= plain dqn on vertical + 20 points.
 # updates_per_step 1 here: the grid row's update_ratio 0.5 makes it half an update per step.
-# Results: results/reference/defaults-grid/ (IQM table: scripts/iqm_table.py), docs/agents.md.
+# Results: results/reference/defaults-grid/ (IQM table: `harness leaderboard DIR --summary`), docs/agents.md.
 name: defaults-grid
-seeds: [0, 1, 2, 3, 4]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
 agents:
   - {name: dqn}
   - {name: greedy, augmentations: [none]}
@@ -15,3 +15,5 @@ train_maps: [toy-horizontal]
 test_maps: [toy-horizontal, toy-vertical]
 train: {batches: 2, plans: 400, test_plans: 50, updates_per_step: 1.0}
 evaluate: {plans: 200}
+
+# --seeds 100,101,102,103,104,105,106,107,108,109
