@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["Encounter", "classify_encounter", "cpa", "course_of", "give_way_compliance",
-           "relative_bearing", "to_local", "EARTH_RADIUS_M", "RuleTable", "RULE_TABLE",
+           "relative_bearing", "to_local", "EARTH_RADIUS_M", "RuleTable", "RULE_TABLE", "metres_per_degree",
            "SCORED_RULES", "RULE_TABLE_DOC", "pair_encounters", "roles_matrix", "score_encounter",
            "step_violation"]
 
@@ -122,6 +122,14 @@ def to_local(lonlat: Any, origin: tuple[float, float]) -> np.ndarray:
     k = math.radians(1.0) * EARTH_RADIUS_M
     return np.stack([(p[..., 0] - lon0) * k * math.cos(math.radians(lat0)),
                      (p[..., 1] - lat0) * k], axis=-1)
+
+
+def metres_per_degree(bbox: Any) -> np.ndarray:
+    """``(east, north)`` metres per degree of lon / lat at the middle latitude of ``bbox``
+    (lon_min, lon_max, lat_min, lat_max): the flat frame of a map's traffic."""
+    lat = 0.5 * (float(bbox[2]) + float(bbox[3]))
+    k = math.radians(1.0) * EARTH_RADIUS_M
+    return np.array([k * math.cos(math.radians(lat)), k])
 
 
 def course_of(velocity: Any) -> np.ndarray:

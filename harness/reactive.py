@@ -99,11 +99,20 @@ class ColregParams:
         return cls(domain_m=float(domain_m), horizon_s=float(horizon_s), **kw)
 
 
-def check_behaviour(behaviour: object) -> str:
+def check_behaviour(behaviour: object, params: object = None) -> tuple[str, dict]:
+    """The checked ``traffic_behaviour`` and ``traffic_behaviour_params`` (as a dict): the
+    one check both environments run."""
     if behaviour not in BEHAVIOURS:
         raise ConfigError(f"traffic_behaviour must be one of {', '.join(map(repr, BEHAVIOURS))}, "
                           f"got {behaviour!r}")
-    return str(behaviour)
+    if params is not None and not isinstance(params, dict):
+        raise ConfigError(f"traffic_behaviour_params must be a mapping, got {type(params).__name__}")
+    if params and behaviour == "replay":
+        raise ConfigError("traffic_behaviour_params is used with traffic_behaviour='colreg' only "
+                          "(a replay has no parameters)")
+    checked = dict(params or {})
+    ColregParams.check(checked, domain_m=500.0, horizon_s=600.0)
+    return str(behaviour), checked
 
 
 def _rotate(v: np.ndarray, deg: np.ndarray) -> np.ndarray:

@@ -9,11 +9,11 @@ step of the episode; record steps outside it are the record's.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
+from harness.colregs import metres_per_degree
 from harness.dynamics import METRES_PER_DEG
 from harness.reactive import ColregParams, RuleFollowingFleet
 
@@ -38,8 +38,7 @@ class MultiFleet:
         self.tracks, self.dt = tracks, float(dt)
         lon0, lat_max = geomap.bbox[0], geomap.bbox[3]
         self._o = np.array([lon0, lat_max])
-        self._k = np.array([METRES_PER_DEG * math.cos(math.radians(
-            0.5 * (geomap.bbox[2] + geomap.bbox[3]))), METRES_PER_DEG])
+        self._k = metres_per_degree(geomap.bbox)
         self._nom = (tracks.lonlat - self._o) * self._k
         on_water = None if water is None else (lambda m: water(m / self._k + self._o))
         self.fleet = RuleFollowingFleet(params, dt, water=on_water, separation_m=separation_m)

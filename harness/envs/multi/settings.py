@@ -56,16 +56,9 @@ def check_multi_settings(**params: Any) -> None:
         raise ConfigError(f"ego must be at most {MAX_EGO:,} vessels, got {ego:,}")
     traffic = args["traffic"] or ("ais" if args["ais"] is not None else "synthetic")
     check_choice("traffic", traffic, ("synthetic", "ais", "none"))
-    from harness.reactive import ColregParams, check_behaviour
+    from harness.reactive import check_behaviour
 
-    behaviour = check_behaviour(args["traffic_behaviour"])
-    bparams = args["traffic_behaviour_params"]
-    if bparams is not None and not isinstance(bparams, dict):
-        raise ConfigError(f"traffic_behaviour_params must be a mapping, got {type(bparams).__name__}")
-    if bparams and behaviour == "replay":
-        raise ConfigError("traffic_behaviour_params is used with traffic_behaviour='colreg' only "
-                          "(a replay has no parameters)")
-    ColregParams.check(bparams, domain_m=500.0, horizon_s=600.0)
+    check_behaviour(args["traffic_behaviour"], args["traffic_behaviour_params"])
     vessels = check_traffic_vessels("traffic_vessels", args["traffic_vessels"])
     check_speed_range("traffic_speed", args["traffic_speed"])
     duration = check_number("traffic_duration", args["traffic_duration"], low=0.0)

@@ -231,12 +231,10 @@ class PlanState:
     def _colreg_violation(self, pos: tuple[float, float]) -> float:
         """1.0 when the move of this step to ``pos`` breaks a rule against a target at risk
         (:func:`harness.colregs.step_violation`), else 0.0."""
-        from harness.colregs import step_violation
-        from harness.dynamics import METRES_PER_DEG
+        from harness.colregs import metres_per_degree, step_violation
 
         core, tset = self.core, self.traffic_settings
-        k = np.array([METRES_PER_DEG * math.cos(math.radians(
-            0.5 * (core.geomap.bbox[2] + core.geomap.bbox[3]))), METRES_PER_DEG])
+        k = metres_per_degree(core.geomap.bbox)
         o = np.array([core.lon_min, core.lat_max])
 
         def metres(lonlat: Any) -> np.ndarray:

@@ -13,11 +13,11 @@ replayed traffic; the vessels see the own ship as it was at the start of the ste
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
+from harness.colregs import metres_per_degree
 from harness.dynamics import METRES_PER_DEG
 from harness.envs.nav.traffic import TRAFFIC_PAINT, PlanTraffic, TrafficSettings
 from harness.envs.views import disc_pixels_many
@@ -41,8 +41,7 @@ class ReactiveTraffic(PlanTraffic):
                                          horizon_s=settings.risk_horizon)
         lon0, lat0 = core.lon_min, core.lat_max
         self._o = np.array([lon0, lat0])
-        self._k = np.array([METRES_PER_DEG * math.cos(math.radians(0.5 * (core.geomap.bbox[2] + core.geomap.bbox[3]))),
-                            METRES_PER_DEG])
+        self._k = metres_per_degree(core.geomap.bbox)
         # two traffic discs touch at 2 x obstacle_radius; keep a half more between centres
         sep = 1.5 * 2 * core.settings.obstacle_radius * METRES_PER_DEG
         self.fleet = RuleFollowingFleet(self.params, settings.time_step, water=self._water,

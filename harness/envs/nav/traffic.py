@@ -122,17 +122,9 @@ class TrafficSettings:
         step = float(check_number("time_step", time_step, low=0.0))
         if traffic == "synthetic":
             check_traffic_reports(20 if vessels is None else vessels, duration, step)
-        from harness.reactive import ColregParams, check_behaviour
+        from harness.reactive import check_behaviour
 
-        behaviour = check_behaviour(traffic_behaviour)
-        if traffic_behaviour_params is not None and not isinstance(traffic_behaviour_params, dict):
-            raise ConfigError("traffic_behaviour_params must be a mapping, got "
-                              f"{type(traffic_behaviour_params).__name__}")
-        if traffic_behaviour_params and behaviour == "replay":
-            raise ConfigError("traffic_behaviour_params is used with traffic_behaviour='colreg' "
-                              "only (a replay has no parameters)")
-        bparams = dict(traffic_behaviour_params or {})
-        ColregParams.check(bparams, domain_m=500.0, horizon_s=600.0)
+        behaviour, bparams = check_behaviour(traffic_behaviour, traffic_behaviour_params)
         w_colreg = float(check_number("reward_colreg", reward_colreg, low=0.0, strict=False))
         if w_colreg and traffic == "none":
             raise ConfigError("reward_colreg penalises breaking the rules against moving traffic; "
