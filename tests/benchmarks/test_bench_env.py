@@ -12,7 +12,7 @@ from __future__ import annotations
 import gymnasium
 import numpy as np
 import pytest
-from _bench import record_rate, sized
+from _bench import record_rate, sized, timed
 
 import harness  # noqa: F401  (registers the envs)
 from harness.envs import views
@@ -111,6 +111,31 @@ def test_bench_vesselnav_reactive_traffic(benchmark, halifax, behaviour):
     benchmark.pedantic(_run, args=(env, actions), rounds=5, iterations=1, warmup_rounds=1)
     record_rate(benchmark, "steps_per_s", n)
     benchmark.extra_info["plans_ended"] = env.plans_ended
+
+
+def test_bench_reactive_traffic_against_replay(benchmark, halifax):
+    """The 2x target as a ratio: the two envs step in alternating rounds, so that a drift of
+    the machine between two benchmarks does not enter it; ``extra_info``: the fastest round
+    of each and ``ratio`` (rule-following / replayed step time)."""
+    import time
+
+    envs = {b: _vessel_env(halifax, False, traffic="synthetic", traffic_vessels=50,
+                           traffic_behaviour=b) for b in ("replay", "colreg")}
+    n = sized(benchmark, 2_000, 50)
+    actions = np.random.default_rng(0).integers(0, 8, n).tolist()
+    best = dict.fromkeys(envs, float("inf"))
+
+    def both():
+        for b, env in envs.items():
+            t = time.perf_counter()
+            _run(env, actions)
+            best[b] = min(best[b], time.perf_counter() - t)
+
+    benchmark.pedantic(both, rounds=8, iterations=1, warmup_rounds=1)
+    assert all(np.isfinite(v) for v in best.values())
+    if timed(benchmark):
+        benchmark.extra_info.update({f"{b}_steps_per_s": round(n / v) for b, v in best.items()})
+        benchmark.extra_info["ratio"] = round(best["colreg"] / best["replay"], 2)
 
 
 @pytest.mark.parametrize("dynamics", ["kinematic", "nomoto", "nomoto-rudder"])

@@ -15,7 +15,7 @@ import numpy as np
 
 from harness.colregs import metres_per_degree
 from harness.dynamics import METRES_PER_DEG
-from harness.reactive import ColregParams, RuleFollowingFleet
+from harness.reactive import ColregParams, RasterWater, RuleFollowingFleet
 
 __all__ = ["MultiFleet", "make_fleet"]
 
@@ -27,21 +27,21 @@ def make_fleet(env: Any, behaviour: str, params: dict[str, Any] | None) -> Multi
     return MultiFleet(env.traffic, env.geomap, env.time_step,
                       2 * env.core.settings.obstacle_radius * METRES_PER_DEG * 1.5,
                       ColregParams.check(params, domain_m=500.0, horizon_s=600.0),
-                      water=env.core.on_water)
+                      core=env.core)
 
 
 class MultiFleet:
     """The scripted traffic of one MultiVesselNav episode as rule-following targets."""
 
     def __init__(self, tracks: Any, geomap: Any, dt: float, separation_m: float,
-                 params: ColregParams, water: Any = None):
+                 params: ColregParams, core: Any = None):
         self.tracks, self.dt = tracks, float(dt)
         lon0, lat_max = geomap.bbox[0], geomap.bbox[3]
         self._o = np.array([lon0, lat_max])
         self._k = metres_per_degree(geomap.bbox)
         self._nom = (tracks.lonlat - self._o) * self._k
-        on_water = None if water is None else (lambda m: water(m / self._k + self._o))
-        self.fleet = RuleFollowingFleet(params, dt, water=on_water, separation_m=separation_m)
+        water = None if core is None else RasterWater.of(core, self._o, self._k)
+        self.fleet = RuleFollowingFleet(params, dt, water=water, separation_m=separation_m)
         self.ids = np.zeros(0, np.int64)
         self.s0 = 0
         self._hist: list[np.ndarray] = []

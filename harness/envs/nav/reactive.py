@@ -20,8 +20,7 @@ import numpy as np
 from harness.colregs import metres_per_degree
 from harness.dynamics import METRES_PER_DEG
 from harness.envs.nav.traffic import TRAFFIC_PAINT, PlanTraffic, TrafficSettings
-from harness.envs.views import disc_pixels_many
-from harness.reactive import ColregParams, RuleFollowingFleet
+from harness.reactive import ColregParams, RasterWater, RuleFollowingFleet
 
 __all__ = ["ReactiveTraffic"]
 
@@ -44,29 +43,39 @@ class ReactiveTraffic(PlanTraffic):
         self._k = metres_per_degree(core.geomap.bbox)
         # two traffic discs touch at 2 x obstacle_radius; keep a half more between centres
         sep = 1.5 * 2 * core.settings.obstacle_radius * METRES_PER_DEG
-        self.fleet = RuleFollowingFleet(self.params, settings.time_step, water=self._water,
+        self.fleet = RuleFollowingFleet(self.params, settings.time_step,
+                                        water=RasterWater.of(core, self._o, self._k),
                                         separation_m=sep)
         tr, ids = self.tracks, self.ids
-        self._start, self._len, self._off = tr.start[ids], tr.length[ids], tr.offset[ids]
-        self._nom = (tr.lonlat - self._o) * self._k  # every record row in metres
+        self._start, self._len, self._off = (np.ascontiguousarray(a[ids], np.int64)
+                                             for a in (tr.start, tr.length, tr.offset))
+        self._nom = np.ascontiguousarray((tr.lonlat - self._o) * self._k)  # every record row, m
         self._hist: list[np.ndarray] = []  # (V, 2) metres per plan step, NaN: absent
         self._own: list[np.ndarray] = []  # own ship, metres, per plan step seen
-        self._paint: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._paint: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # px of sailed steps
+        self._rec: dict[int, np.ndarray] = {}
+        from harness.reactive import primitives  # numba: loaded with the first reactive traffic
+
+        self._kernel = primitives
+        c = core
+        self._frame = np.array([self._k[0], self._k[1], self._o[0], self._o[1], c.lat_max,
+                                c.lon_min, c.inv_res, c.pad], float)
 
     # -- frames ---------------------------------------------------------------------------
-    def _water(self, pts_m: np.ndarray) -> np.ndarray:
-        return self.core.on_water(pts_m / self._k + self._o)
-
     def _lonlat(self, m: np.ndarray) -> np.ndarray:
         return m / self._k + self._o
 
     def _record_m(self, s: int) -> np.ndarray:
-        """(V, 2) metres of the record at step ``s`` (NaN: absent)."""
-        k = s - self._start
-        here = (k >= 0) & (k < self._len)
-        out = np.full((len(self.ids), 2), np.nan)
-        out[here] = self._nom[self._off[here] + k[here]]
-        return out
+        """(V, 2) metres of the record at step ``s`` (NaN: absent); the last few cached (a
+        step reads its own and the next, which the next step reads again)."""
+        s = int(s)
+        got = self._rec.get(s)
+        if got is None:
+            got = self._rec[s] = self._kernel.record_at(self._nom, self._start, self._len,
+                                                        self._off, s)
+            if len(self._rec) > 4:
+                self._rec.pop(next(iter(self._rec)))
+        return got
 
     # -- per plan -------------------------------------------------------------------------
     def begin_plan(self) -> None:
@@ -74,6 +83,7 @@ class ReactiveTraffic(PlanTraffic):
         self._hist = [self.fleet.admit(self._record_m(self.s0))]
         self._own = []
         self._paint = {}
+        self._rec = {}
 
     def _advance(self, t: int, own_px: tuple[float, float]) -> None:
         """Simulate until plan step ``t + 1``, the own ship at ``own_px`` (padded px) at ``t``."""
@@ -81,16 +91,16 @@ class ReactiveTraffic(PlanTraffic):
             n = len(self._hist) - 1  # simulate n -> n + 1
             if len(self._own) <= n:
                 y, x = own_px
-                lon = (x - self.core.pad) * self.core.resolution + self.core.lon_min
-                lat = self.core.lat_max - (y - self.core.pad) * self.core.resolution
-                own = (np.array([lon, lat]) - self._o) * self._k
+                c = self.core
+                lon = (x - c.pad) * c.resolution + c.lon_min
+                lat = c.lat_max - (y - c.pad) * c.resolution
+                own = np.array([(lon - self._o[0]) * self._k[0], (lat - self._o[1]) * self._k[1]])
                 self._own.extend([own] * (n + 1 - len(self._own)))
             own = self._own[n]
             own_v = (own - self._own[n - 1]) / self.settings.time_step if n else np.zeros(2)
             s = self.s0 + n
             nxt = self._record_m(s + 1)
-            nom_v = (nxt - self._record_m(s)) / self.settings.time_step
-            nom_v = np.where(np.isfinite(nom_v), nom_v, 0.0)
+            nom_v = (nxt - self._record_m(s)) / self.settings.time_step  # NaN: appears, leaves
             self._hist.append(self.fleet.step(self._hist[n], nxt, nom_v, own, own_v, decide=n > 0))
 
     def _plan_m(self, s: int) -> np.ndarray:
@@ -100,8 +110,15 @@ class ReactiveTraffic(PlanTraffic):
         return self._record_m(s)
 
     def px_at(self, s: int) -> tuple[np.ndarray, np.ndarray]:
-        ll = self._lonlat(self._plan_m(int(s)))
-        return self.core.to_px(ll[:, 0], ll[:, 1])
+        s = int(s)
+        got = self._paint.get(s)
+        if got is None:
+            got = self._kernel.px_of(self._plan_m(s), self._frame)
+            if s - self.s0 < len(self._hist):  # sailed (or before the plan): final, kept
+                if len(self._paint) >= _PAINT_CACHE:
+                    self._paint.pop(next(iter(self._paint)))
+                self._paint[s] = got
+        return got
 
     def lonlat_at(self, s: int) -> tuple[np.ndarray, np.ndarray]:
         m = self._plan_m(int(s))
@@ -113,29 +130,10 @@ class ReactiveTraffic(PlanTraffic):
         return super().contact(t, y0, x0, y1, x1)
 
     def paint(self, views: np.ndarray, r0: int, c0: int, steps: list[int]) -> None:
-        n = views.shape[-1]
         for j, s in enumerate(steps):
-            rows, cols = self._disc(int(s))
-            if not rows.size:
-                continue
-            vr, vc = rows - r0, cols - c0
-            ok = (vr.view(np.uint32) < n) & (vc.view(np.uint32) < n)
-            if ok.any():
-                v = views[j]
-                vr, vc = vr[ok], vc[ok]
-                v[vr, vc] = TRAFFIC_PAINT[v[vr, vc]]
-
-    def _disc(self, s: int) -> tuple[np.ndarray, np.ndarray]:
-        got = self._paint.get(s)
-        if got is None:
-            y, x = self.px_at(s)
-            here = np.isfinite(y)
-            rr, cc, _ = disc_pixels_many(y[here], x[here], self.core.r_obs_draw)
-            got = (rr.astype(np.int32), cc.astype(np.int32))
-            if len(self._paint) >= _PAINT_CACHE:
-                self._paint.pop(next(iter(self._paint)))
-            self._paint[s] = got
-        return got
+            y, x = self.px_at(int(s))
+            self._kernel.paint_discs(views[j], y, x, self.core.r_obs_draw, r0, c0,
+                                     TRAFFIC_PAINT)
 
     def plan_positions(self, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         ll = np.stack([self._lonlat(self._plan_m(int(s))) for s in steps], axis=1)  # (V, n, 2)

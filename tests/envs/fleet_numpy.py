@@ -1,118 +1,17 @@
-"""Target ships that keep the rules of the road: the ``traffic_behaviour`` setting.
-
-Moving traffic is a record of tracks (synthetic vessels on planner paths, or AIS). With
-``traffic_behaviour="replay"`` (the default) every vessel sails its record, blind to the own
-vessel. With ``traffic_behaviour="colreg"`` every target ship is a :class:`RuleFollowingFleet`
-member: it sails its record exactly until a risk of collision arises with any vessel (the own
-ship or another target), then acts as COLREG 1972 asks and afterwards rejoins its record.
-
-Per time step, for every target ``i`` (positions in metres, velocities in m/s):
-
-1. **Intent.** ``v_des`` steers to the record's next position (its track), at most
-   ``catch_up`` times the record's speed: a vessel on its track sails the record exactly; one
-   that left it returns along the shortest line and catches up with its timetable.
-2. **Risk (rule 7).** Against every other vessel ``j`` on a straight course at its present
-   velocity: DCPA below ``domain_m`` with 0 <= TCPA <= ``horizon_s``.
-3. **Roles (rules 13 - 15)** by :data:`harness.colregs.RULE_TABLE` (the sectors of the
-   navigation-lights rules): overtaking -> give way; overtaken -> stand on; head-on -> both
-   give way; crossing -> the vessel with the other on her starboard side gives way. A target
-   that is not under way (under 0.1 m/s) never stands on against a moving ship.
-4. **Give way (rules 8, 16).** Take the first manoeuvre of :data:`MANOEUVRES` that clears every
-   risk (DCPA >= ``domain_m``) and keeps ``lookahead_s`` of water ahead: course alterations to
-   starboard of 35 - 90 degrees at the record's speed ("early and substantial"), then
-   reductions of speed ("slowing where a turn will not do"), then stopping; hold it until
-   every risk is past (the pair opens or DCPA of the intent >= ``exit_factor`` x domain:
-   hysteresis) and resume the track (rule 8(d): "until the other vessel is finally past and
-   clear").
-5. **Stand on (rule 17).** Keep course and speed (the intent). When the give-way vessel's
-   action does not come and the distance at CPA stays below ``critical_m`` with TCPA under
-   the table's ``stand_on_act_s``, act as in 4 (17(a)(ii), (b)); only starboard turns or slowing, never a turn to port
-   for a vessel on the port side (17(c)).
-
-Vessels decide simultaneously from the state at the start of the step (their neighbours'
-velocities of the last step; on a plan's first step they only watch and sail the record), as in the ISM-style traffic of CommonOcean and TUD_RL's
-rule-aware targets; the manoeuvre set is the course-offset x speed-factor grid of
-scenario-based MPC (Johansen et al. 2016, used by NTNU's colav-simulator), searched in the
-order the rules prefer instead of by a cost.
-"""
+"""The numpy version of :class:`harness.reactive.RuleFollowingFleet`'s step: the oracle the
+compiled kernel (:mod:`harness.reactive.kernel`) is compared with
+(``tests/envs/test_reactive_kernel.py``). Same algorithm, same arithmetic, in array
+operations; ~20x slower at 50 vessels."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
 from harness.colregs import RULE_TABLE, roles_matrix
-from harness.config import check_number
-from harness.errors import ConfigError
-
-__all__ = ["BEHAVIOURS", "MANOEUVRES", "ColregParams", "RuleFollowingFleet", "check_behaviour"]
-
-#: the values of the env setting ``traffic_behaviour``
-BEHAVIOURS = ("replay", "colreg")
-#: (course alteration to starboard in degrees, speed factor), in the order tried
-#: (the smallest turn, 35 degrees, and the smallest slowing, to 0.4, lie beyond rule 8's 30
-#: degrees and half the speed in the rule table: "readily apparent" however a track is
-#: projected)
-MANOEUVRES = ((35.0, 1.0), (50.0, 1.0), (65.0, 1.0), (90.0, 1.0), (35.0, 0.4), (65.0, 0.4),
-              (0.0, 0.4), (90.0, 0.2), (0.0, 0.2), (0.0, 0.0))
-_TURNS = np.array([m[0] for m in MANOEUVRES])
-_SPEEDS = np.array([m[1] for m in MANOEUVRES])
-#: modes of a target
-FOLLOW, GIVE_WAY, LAST_MOMENT = 0, 1, 2
-#: below this speed (m/s) a vessel is not under way
-UNDER_WAY = 0.1
-
-
-@dataclass(frozen=True)
-class ColregParams:
-    """The settings of the rule-following targets (``traffic_behaviour_params``)."""
-
-    domain_m: float = 500.0  # DCPA below this is a risk of collision (the env's risk_domain)
-    horizon_s: float = 600.0  # the largest TCPA that counts (the env's risk_horizon)
-    exit_factor: float = RULE_TABLE.exit_hysteresis  # a risk ends at DCPA >= this x domain
-    # (with TCPA below RULE_TABLE.stand_on_act_s: the give-way vessel's action has not come)
-    critical_m: float = 150.0  # rule 17: the stand-on vessel acts below this DCPA
-    catch_up: float = 1.5  # rejoining the track: at most this multiple of the record's speed
-    lookahead_s: float = 120.0  # a manoeuvre must keep this much water ahead
-
-    @classmethod
-    def check(cls, params: dict | None, *, domain_m: float, horizon_s: float) -> ColregParams:
-        p = dict(params or {})
-        unknown = sorted(set(p) - set(cls.__dataclass_fields__) - {"domain_m", "horizon_s"})
-        if unknown:
-            raise ConfigError(f"traffic_behaviour_params: unknown key(s) {unknown}; known: "
-                              f"{sorted(cls.__dataclass_fields__)}")
-        if "domain_m" in p or "horizon_s" in p:
-            raise ConfigError("traffic_behaviour_params: the risk domain and horizon are the "
-                              "env's risk_domain and risk_horizon; set those instead")
-        kw = {k: float(check_number(f"traffic_behaviour_params.{k}", v, low=0.0))
-              for k, v in p.items()}
-        if kw.get("exit_factor", 1.2) < 1.0:
-            raise ConfigError("traffic_behaviour_params.exit_factor must be >= 1 (the hysteresis "
-                              "widens the domain), got " + str(kw["exit_factor"]))
-        if kw.get("catch_up", 1.5) < 1.0:
-            raise ConfigError("traffic_behaviour_params.catch_up must be >= 1 (a vessel that "
-                              "left its track must be able to rejoin it), got " + str(kw["catch_up"]))
-        return cls(domain_m=float(domain_m), horizon_s=float(horizon_s), **kw)
-
-
-def check_behaviour(behaviour: object, params: object = None) -> tuple[str, dict]:
-    """The checked ``traffic_behaviour`` and ``traffic_behaviour_params`` (as a dict): the
-    one check both environments run."""
-    if behaviour not in BEHAVIOURS:
-        raise ConfigError(f"traffic_behaviour must be one of {', '.join(map(repr, BEHAVIOURS))}, "
-                          f"got {behaviour!r}")
-    if params is not None and not isinstance(params, dict):
-        raise ConfigError(f"traffic_behaviour_params must be a mapping, got {type(params).__name__}")
-    if params and behaviour == "replay":
-        raise ConfigError("traffic_behaviour_params is used with traffic_behaviour='colreg' only "
-                          "(a replay has no parameters)")
-    checked = dict(params or {})
-    ColregParams.check(checked, domain_m=500.0, horizon_s=600.0)
-    return str(behaviour), checked
+from harness.reactive import _SPEEDS, _TURNS, FOLLOW, GIVE_WAY, LAST_MOMENT, UNDER_WAY, ColregParams
 
 
 def _rotate(v: np.ndarray, deg: np.ndarray) -> np.ndarray:
@@ -145,7 +44,7 @@ def _owns(own_pos: np.ndarray | None, own_vel: np.ndarray | None
     return pos, vel
 
 
-class RuleFollowingFleet:
+class NumpyFleet:
     """The rule-following targets of one plan (module docstring), vectorised over vessels.
 
     ``water(points)`` says which ``(n, 2)`` metre points are water (a manoeuvre must not run
@@ -185,6 +84,7 @@ class RuleFollowingFleet:
         :meth:`reset`'s ``owns`` (``None``: no own ship); ``decide=False``: sail the record and
         only note the velocities (a plan's first step)."""
         P, dt = self.p, self.dt
+        nominal_vel = np.where(np.isfinite(nominal_vel), nominal_vel, 0.0)
         own_pos, own_vel = _owns(own_pos, own_vel)
         here = np.isfinite(pos[:, 0])
         out = nominal_next.copy()  # a vessel appearing or sailing its record
