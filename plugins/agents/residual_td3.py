@@ -1,4 +1,5 @@
-"""``residual-td3`` — td3 that learns a correction to ``greedy`` (residual policy learning).
+"""``residual-td3`` — td3 that learns a correction to ``greedy`` (residual policy learning),
+or to ``avoid`` (``prior: avoid``).
 
 The action is ``clip(greedy(s) + tanh(actor(s)), -1, 1)``: ``greedy``'s step toward the
 planner's intermediate goal in the local view, plus what the actor has learned to add (Silver
@@ -24,7 +25,7 @@ __all__ = ["HYPERPARAMETERS", "ResidualTD3", "ResidualTD3Config"]
 
 @dataclass
 class ResidualTD3Config(TD3Config):
-    prior: str = hp("greedy", "residual policy: 'greedy' (the actor's tanh output is added to greedy's step toward the goal in view and clipped; the actor's last layer starts at zero) or 'none' (plain td3)")
+    prior: str = hp("greedy", "residual policy: 'greedy' or 'avoid' (the actor's tanh output is added to that classical agent's action and clipped; the actor's last layer starts at zero) or 'none' (plain td3)")
 
     _agent: ClassVar[str] = "residual-td3"
 

@@ -12,12 +12,16 @@ flattened conv features before their dense layers (``harness.agents.nets``). One
 Exploration: Gaussian (``noise="gaussian"``, TD3) or Ornstein-Uhlenbeck (``"ou"``, DDPG)
 noise on the actor's action, after ``random_steps`` uniform-random actions (SB3's warm-up).
 
-Residual policy (``prior="greedy"``, off by default; Silver et al. 2018, "Residual Policy
-Learning"; Johannink et al. 2019): the action is ``clip(greedy(s) + tanh(actor(s)), -1, 1)``,
-where ``greedy(s)`` is the ``greedy`` agent's step toward the goal in the view (zero when no
-goal is in view), computed from the observation in every forward pass (acting, the critic
-target, the actor loss), so replay augmentations that rotate or relabel views stay
-consistent. The actor's last layer starts at zero: before learning, the agent is ``greedy``.
+Residual policy (``prior="greedy"`` or ``"avoid"``, off by default; Silver et al. 2018,
+"Residual Policy Learning"; Johannink et al. 2019): the action is
+``clip(prior(s) + tanh(actor(s)), -1, 1)``, where ``prior(s)`` is the ``greedy`` agent's step
+toward the goal in the view, or the classical ``avoid`` agent's (its default settings: the
+heading nearest the goal that is free of hazards, vessels' motion included with stacked
+frames) — zero when no goal is in view —, computed from the observation in every forward pass
+(acting, the critic target, the actor loss), so replay augmentations that rotate or relabel
+views stay consistent. The actor's last layer starts at zero: before learning, the agent is
+its prior. ``greedy``'s prior is batched in torch; ``avoid``'s runs ``avoid`` per view (numpy,
+~0.1 ms a view: slower updates).
 :mod:`harness_plugins.agents.residual_td3` is td3 with this prior.
 
 DDPG is this algorithm with one critic, no delay, no smoothing, OU noise and hard target
@@ -94,7 +98,7 @@ class TD3Config(OffPolicyConfig):
     noise_decay_fraction: float = hp(0.0, "fraction of training over which the exploration noise scale decays to noise_final (0: constant)")
     noise_final: float = hp(1.0, "final exploration noise scale (multiplies the std / sigma) when decaying")
     preact_penalty: float = hp(0.0, "weight of mean(pre-tanh actor output ** 2) added to the actor loss: keeps tanh out of saturation (0: off)")
-    prior: str = hp("none", "residual policy: 'none' (the actor's action) or 'greedy' (the actor's tanh output is added to greedy's step toward the goal in view and clipped; the actor's last layer starts at zero)")
+    prior: str = hp("none", "residual policy: 'none' (the actor's action), 'greedy' or 'avoid' (the actor's tanh output is added to that classical agent's action and clipped; the actor's last layer starts at zero)")
     residual_scale: float = hp(1.0, "with a prior, the residual is residual_scale x the actor's tanh output, in (0, 1]: below 1 the residual cannot cancel the prior's larger component, so the step toward the goal never stops (1: the full action range)")
 
     def __post_init__(self) -> None:
@@ -106,7 +110,7 @@ class TD3Config(OffPolicyConfig):
         check_range(o, "residual_scale", self.residual_scale, 0.0, 1.0, lo_open=True)
         if self.prior == "none" and self.residual_scale != 1.0:
             raise ConfigError(f"{o}: residual_scale={self.residual_scale} scales the residual "
-                              "of a prior, and prior is 'none'; set prior='greedy' or drop "
+                              "of a prior, and prior is 'none'; set prior='greedy' or 'avoid' or drop "
                               "residual_scale")
         check_range(o, "actor_lr", self.actor_lr, 0.0, lo_open=True)
         check_range(o, "critic_lr", self.critic_lr, 0.0, lo_open=True)
@@ -123,7 +127,7 @@ class TD3Config(OffPolicyConfig):
 
 
 #: residual-policy priors (``TD3Config.prior``)
-PRIORS = ("none", "greedy")
+PRIORS = ("none", "greedy", "avoid")
 
 
 def greedy_prior(obs: torch.Tensor, goal_channel: int, goal_value: int) -> torch.Tensor:
@@ -227,8 +231,27 @@ class TD3(OffPolicyAgent):
         c: TD3Config = self.config
         if c.prior == "none":
             return action
-        prior = greedy_prior(obs, self.env_spec.goal_channel, self.env_spec.goal_value)
+        if c.prior == "avoid":
+            prior = self._avoid_prior(obs)
+        else:
+            prior = greedy_prior(obs, self.env_spec.goal_channel, self.env_spec.goal_value)
         return (c.residual_scale * action.float() + prior).clamp(-1.0, 1.0)  # 1.0 * x is x exactly
+
+    def _avoid_prior(self, obs: torch.Tensor) -> torch.Tensor:
+        """``avoid``'s continuous action (default settings) for each view of a batch, (B, 2)
+        float32; zero where no goal is in view (``avoid`` would act at random there)."""
+        if getattr(self, "_avoid", None) is None:
+            from harness_plugins.agents.avoid import Avoid
+
+            self._avoid = Avoid(self.observation_space, self.action_space, 0, self.env_spec)
+        av = self._avoid
+        views = obs.detach().cpu().numpy()
+        out = np.zeros((len(views), 2), np.float32)
+        for i, v in enumerate(views):
+            goal = av.goal_vector(v)
+            if goal is not None:
+                out[i] = av.act(v)
+        return torch.from_numpy(out).to(obs.device)
 
     def policy(self, obs: np.ndarray) -> np.ndarray:
         """The agent's action for one observation, without noise."""

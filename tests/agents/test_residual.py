@@ -1,5 +1,6 @@
 """Residual policy (``TD3Config.prior``, the ``residual-td3`` agent): the prior is greedy's
-action, it commutes with SAR's symmetries, and the untrained agent sails as greedy."""
+(or avoid's) action, greedy's commutes with SAR's symmetries, and the untrained agent sails
+as its prior."""
 
 from __future__ import annotations
 
@@ -57,6 +58,15 @@ def test_prior_commutes_with_the_symmetries_of_sar(sym):
     np.testing.assert_allclose(turned, prior @ vector_matrix(sym).T, atol=1e-5)
 
 
+@pytest.mark.parametrize("sym", [(flip, k) for flip in (False, True) for k in range(4)])
+def test_avoids_prior_commutes_with_the_symmetries_of_sar(sym):
+    agent = build("td3", prior="avoid")
+    obs = views(20, seed=6)
+    prior = agent._avoid_prior(torch.from_numpy(obs)).numpy()
+    turned = agent._avoid_prior(torch.from_numpy(transform_obs(obs, sym))).numpy()
+    np.testing.assert_allclose(turned, prior @ vector_matrix(sym).T, atol=1e-5)
+
+
 def test_untrained_residual_agent_is_greedy_and_then_learns():
     agent, greedy = build("residual-td3", batch_size=8, learning_starts=8, net="small"), build("greedy")
     assert agent.config.prior == "greedy"
@@ -73,6 +83,24 @@ def test_untrained_residual_agent_is_greedy_and_then_learns():
     assert max(moved) > 1e-4  # the residual learns (gradient flows through the clipped sum)
 
 
+def test_untrained_residual_over_avoid_is_avoid_and_then_learns():
+    """prior='avoid': before learning the agent sails as the classical avoider (the views have
+    land in them, so avoid leaves greedy's line), and the residual learns through its prior."""
+    agent = build("residual-td3", prior="avoid", batch_size=8, learning_starts=8, net="small")
+    avoid, greedy = build("avoid"), build("greedy")
+    obs = views(16, seed=4)
+    for o in obs[:-1]:
+        np.testing.assert_allclose(agent.act(o), avoid.act(o), atol=1e-6)
+    np.testing.assert_allclose(agent.act(obs[-1]), 0.0, atol=1e-6)  # no goal: no prior
+    assert any(np.abs(avoid.act(o) - greedy.act(o)).max() > 0.1 for o in obs[:-1])
+    rng = np.random.default_rng(5)
+    agent.observe([Transition(obs[i % 15], rng.uniform(-1, 1, 2).astype(np.float32), 1.0,
+                              obs[(i + 1) % 15], False) for i in range(40)])
+    for _ in range(20):
+        agent.update()
+    assert max(np.abs(agent.act(o) - avoid.act(o)).max() for o in obs[:-1]) > 1e-4
+
+
 def test_plain_td3_has_no_prior_and_a_random_last_layer():
     agent = build("td3")
     assert agent.config.prior == "none"
@@ -84,7 +112,7 @@ def test_prior_needs_an_agent_centred_view():
     with pytest.raises(ConfigError, match="agent-centred"):
         build("residual-td3", EnvSpec("continuous", agent_value=5))
     with pytest.raises(ConfigError, match="prior"):
-        build("td3", prior="avoid")
+        build("td3", prior="potential-field")
 
 
 @pytest.mark.parametrize("scale", [1.0, 0.5])
