@@ -22,6 +22,9 @@ LEARNERS = [
     LazyPlugin("harness_plugins.agents.residual_td3:ResidualTD3", "residual-td3",
                "td3 whose actor learns a correction to ``greedy``'s action.",
                _LEARNS_CONTINUOUS),
+    LazyPlugin("harness_plugins.agents.bc:BC", "bc",
+               "behaviour cloning of an offline Minari dataset (harness dataset export).",
+               {"action_types": {"discrete", "continuous"}, "learns": True}),
 ]
 
 

@@ -1,0 +1,50 @@
+"""``harness dataset``: offline datasets (Minari) of any agent's plans on any map."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "dataset", help="offline datasets: export an agent's plans as a Minari dataset",
+        description="Offline datasets (needs the 'offline' extra: pip install "
+                    "'vessel-harness[offline]'). Datasets live where Minari keeps them "
+                    "(MINARI_DATASETS_PATH, default ~/.minari/datasets); minari.load_dataset(ID) "
+                    "loads one, the 'bc' agent learns from one (params: {dataset: ID}).",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    dsub = p.add_subparsers(dest="dataset_command", metavar="ACTION")
+    e = dsub.add_parser(
+        "export", help="sail N plans of an agent in VesselNav-v0 and write them as a dataset",
+        description="Sail --episodes plans of --agent on --map (VesselNav-v0 with the --env "
+                    "settings, one episode per plan) and write a Minari dataset ID "
+                    "(namespace/name-vN); observation and action spaces are the env's.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n"
+               "  harness dataset export harness/halifax-avoid-v0 --agent avoid --episodes 1000 \\\n"
+               "      --env d_max=0.02 --env obstacles=30\n"
+               "  harness dataset export harness/halifax-traffic-greedy-v0 --agent greedy \\\n"
+               "      --env traffic=synthetic --env traffic_vessels=50 --env frames=2")
+    e.add_argument("id", metavar="ID", help="the dataset id, namespace/name-vN")
+    e.add_argument("--agent", default="avoid", help="a registered agent (default avoid)")
+    e.add_argument("--map", default="halifax", help="a registered map (default halifax)")
+    e.add_argument("--episodes", type=int, default=1000, help="plans to sail (default 1000)")
+    e.add_argument("--seed", type=int, default=0, help="env and agent seed (default 0)")
+    e.add_argument("--env", action="append", default=[], metavar="KEY=VALUE",
+                   help="a VesselNav-v0 setting, repeatable (VALUE is YAML)")
+    e.add_argument("--param", "-p", action="append", default=[], metavar="KEY=VALUE",
+                   help="an agent hyper-parameter, repeatable (VALUE is YAML)")
+    e.set_defaults(func=run_export)
+    p.set_defaults(func=lambda args: (p.print_help(), 0)[1])
+
+
+def run_export(args: argparse.Namespace) -> int:
+    from harness.cli.common import parse_params
+    from harness.integrations.minari import dataset_path, export_dataset
+
+    got = export_dataset(args.id, args.agent, map=args.map, env=parse_params(args.env),
+                         episodes=args.episodes, seed=args.seed,
+                         agent_params=parse_params(args.param))
+    print(f"{args.id}: {got['episodes']} plans, {got['steps']:,} steps, {got['success']:.1f} % "
+          f"reached their destination -> {dataset_path(args.id)}")
+    return 0
