@@ -32,6 +32,7 @@ nav:
       - Your plugin: plugins.md
       - Maps and your harbour: maps.md
       - AIS data, traffic, many vessels: multi-vessel.md
+      - Offline datasets: datasets.md
   - Reference:
       - Commands: reference/cli.md
       - Suite files: reference/suites.md

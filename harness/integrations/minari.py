@@ -27,6 +27,11 @@ ENV_ID = "harness/VesselNav-v0"
 
 
 def _minari():
+    import os
+
+    root = os.environ.get("MINARI_DATASETS_PATH")
+    if root and not os.path.isabs(root):  # Minari joins a relative root onto itself
+        os.environ["MINARI_DATASETS_PATH"] = os.path.abspath(root)
     try:
         import minari
     except ImportError as exc:
@@ -37,6 +42,7 @@ def _minari():
 
 def dataset_path(dataset_id: str):
     """Where Minari keeps (or would keep) ``dataset_id``."""
+    _minari()
     from minari.storage.datasets_root_dir import get_dataset_path
 
     return get_dataset_path(dataset_id)
@@ -90,12 +96,14 @@ def export_dataset(dataset_id: str, agent: str = "avoid", *, map: str = "halifax
         obs, _ = e.reset()
     import warnings
 
-    with warnings.catch_warnings():  # Minari asks for an author e-mail; a harness user has none
-        warnings.filterwarnings("ignore", message="`author_email` is set to None")
+    with warnings.catch_warnings():  # Minari asks for an e-mail and a code link; the dataset
+        # records the harness version and the env's settings instead
+        warnings.filterwarnings("ignore", message="`(author_email|code_permalink)` is set to None")
         minari.create_dataset_from_buffers(
             dataset_id, buffers, env=e, eval_env=e.spec, algorithm_name=agent, author="vessel-harness",
             description=description or f"{episodes} plans of the '{agent}' agent on {map} "
-                                        f"({ENV_ID}, settings {settings})",
+                                        f"({ENV_ID}, settings {settings}; vessel-harness "
+                                        f"{harness.__version__})",
             data_format="arrow")
     return {"episodes": episodes, "steps": steps, "success": 100.0 * successes / episodes}
 
