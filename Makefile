@@ -31,7 +31,7 @@ help:
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install $(PIP_FLAGS) --upgrade "pip>=23.1" "setuptools>=68" wheel
-	$(BIN)/python -m pip install $(PIP_FLAGS) -c constraints.txt -e ".[test,ray,ais,marl,docs,offline]"
+	$(BIN)/python -m pip install $(PIP_FLAGS) -c constraints.txt -e ".[test,ray,ais,marl,docs,offline,tensorboard]"
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -39,6 +40,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "estimated wall time from a short calibration; run and write nothing "
                         "(with --resume: only the cells left in --out)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--tensorboard", action="store_true",
+                   help="also write each cell's training curve as TensorBoard events under "
+                        "DIR/tensorboard/<cell>/ (tensorboard --logdir DIR/tensorboard; needs the "
+                        "'tensorboard' extra; local jobs)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=run)
 
@@ -123,6 +128,11 @@ def run(args: argparse.Namespace) -> int:
         print(dry_run(args.suite, jobs=args.jobs, threads=args.threads, scale=args.scale,
                       seeds=seeds, progress=say, resume_out=args.out, resume=args.resume))
         return 0
+    if args.tensorboard:
+        from harness.runner.cell import TENSORBOARD_ENV, check_tensorboard
+
+        check_tensorboard()  # one line now, not a failure in every cell
+        os.environ[TENSORBOARD_ENV] = "1"  # read by the cells (local workers inherit it)
     summary = run_suite(args.suite, out_dir=args.out, resume=args.resume, jobs=args.jobs,
                         executor=args.executor, ray_address=args.ray_address,
                         progress=not args.quiet, scale=args.scale, threads=args.threads,

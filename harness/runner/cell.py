@@ -7,7 +7,9 @@ import csv
 import hashlib
 import io
 import json
+import os
 import platform
+import shutil
 import subprocess
 import time
 import traceback
@@ -18,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from harness.cache import atomic_write_text
+from harness.errors import ConfigError
 from harness.suite.cells import Cell
 from harness.suite.checks import cell_action_type
 from harness.suite.schema import PluginRef
@@ -305,8 +308,41 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
         writer.writeheader()
         writer.writerows(log_rows)
     atomic_write_text(cell_dir / "train_log.csv", buf.getvalue())
+    if os.environ.get(TENSORBOARD_ENV):
+        write_tensorboard(cell_dir.parent.parent / "tensorboard" / cell.dirname, log_rows)
     return {"training_curve": curve, "best_test_ratd": best_ratd, "train_steps": steps,
             "evaluation": evaluation, "hyperparameters": agent_hyperparameters(agent)}
+
+
+#: set (by ``harness run --tensorboard``): cells write TensorBoard events too
+TENSORBOARD_ENV = "HARNESS_TENSORBOARD"
+
+
+def check_tensorboard() -> None:
+    """ConfigError naming the extra when TensorBoard's event writer cannot be imported."""
+    try:
+        from torch.utils.tensorboard import SummaryWriter  # noqa: F401
+    except ImportError as exc:
+        raise ConfigError("--tensorboard needs TensorBoard: pip install "
+                          "'vessel-harness[tensorboard]' (or pip install tensorboard)") from exc
+
+
+def write_tensorboard(log_dir: Path, rows: list[dict[str, Any]]) -> None:
+    """The rows of ``train_log.csv`` as TensorBoard scalars (``ratd/train``, ``ratd/test``,
+    and every other number under ``train/``), one step per training plan done; a rerun of the
+    cell replaces its events."""
+    from torch.utils.tensorboard import SummaryWriter
+
+    if log_dir.exists():
+        shutil.rmtree(log_dir)
+    names = {"train_ratd": "ratd/train", "test_ratd": "ratd/test"}
+    with SummaryWriter(log_dir=str(log_dir)) as w:
+        for row in rows:
+            step = int(row["train_plans"])
+            for k, v in row.items():
+                if k not in ("batch", "train_plans") and isinstance(v, (int, float)) \
+                        and not isinstance(v, bool):
+                    w.add_scalar(names.get(k, f"train/{k}"), float(v), step)
 
 
 def agent_hyperparameters(agent: Any) -> dict[str, Any]:
