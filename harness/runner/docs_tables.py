@@ -48,7 +48,7 @@ RULES_BLOCK = re.compile(r"(<!-- rule-table -->\n)(.*?)(<!-- /rule-table -->)", 
 SCHEMA_BLOCK = re.compile(r"(<!-- suite-schema -->\n)(.*?)(<!-- /suite-schema -->)", re.S)
 PAGES = (DOC, Path("README.md"), Path("docs") / "reference" / "cli.md",
          Path("docs") / "reference" / "suites.md", Path("docs") / "reference" / "colregs.md",
-         Path("docs") / "agents.md")
+         Path("docs") / "agents.md", Path("docs") / "datasets.md")
 
 
 def claims_markdown(folder: str, root: Path = Path(".")) -> str:
