@@ -116,7 +116,7 @@ def _fmt(value: Any) -> str:
     return _e(value)
 
 
-def _table(df: pd.DataFrame, table_id: str, columns: list[str]) -> str:
+def sortable_table(df: pd.DataFrame, table_id: str, columns: list[str]) -> str:
     cols = [c for c in columns if c in df.columns]
     head = "".join(f'<th onclick="sortTable(\'{table_id}\', {i})">{_e(c)}</th>'
                    for i, c in enumerate(cols))
@@ -274,7 +274,7 @@ def _provenance(folder: ResultsFolder) -> str:
     return f'<table class="prov"><thead><tr>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>'
 
 
-_CSS = """
+PAGE_CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:1.5em;color:#222;max-width:1500px}
 h1{font-size:1.5em}h2{margin-top:1.6em;border-bottom:1px solid #ccc;padding-bottom:.2em}
 table{border-collapse:collapse;font-size:12px;margin:.5em 0}
@@ -290,7 +290,7 @@ pre{background:#f7f7f7;padding:.6em;overflow:auto;font-size:12px;max-height:28em
 .scroll{max-height:40em;overflow:auto}
 """
 
-_JS = """
+SORT_JS = """
 function sortTable(id, col){
   var t=document.getElementById(id), b=t.tBodies[0], rows=Array.from(b.rows);
   var asc = t.dataset.col==col ? t.dataset.asc!=='1' : false;
@@ -331,13 +331,13 @@ def _answer_section(board: pd.DataFrame, summary: pd.DataFrame, path: Path) -> l
            "with the highest IQM RATD over seeds against the strongest agent that does not learn "
            "(random, greedy, avoid). Decided by the 95 % interval of the IQM difference (stratified "
            "bootstrap), as <code>harness compare</code> decides.</p>",
-           '<div class="scroll">' + _table(df, "answer", list(df.columns)) + "</div>"]
+           '<div class="scroll">' + sortable_table(df, "answer", list(df.columns)) + "</div>"]
     claims = claims_of(path)
     if claims:
         crow = [{"claim": r.claim.text, "B - A [95 % CI]": ci(r.comparison.iqm_diff) if r.comparison else "",
                  "verdict": r.status + (f" ({r.note})" if r.note else "")} for r in claims]
         out += ["<h3>The suite's claims</h3>",
-                '<div class="scroll">' + _table(pd.DataFrame(crow), "claims", ["claim", "B - A [95 % CI]", "verdict"])
+                '<div class="scroll">' + sortable_table(pd.DataFrame(crow), "claims", ["claim", "B - A [95 % CI]", "verdict"])
                 + "</div>"]
     return out
 
@@ -371,7 +371,7 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
                   "95 % bootstrap interval; gap = RATD on the test map minus on the train map.</p>"]
         moving = bool(board["traffic"].notna().any())  # moving traffic: its risk metrics
         steered = ["dynamics"] if board["dynamics"].dropna().ne("kinematic").any() else []
-        tables.append('<div class="scroll">' + _table(summary, "summary", [
+        tables.append('<div class="scroll">' + sortable_table(summary, "summary", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
             *(["traffic"] if moving else []), *steered,
             "seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high", "ratd_median",
@@ -381,7 +381,7 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
             "generalisation_gap"]) + "</div>")
         tables.append("<h2>Leaderboard</h2><p class='note'>One row per cell and test map; "
                       "95 % Wilson interval over plans; outcome shares of all plans (%).</p>")
-        tables.append('<div class="scroll">' + _table(board, "leaderboard", [
+        tables.append('<div class="scroll">' + sortable_table(board, "leaderboard", [
             "label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
             *(["traffic"] if moving else []), *steered,
             "seed", "plans", "ratd", "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
@@ -415,7 +415,7 @@ def build_report(path: str | Path, episodes: int = 1) -> tuple[str, ResultsFolde
                      + "".join(f"<li>{_e(n)}</li>" for n in notes) + "</ul></div>")
     page = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>vessel-harness report: {_e(folder.path.name)}</title>"
-            f"<style>{_CSS}</style><script>{_JS}</script></head><body>"
+            f"<style>{PAGE_CSS}</style><script>{SORT_JS}</script></head><body>"
             + "".join(parts) + "".join(body) + "</body></html>\n")
     return page, folder
 
