@@ -15,7 +15,7 @@ from harness.errors import HarnessError, reset_warnings
 
 #: sub-command modules, in the order ``harness --help`` shows them
 COMMANDS = ["listing", "maps", "plan", "run", "reference", "results", "more_plans", "gaps", "difficulty", "ais",
-            "verify", "site", "dataset", "figures", "new_plugin"]
+            "verify", "protocol", "site", "dataset", "figures", "new_plugin"]
 
 #: options whose value may start with "-" (negative longitudes): "--from -63.6,44.6"
 _NEGATIVE_VALUE_OPTIONS = {"--from", "--to", "--bbox"}

@@ -1,0 +1,50 @@
+"""``harness protocol``: the frozen tracks of protocol v1."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "protocol", help="the benchmark's frozen tracks: list them, check their hashes",
+        description="Protocol v1: tracks whose suite a submission may change only in its agents "
+                    "(names, hyper-parameters, augmentations). Each track's hash covers the fixed "
+                    "suite and its evaluation plans (origin, destination, planned length); "
+                    "'check' recomputes it by sailing greedy on every plan. A folder is checked "
+                    "against a track with: harness verify DIR --track NAME.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    psub = p.add_subparsers(dest="protocol_command", metavar="ACTION")
+    ls = psub.add_parser("list", help="the tracks, their suite files and hashes")
+    ls.set_defaults(func=run_list)
+    ck = psub.add_parser("check", help="recompute tracks' hashes from the code (seconds to minutes)")
+    ck.add_argument("tracks", nargs="*", metavar="TRACK", help="tracks to check (default: all)")
+    ck.set_defaults(func=run_check)
+    p.set_defaults(func=lambda args: (p.print_help(), 0)[1])
+
+
+def run_list(args: argparse.Namespace) -> int:
+    from harness.runner.protocol import PROTOCOL_VERSION, TRACKS_DIR, protocol_file
+
+    for name, t in protocol_file()["tracks"].items():
+        print(f"v{PROTOCOL_VERSION} {name}: {TRACKS_DIR / t['suite']}  hash {t['hash'][:16]}  "
+              f"({t['plan_groups']} plan groups)")
+    return 0
+
+
+def run_check(args: argparse.Namespace) -> int:
+    from harness.runner.protocol import generated_hash, protocol_file, track_names, track_suite
+
+    names = args.tracks or track_names()
+    for n in names:
+        track_suite(n)  # an unknown name: one line, exit 2
+    bad = 0
+    for n in names:
+        got, groups = generated_hash(n)
+        want = protocol_file()["tracks"][n]["hash"]
+        ok = got == want
+        bad += not ok
+        print(f"{n}: {'ok' if ok else 'CHANGED'} ({groups} plan groups, {got[:16]}"
+              + ("" if ok else f" where protocol v1 has {want[:16]}: the maps, planner or plan "
+                               "sampler changed; that is a new protocol version") + ")")
+    return 1 if bad else 0
