@@ -11,7 +11,7 @@ OUT ?=
 # test workers (pytest-xdist): one per core, one torch thread each (tests/conftest.py)
 TEST_WORKERS ?= auto
 
-.PHONY: setup quick report run test test-learning docs lint bench bench-check bench-baseline bench-device compare-sb3 clean help
+.PHONY: setup quick report run test test-learning docs leaderboard lint bench bench-check bench-baseline bench-device compare-sb3 clean help
 
 help:
 	@echo "make quick        set up and run the quick suite (the main job)"
@@ -20,6 +20,7 @@ help:
 	@echo "make report       the HTML report of the last quick run (results/quick/report.html)"
 	@echo "make test-learning  the learning tests with every statement over seeds 0-2 (~10 min more)"
 	@echo "make docs         the documentation site in site/ (mkdocs-material, --strict)"
+	@echo "make leaderboard  the leaderboard site of the reference results in leaderboard/ (harness site)"
 	@echo "make lint         ruff"
 	@echo "make bench        run the pytest-benchmark suite, save JSON under results/benchmarks/"
 	@echo "make bench-check  compare against the committed baseline (fails on >30 % slower medians)"
@@ -50,6 +51,10 @@ report: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup --durations=10 --benchmark-disable
+
+# the leaderboard site of every reference result (open leaderboard/index.html; docs/submit.md)
+leaderboard: $(STAMP)
+	$(BIN)/harness site results/reference/* --out leaderboard
 
 # the documentation site, built into site/ (open site/index.html)
 docs: $(STAMP)

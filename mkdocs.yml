@@ -33,6 +33,7 @@ nav:
       - Maps and your harbour: maps.md
       - AIS data, traffic, many vessels: multi-vessel.md
       - Offline datasets: datasets.md
+      - Submitting to the benchmark: submit.md
   - Reference:
       - Commands: reference/cli.md
       - Suite files: reference/suites.md
