@@ -6,8 +6,10 @@ settings (a suite's ``env`` block: map, obstacles, traffic, frames ...; ``episod
 unless they say otherwise) and writes them as a Minari dataset: one episode per plan, observations and actions in the env's own spaces, the
 env's id and settings recorded, so ``minari.load_dataset(id).recover_environment()`` builds
 the env again. Datasets live where Minari keeps them (``MINARI_DATASETS_PATH``, default
-``~/.minari/datasets``). :func:`load_transitions` flattens a dataset into arrays for offline
-learners (the ``bc`` agent). ``harness dataset export`` is the command line.
+``~/.minari/datasets``). :func:`export_ais_dataset` writes AIS tracks (the authors' real
+ferry track, any AIS file) as a dataset of real vessel motion. :func:`load_transitions`
+flattens a dataset into arrays for offline learners (the ``bc`` agent). ``harness dataset
+export`` / ``harness dataset ais`` are the command line.
 
 Minari is an optional extra (``pip install 'vessel-harness[offline]'``); nothing imports it
 until a dataset is written or read.
@@ -15,13 +17,14 @@ until a dataset is written or read.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from harness.errors import ConfigError
 
-__all__ = ["ENV_ID", "dataset_path", "export_dataset", "load_transitions"]
+__all__ = ["ENV_ID", "dataset_path", "export_ais_dataset", "export_dataset", "load_transitions"]
 
 ENV_ID = "harness/VesselNav-v0"
 
@@ -48,14 +51,41 @@ def dataset_path(dataset_id: str):
     return get_dataset_path(dataset_id)
 
 
+def _kept_cell(cell_dir: Path) -> tuple[Any, Any, str]:
+    """The env (its train map, ``episode: plan``) and the agent as kept of a finished cell."""
+    from harness.runner.cell import kept_agent_env
+    from harness.runner.results import read_result
+    from harness.suite.cells import expand
+    from harness.suite.load import load_suite
+
+    res, problem = read_result(cell_dir / "result.json")
+    if res is None or res.get("status") != "ok":
+        raise ConfigError(f"{cell_dir}: not a finished cell ({problem or res.get('status')}); give "
+                          "DIR/cells/<cell> of a harness run")
+    suite = load_suite(cell_dir.parent.parent / "suite.yaml")[0]
+    suite = suite.model_copy(update={"seeds": sorted({*suite.seeds, res["config"]["seed"]})})
+    cell = next((c for c in expand(suite) if c.dirname == cell_dir.name), None)
+    if cell is None:
+        raise ConfigError(f"{cell_dir}: not a cell of its folder's suite")
+    from harness.registry import get_registry
+
+    nav = get_registry().info("map", cell.train_map.name).capabilities.get("env_kind") == "nav"
+    try:  # VesselNav: one episode per plan, as export_dataset writes them
+        env, agent = kept_agent_env(cell, cell.train_map, cell_dir, **({"episode": "plan"} if nav else {}))
+    except FileNotFoundError as exc:
+        raise ConfigError(str(exc)) from None
+    return env, agent, f"{cell.agent.display} ({cell_dir.name})"
+
+
 def export_dataset(dataset_id: str, agent: str = "avoid", *, map: str = "halifax",
                    env: dict[str, Any] | None = None, episodes: int = 1000, seed: int = 0,
-                   agent_params: dict[str, Any] | None = None,
+                   agent_params: dict[str, Any] | None = None, cell: str | Path | None = None,
                    description: str | None = None) -> dict[str, Any]:
     """Write ``episodes`` plans of ``agent`` on ``map`` as the Minari dataset ``dataset_id``
-    (``namespace/name-vN``, e.g. ``harness/halifax-avoid-v0``). Refuses an id that exists.
-    Returns the dataset's episodes, steps and success rate (% of plans that reached their
-    destination)."""
+    (``namespace/name-vN``, e.g. ``harness/halifax-avoid-v0``); with ``cell`` (``DIR/cells/<cell>``
+    of a run) the cell's agent as kept (``best.pt`` for a learner) on its training map and env
+    instead. Refuses an id that exists. Returns the dataset's episodes, steps and success rate
+    (% of plans that reached their destination)."""
     import gymnasium as gym
 
     import harness  # noqa: F401  (registers the envs)
@@ -68,9 +98,12 @@ def export_dataset(dataset_id: str, agent: str = "avoid", *, map: str = "halifax
         raise ConfigError(f"dataset {dataset_id!r} exists ({dataset_path(dataset_id)}); delete it "
                           f"(minari delete {dataset_id}) or give another id")
     settings = {"map": map, "episode": "plan", **(env or {})}
-    e = gym.make(ENV_ID, **settings)
-    u = e.unwrapped
-    pol = make_agent(agent, u, seed, **(agent_params or {}))
+    if cell is not None:
+        e, pol, agent = _kept_cell(Path(cell))
+        settings = {"cell": str(cell)}
+    else:
+        e = gym.make(ENV_ID, **settings)
+        pol = make_agent(agent, e.unwrapped, seed, **(agent_params or {}))
     from minari.data_collector.episode_buffer import EpisodeBuffer
 
     buffers, successes, steps = [], 0, 0
@@ -98,9 +131,11 @@ def export_dataset(dataset_id: str, agent: str = "avoid", *, map: str = "halifax
 
     with warnings.catch_warnings():  # Minari asks for an e-mail and a code link; the dataset
         # records the harness version and the env's settings instead
-        warnings.filterwarnings("ignore", message="`(author_email|code_permalink)` is set to None")
+        warnings.filterwarnings("ignore", message="(`(author_email|code_permalink|eval_env)`|env_spec is None)")
         minari.create_dataset_from_buffers(
-            dataset_id, buffers, env=e, eval_env=e.spec, algorithm_name=agent, author="vessel-harness",
+            dataset_id, buffers, env=e if e.spec is not None else None,
+            eval_env=e.spec, observation_space=e.observation_space, action_space=e.action_space,
+            algorithm_name=agent, author="vessel-harness",
             description=description or f"{episodes} plans of the '{agent}' agent on {map} "
                                         f"({ENV_ID}, settings {settings}; vessel-harness "
                                         f"{harness.__version__})",
@@ -121,3 +156,52 @@ def load_transitions(dataset_id: str) -> tuple[np.ndarray, np.ndarray, Any, Any]
         obs.append(np.asarray(ep.observations)[:-1])
         acts.append(np.asarray(ep.actions))
     return np.concatenate(obs), np.concatenate(acts), ds.observation_space, ds.action_space
+
+
+def export_ais_dataset(dataset_id: str, source: str, *, time_step: float = 20.0,
+                       max_gap_s: float = 900.0, description: str | None = None) -> dict[str, Any]:
+    """Write the tracks of an AIS file (``harness.ais.read_ais`` formats) as the Minari dataset
+    ``dataset_id``: one episode per track, resampled every ``time_step`` seconds (a vessel
+    whose reports have gaps longer than ``max_gap_s`` has several tracks). Observations are
+    ``(lon, lat)`` in degrees, each action the vessel's move to its next position ``(dlon,
+    dlat)`` in degrees per step; rewards are 0 and an episode ends (terminated) where its track
+    does. Returns the tracks, steps and vessels written."""
+    import gymnasium as gym
+
+    from harness.ais.readers import read_ais
+    from harness.ais.tracks import resample_tracks
+
+    minari = _minari()
+    if dataset_id in minari.list_local_datasets():
+        raise ConfigError(f"dataset {dataset_id!r} exists ({dataset_path(dataset_id)}); delete it "
+                          f"(minari delete {dataset_id}) or give another id")
+    tracks = resample_tracks(read_ais(source), float(time_step), max_gap_s=float(max_gap_s))
+    from minari.data_collector.episode_buffer import EpisodeBuffer
+
+    buffers = []
+    for i in range(len(tracks.length)):
+        a, n = int(tracks.offset[i]), int(tracks.length[i])
+        if n < 2:
+            continue
+        pts = tracks.lonlat[a:a + n].astype(np.float64)
+        moves = np.diff(pts, axis=0)
+        buffers.append(EpisodeBuffer(id=len(buffers), observations=pts, actions=moves,
+                                     rewards=[0.0] * (n - 1), terminations=[False] * (n - 2) + [True],
+                                     truncations=[False] * (n - 1), infos={}))
+    if not buffers:
+        raise ConfigError(f"{source}: no track of two or more positions at time_step {time_step} s")
+    import warnings
+
+    obs_space = gym.spaces.Box(np.array([-180.0, -90.0]), np.array([180.0, 90.0]), dtype=np.float64)
+    act_space = gym.spaces.Box(-1.0, 1.0, (2,), dtype=np.float64)
+    with warnings.catch_warnings():  # no env made these: no e-mail, code link or eval env to name
+        warnings.filterwarnings("ignore", message="(`(author_email|code_permalink|eval_env)`|env_spec is None)")
+        minari.create_dataset_from_buffers(
+            dataset_id, buffers, observation_space=obs_space, action_space=act_space,
+            algorithm_name="ais", author="vessel-harness",
+            description=description or f"AIS tracks of {source} resampled every {time_step:g} s: "
+                                        "observations (lon, lat), actions the move to the next "
+                                        "position (dlon, dlat)",
+            data_format="arrow")
+    return {"tracks": len(buffers), "steps": int(sum(len(b.actions) for b in buffers)),
+            "vessels": int(len(np.unique(tracks.mmsi)))}

@@ -76,3 +76,29 @@ def test_bc_learns_the_datasets_actions_and_refuses_other_spaces(datasets):
         make_agent("bc", env, 0)
     with pytest.raises(ConfigError, match="no Minari dataset"):
         make_agent("bc", env, 0, dataset="harness/missing-v0")
+
+
+def test_a_kept_learned_cell_and_an_ais_file_export_too(datasets, tmp_path, reference_data):
+    suite = tmp_path / "s.yaml"
+    suite.write_text("name: tiny-nav\nseeds: [0]\nagents: [{name: dqn, params: {net: small}}]\n"
+                     "augmentations: [none]\ntrain_maps: [halifax]\ntest_maps: [halifax]\n"
+                     "env: {d_max: 0.02}\ntrain: {batches: 1, plans: 2, test_plans: 2}\n"
+                     "evaluate: {plans: 2}\n")
+    assert main(["run", str(suite), "--out", str(tmp_path / "run"), "--no-plots", "--quiet"]) == 0
+    (cell,) = (tmp_path / "run" / "cells").iterdir()
+    got = export_dataset("harness/kept-dqn-v0", cell=cell, episodes=3)
+    ds = minari.load_dataset("harness/kept-dqn-v0")
+    assert ds.total_episodes == 3 and ds.total_steps == got["steps"]
+    assert ds.action_space == _env().action_space
+    (cell / "best.pt").unlink()
+    with pytest.raises(ConfigError, match="best.pt"):
+        export_dataset("harness/kept-dqn-v1", cell=cell, episodes=1)
+    from harness.integrations.minari import export_ais_dataset
+
+    ais = reference_data / "ais" / "ais_ferry_simple.csv"
+    got = export_ais_dataset("harness/ferry-v0", str(ais))
+    ds = minari.load_dataset("harness/ferry-v0")
+    ep = next(ds.iterate_episodes())
+    assert got["vessels"] == 1 and ds.total_episodes == got["tracks"] >= 1
+    np.testing.assert_allclose(np.diff(ep.observations, axis=0), ep.actions)  # a move per step
+    assert -64 < ep.observations[0, 0] < -63 and 44 < ep.observations[0, 1] < 45  # Halifax
