@@ -11,7 +11,16 @@ from collections.abc import Callable
 import numpy as np
 
 from harness.colregs import RULE_TABLE, roles_matrix
-from harness.reactive import _SPEEDS, _TURNS, FOLLOW, GIVE_WAY, LAST_MOMENT, UNDER_WAY, ColregParams
+from harness.reactive import (
+    _SPEEDS,
+    _TURNS,
+    FOLLOW,
+    GIVE_WAY,
+    LAST_MOMENT,
+    UNDER_WAY,
+    ColregParams,
+    RuleFollowingFleet,
+)
 
 
 def _rotate(v: np.ndarray, deg: np.ndarray) -> np.ndarray:
@@ -62,17 +71,7 @@ class NumpyFleet:
         self.actions = 0  # manoeuvres started this plan (for tests and the record)
         self.reset(0)
 
-    def reset(self, n: int, owns: int = 1) -> None:
-        """A new plan of ``n`` targets among ``owns`` own ships (the vessels the env moves)."""
-        self.owns = int(owns)
-        self.mode = np.zeros(n, np.int8)
-        self.held = np.zeros((n, 2))
-        self.vel = np.zeros((n, 2))
-        # per target, over every vessel (columns n ...: the own ships): whom it keeps clear
-        # of, and astern of whom it must pass (rule 15)
-        self.trig = np.zeros((n, n + self.owns), bool)
-        self.astern = np.zeros((n, n + self.owns), bool)
-        self.actions = 0
+    reset = RuleFollowingFleet.reset  # the same state
 
     def step(self, pos: np.ndarray, nominal_next: np.ndarray, nominal_vel: np.ndarray,
              own_pos: np.ndarray | None, own_vel: np.ndarray | None, *,
