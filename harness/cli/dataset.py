@@ -12,7 +12,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                     "'vessel-harness[offline]'). Datasets live where Minari keeps them "
                     "(MINARI_DATASETS_PATH, default ~/.minari/datasets); minari.load_dataset(ID) "
                     "loads one, the 'bc' agent learns from one (params: {dataset: ID}).",
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n"
+               "  harness dataset export harness/halifax-avoid-v0 --agent avoid --episodes 1000\n"
+               "  harness dataset ais harness/halifax-ferry-ais-v0 ../shared/reference-data/ais/ais_ferry_simple.csv")
     dsub = p.add_subparsers(dest="dataset_command", metavar="ACTION")
     e = dsub.add_parser(
         "export", help="sail N plans of an agent in VesselNav-v0 and write them as a dataset",
@@ -60,9 +63,14 @@ def run_export(args: argparse.Namespace) -> int:
     from harness.cli.common import parse_params
     from harness.integrations.minari import dataset_path, export_dataset
 
+    policy = None
+    if args.cell is not None:
+        from harness.runner.cell import kept_cell
+
+        policy = kept_cell(args.cell)
     got = export_dataset(args.id, args.agent, map=args.map, env=parse_params(args.env),
                          episodes=args.episodes, seed=args.seed,
-                         agent_params=parse_params(args.param), cell=args.cell)
+                         agent_params=parse_params(args.param), policy=policy)
     print(f"{args.id}: {got['episodes']} plans, {got['steps']:,} steps, {got['success']:.1f} % "
           f"reached their destination -> {dataset_path(args.id)}")
     return 0

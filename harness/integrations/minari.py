@@ -17,7 +17,6 @@ until a dataset is written or read.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -51,40 +50,14 @@ def dataset_path(dataset_id: str):
     return get_dataset_path(dataset_id)
 
 
-def _kept_cell(cell_dir: Path) -> tuple[Any, Any, str]:
-    """The env (its train map, ``episode: plan``) and the agent as kept of a finished cell."""
-    from harness.runner.cell import kept_agent_env
-    from harness.runner.results import read_result
-    from harness.suite.cells import expand
-    from harness.suite.load import load_suite
-
-    res, problem = read_result(cell_dir / "result.json")
-    if res is None or res.get("status") != "ok":
-        raise ConfigError(f"{cell_dir}: not a finished cell ({problem or res.get('status')}); give "
-                          "DIR/cells/<cell> of a harness run")
-    suite = load_suite(cell_dir.parent.parent / "suite.yaml")[0]
-    suite = suite.model_copy(update={"seeds": sorted({*suite.seeds, res["config"]["seed"]})})
-    cell = next((c for c in expand(suite) if c.dirname == cell_dir.name), None)
-    if cell is None:
-        raise ConfigError(f"{cell_dir}: not a cell of its folder's suite")
-    from harness.registry import get_registry
-
-    nav = get_registry().info("map", cell.train_map.name).capabilities.get("env_kind") == "nav"
-    try:  # VesselNav: one episode per plan, as export_dataset writes them
-        env, agent = kept_agent_env(cell, cell.train_map, cell_dir, **({"episode": "plan"} if nav else {}))
-    except FileNotFoundError as exc:
-        raise ConfigError(str(exc)) from None
-    return env, agent, f"{cell.agent.display} ({cell_dir.name})"
-
-
 def export_dataset(dataset_id: str, agent: str = "avoid", *, map: str = "halifax",
                    env: dict[str, Any] | None = None, episodes: int = 1000, seed: int = 0,
-                   agent_params: dict[str, Any] | None = None, cell: str | Path | None = None,
+                   agent_params: dict[str, Any] | None = None, policy: tuple | None = None,
                    description: str | None = None) -> dict[str, Any]:
     """Write ``episodes`` plans of ``agent`` on ``map`` as the Minari dataset ``dataset_id``
-    (``namespace/name-vN``, e.g. ``harness/halifax-avoid-v0``); with ``cell`` (``DIR/cells/<cell>``
-    of a run) the cell's agent as kept (``best.pt`` for a learner) on its training map and env
-    instead. Refuses an id that exists. Returns the dataset's episodes, steps and success rate
+    (``namespace/name-vN``, e.g. ``harness/halifax-avoid-v0``); with ``policy`` ``(env, agent,
+    label)`` that env and agent instead (``harness.runner.cell.kept_cell(DIR/cells/CELL)``: a
+    finished cell's agent as kept on its training map). Refuses an id that exists. Returns the dataset's episodes, steps and success rate
     (% of plans that reached their destination)."""
     import gymnasium as gym
 
@@ -98,9 +71,9 @@ def export_dataset(dataset_id: str, agent: str = "avoid", *, map: str = "halifax
         raise ConfigError(f"dataset {dataset_id!r} exists ({dataset_path(dataset_id)}); delete it "
                           f"(minari delete {dataset_id}) or give another id")
     settings = {"map": map, "episode": "plan", **(env or {})}
-    if cell is not None:
-        e, pol, agent = _kept_cell(Path(cell))
-        settings = {"cell": str(cell)}
+    if policy is not None:
+        e, pol, agent = policy
+        settings = {"agent": agent}
     else:
         e = gym.make(ENV_ID, **settings)
         pol = make_agent(agent, e.unwrapped, seed, **(agent_params or {}))

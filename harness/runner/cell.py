@@ -108,6 +108,35 @@ def kept_agent_env(cell: Cell, map_ref: PluginRef, cell_dir: str | Path, **overr
         raise
     return env, agent
 
+def kept_cell(cell_dir: str | Path) -> tuple[Any, Any, str]:
+    """``(env, agent, label)`` of a finished cell (``DIR/cells/<cell>``): its training map's env
+    (one episode per plan on VesselNav) and its agent as kept (``best.pt`` for a learner), for
+    :func:`harness.integrations.minari.export_dataset`."""
+    from harness.errors import ConfigError
+    from harness.runner.results import read_result
+    from harness.suite.cells import expand
+    from harness.suite.load import load_suite
+
+    cell_dir = Path(cell_dir)
+    res, problem = read_result(cell_dir / "result.json")
+    if res is None or res.get("status") != "ok":
+        raise ConfigError(f"{cell_dir}: not a finished cell ({problem or res.get('status')}); give "
+                          "DIR/cells/<cell> of a harness run")
+    suite = load_suite(cell_dir.parent.parent / "suite.yaml")[0]
+    suite = suite.model_copy(update={"seeds": sorted({*suite.seeds, res["config"]["seed"]})})
+    cell = next((c for c in expand(suite) if c.dirname == cell_dir.name), None)
+    if cell is None:
+        raise ConfigError(f"{cell_dir}: not a cell of its folder's suite")
+    from harness.registry import get_registry
+
+    nav = get_registry().info("map", cell.train_map.name).capabilities.get("env_kind") == "nav"
+    try:  # VesselNav: one episode per plan, as export_dataset writes them
+        env, agent = kept_agent_env(cell, cell.train_map, cell_dir, **({"episode": "plan"} if nav else {}))
+    except FileNotFoundError as exc:
+        raise ConfigError(str(exc)) from None
+    return env, agent, f"{cell.agent.display} ({cell_dir.name})"
+
+
 def _nav_only_params() -> set[str]:
     import inspect
 

@@ -6,11 +6,13 @@ discrete actions, the actor for continuous ones) maps a view to the dataset's ac
 cross-entropy over the discrete actions, mean squared error on continuous ones — and acts
 with the most likely (discrete) or the predicted (continuous) action.
 
-It learns from the dataset only: ``observe`` keeps nothing of what it sails. In a suite the
-training plans pace its updates (one minibatch of ``batch_size`` dataset steps per update, as
-many updates as any learner's) and its kept batch is chosen on test plans like any learner's,
-so it sits on the same leaderboard. The dataset's observation and action spaces must be the
-env's (the same map view, frames and action type).
+With a dataset it learns from the dataset only: ``observe`` keeps nothing of what it sails. In
+a suite the training plans pace its updates (one minibatch of ``batch_size`` dataset steps per
+update, as many updates as any learner's) and its kept batch is chosen on test plans like any
+learner's, so it sits on the same leaderboard. The dataset's observation and action spaces
+must be the env's (the same map view, frames and action type). Without one it clones the
+transitions it is given with ``observe`` (demonstrations fed from code); in a suite those are
+its own actions, so it says so in a warning.
 """
 
 from __future__ import annotations
@@ -25,25 +27,22 @@ import torch.nn.functional as F
 from harness.agents import OffPolicyAgent, OffPolicyConfig
 from harness.agents.nets import Actor, QNetwork, adam, param_groups
 from harness.config import check_range, hp
-from harness.errors import ConfigError
+from harness.errors import ConfigError, warn
 
 __all__ = ["BC", "BCConfig"]
 
 
 @dataclass
 class BCConfig(OffPolicyConfig):
-    dataset: str = hp("", "the Minari dataset id to imitate (written by `harness dataset export`; required)")
+    dataset: str = hp("", "the Minari dataset id to imitate (written by `harness dataset export`); empty: clone the transitions given to observe()")
     lr: float = hp(3e-4, "Adam learning rate")
     l2: float = hp(0.0, "L2 weight decay")
     batch_size: int = hp(64, "dataset steps per update")
-    buffer_size: int = hp(1, "unused: bc learns from its dataset, not from what it sails")
-    learning_starts: int = hp(0, "unused (the dataset is there from the start)")
+    buffer_size: int = hp(10_000, "without a dataset: the transitions kept from observe()")
+    learning_starts: int = hp(0, "without a dataset: transitions observed before the first update")
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if not self.dataset:
-            raise ConfigError("agent 'bc' needs a dataset: params: {dataset: harness/halifax-avoid-v0} "
-                              "(write one with: harness dataset export ID --agent avoid)")
         check_range(self.owner, "lr", self.lr, 0.0, lo_open=True)
         check_range(self.owner, "l2", self.l2, 0.0)
 
@@ -64,13 +63,18 @@ class BC(OffPolicyAgent):
         from harness.integrations.minari import load_transitions
 
         c: BCConfig = self.config
+        self.data_obs = self.data_actions = None
+        self.data_rng = np.random.default_rng(self.seed + 2)
+        if not c.dataset:
+            warn("agent 'bc' has no dataset: it clones the transitions given to observe(), in a "
+                 "suite its own actions; set params: {dataset: ID} (harness dataset export)")
+            return
         obs, acts, obs_space, act_space = load_transitions(c.dataset)
         if obs_space != observation_space or act_space != action_space:
             raise ConfigError(f"agent 'bc': dataset {c.dataset!r} has observations {obs_space} and "
                               f"actions {act_space}, this env {observation_space} and "
                               f"{action_space}; export the dataset with the suite's env settings")
         self.data_obs, self.data_actions = obs, acts
-        self.data_rng = np.random.default_rng(self.seed + 2)
 
     def _networks(self) -> dict[str, torch.nn.Module]:
         c: BCConfig = self.config
@@ -83,7 +87,8 @@ class BC(OffPolicyAgent):
         return {"optimizer": adam(param_groups(self.policy, c.l2), c.lr)}
 
     def observe(self, transitions: Any) -> None:
-        return None  # offline: the dataset is all it learns from
+        if self.data_obs is None:  # no dataset: the demonstrations it is given
+            super().observe(transitions)
 
     def _act(self, obs: np.ndarray, explore: bool = False) -> Any:
         with self.inference():
@@ -94,16 +99,21 @@ class BC(OffPolicyAgent):
 
     def _update(self) -> dict[str, float]:
         c: BCConfig = self.config
-        idx = self.data_rng.integers(len(self.data_obs), size=c.batch_size)
-        obs = self.views(self.data_obs[idx])
+        if self.data_obs is not None:
+            idx = self.data_rng.integers(len(self.data_obs), size=c.batch_size)
+            obs, actions = self.views(self.data_obs[idx]), self.data_actions[idx]
+        else:
+            b = self.sample()
+            if b is None:
+                return {}
+            obs, actions = b.observations, b.actions
         with self.autocast():
             out = self.policy(obs).float()
             if self.action_type == "discrete":
-                target = torch.as_tensor(self.data_actions[idx], dtype=torch.long, device=obs.device)
-                loss = F.cross_entropy(out, target)
+                target = torch.as_tensor(actions, dtype=torch.long, device=obs.device)
+                loss = F.cross_entropy(out, target.reshape(-1))
             else:
-                target = torch.as_tensor(self.data_actions[idx], dtype=torch.float32,
-                                         device=obs.device)
+                target = torch.as_tensor(actions, dtype=torch.float32, device=obs.device)
                 loss = F.mse_loss(out, target)
         self.gradient_step(self.optimizer, loss, self.policy)
         self.updates += 1

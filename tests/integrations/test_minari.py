@@ -72,8 +72,6 @@ def test_bc_learns_the_datasets_actions_and_refuses_other_spaces(datasets):
     agent.observe([])  # offline: nothing it sails is kept
     with pytest.raises(ConfigError, match="dataset"):
         make_agent("bc", _env(frames=2).unwrapped, 0, dataset="harness/bc-test-v0")
-    with pytest.raises(ConfigError, match="needs a dataset"):
-        make_agent("bc", env, 0)
     with pytest.raises(ConfigError, match="no Minari dataset"):
         make_agent("bc", env, 0, dataset="harness/missing-v0")
 
@@ -86,13 +84,15 @@ def test_a_kept_learned_cell_and_an_ais_file_export_too(datasets, tmp_path, refe
                      "evaluate: {plans: 2}\n")
     assert main(["run", str(suite), "--out", str(tmp_path / "run"), "--no-plots", "--quiet"]) == 0
     (cell,) = (tmp_path / "run" / "cells").iterdir()
-    got = export_dataset("harness/kept-dqn-v0", cell=cell, episodes=3)
+    from harness.runner.cell import kept_cell
+
+    got = export_dataset("harness/kept-dqn-v0", policy=kept_cell(cell), episodes=3)
     ds = minari.load_dataset("harness/kept-dqn-v0")
     assert ds.total_episodes == 3 and ds.total_steps == got["steps"]
     assert ds.action_space == _env().action_space
     (cell / "best.pt").unlink()
     with pytest.raises(ConfigError, match="best.pt"):
-        export_dataset("harness/kept-dqn-v1", cell=cell, episodes=1)
+        kept_cell(cell)
     from harness.integrations.minari import export_ais_dataset
 
     ais = reference_data / "ais" / "ais_ferry_simple.csv"
