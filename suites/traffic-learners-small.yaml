@@ -5,7 +5,8 @@
 # 30 static obstacles, 0, 50 or 200 synthetic vessels that replay their record or keep the rules
 # (`traffic_behaviour`; with 0 vessels both are the static task), views of 2 frames, the
 # halifax-traffic-small budget (2 batches x 100 training plans, best batch by 50 test plans),
-# 100 evaluation plans, reporting seeds 100 - 104 (nothing was tuned on them).
+# 100 evaluation plans, reporting seeds 100 - 104 (nothing was tuned on them). `keep_untrained`:
+# the agent before training (avoid itself) is a candidate for the kept batch, on the same test plans.
 # `harness compare DIR --metric ratd` against avoid answers the question per setting.
 name: traffic-learners-small
 seeds: [100, 101, 102, 103, 104]
@@ -19,5 +20,5 @@ train_maps: [halifax]
 test_maps: [halifax]
 env: {d_max: 0.02, obstacles: 30, traffic: synthetic, traffic_vessels: [0, 50, 200], frames: 2,
       traffic_behaviour: [replay, colreg]}
-train: {batches: 2, plans: 100, test_plans: 50, updates_per_step: 1.0}
+train: {batches: 2, plans: 100, test_plans: 50, updates_per_step: 1.0, keep_untrained: true}
 evaluate: {plans: 100}

@@ -238,7 +238,6 @@ def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
 
 
 def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[str, Any]:
-    import torch
 
     from harness.agents import make_agent
     from harness.augment import make_augmentation
@@ -287,6 +286,12 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
     else:
         def train_batch(**kw: Any) -> Any:
             return train(agent, env, **kw)
+    kept_batch = None
+    if spec.keep_untrained:  # batch 0: the agent before training, on the same test plans
+        te = evaluate(agent, test_env, plans=spec.test_plans, seed=test_seed, progress=relay("test"))
+        best_ratd, best_state, kept_batch = te.ratd, agent.state_dict(), 0
+        log_rows.append({"batch": 0, "train_plans": 0, "test_ratd": te.ratd, "steps": 0})
+        _save_best(cell_dir, best_state)
     for batch in range(spec.batches):
         tr = train_batch(plans=spec.plans, augmentation=augmentation,
                          seed=stable_seed("train", cell.cell_seed, batch),
@@ -300,12 +305,8 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
                          "update_s": round(tr.update_s, 3),
                          **{f"train_{k}": v for k, v in tr.outcomes.items()}})
         if te.ratd > best_ratd:
-            best_ratd, best_state = te.ratd, agent.state_dict()
-            buf = io.BytesIO()
-            torch.save(best_state, buf)
-            from harness.cache import atomic_write_bytes
-
-            atomic_write_bytes(cell_dir / "best.pt", buf.getvalue())
+            best_ratd, best_state, kept_batch = te.ratd, agent.state_dict(), batch + 1
+            _save_best(cell_dir, best_state)
     if best_state is not None:
         agent.load_state_dict(best_state)
     evaluation = {}
@@ -339,8 +340,21 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
     atomic_write_text(cell_dir / "train_log.csv", buf.getvalue())
     if os.environ.get(TENSORBOARD_ENV):
         write_tensorboard(cell_dir.parent.parent / "tensorboard" / cell.dirname, log_rows)
-    return {"training_curve": curve, "best_test_ratd": best_ratd, "train_steps": steps,
-            "evaluation": evaluation, "hyperparameters": agent_hyperparameters(agent)}
+    out = {"training_curve": curve, "best_test_ratd": best_ratd, "train_steps": steps,
+           "evaluation": evaluation, "hyperparameters": agent_hyperparameters(agent)}
+    if spec.keep_untrained:
+        out["kept_batch"] = kept_batch  # 0: the untrained agent
+    return out
+
+
+def _save_best(cell_dir: Path, state: dict[str, Any]) -> None:
+    import torch
+
+    from harness.cache import atomic_write_bytes
+
+    buf = io.BytesIO()
+    torch.save(state, buf)
+    atomic_write_bytes(cell_dir / "best.pt", buf.getvalue())
 
 
 #: set (by ``harness run --tensorboard``): cells write TensorBoard events too

@@ -55,7 +55,7 @@ def track_suite(name: str):
 
 
 def _fixed(suite: Any) -> dict[str, Any]:
-    d = suite.model_dump(mode="json")
+    d = suite.model_dump(mode="json", exclude_defaults=True)  # a new default keeps the hash
     return {k: v for k, v in sorted(d.items()) if k not in _FREE}
 
 

@@ -57,6 +57,9 @@ class TrainSpec(_Strict):
     n_envs: StrictInt = Field(1, ge=1, le=MAX_N_ENVS,
                               description="training envs stepped together, one batched forward "
                                           "pass for their actions (1: the paper's one env)")
+    keep_untrained: bool = Field(False, description="also test the agent before training; "
+                                 "kept when no trained batch beats it on the test plans (a "
+                                 "residual learner is then never kept below its prior)")
 
 
 #: what a map label may be: it names result folders and leaderboard rows
