@@ -23,10 +23,8 @@ import math
 import numpy as np
 from numba import njit
 
+from harness.reactive import FOLLOW, GIVE_WAY, LAST_MOMENT, UNDER_WAY  # one definition
 from harness.reactive.primitives import closest_risk, cpa, cpa_row, roles, wet, wet_ahead
-
-FOLLOW, GIVE_WAY, LAST_MOMENT = 0, 1, 2
-UNDER_WAY = 0.1
 
 
 @njit(cache=True)

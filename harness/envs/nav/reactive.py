@@ -24,8 +24,8 @@ from harness.reactive import ColregParams, RasterWater, RuleFollowingFleet
 
 __all__ = ["ReactiveTraffic"]
 
-#: painted steps kept (frames of views and relabelling read recent steps)
-_PAINT_CACHE = 32
+#: pixel positions of sailed steps kept (frames of views and relabelling read recent steps)
+_PX_CACHE = 32
 
 
 class ReactiveTraffic(PlanTraffic):
@@ -52,7 +52,7 @@ class ReactiveTraffic(PlanTraffic):
         self._nom = np.ascontiguousarray((tr.lonlat - self._o) * self._k)  # every record row, m
         self._hist: list[np.ndarray] = []  # (V, 2) metres per plan step, NaN: absent
         self._own: list[np.ndarray] = []  # own ship, metres, per plan step seen
-        self._paint: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # px of sailed steps
+        self._px: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # px of sailed steps
         self._rec: dict[int, np.ndarray] = {}
         from harness.reactive import primitives  # numba: loaded with the first reactive traffic
 
@@ -82,7 +82,7 @@ class ReactiveTraffic(PlanTraffic):
         self.fleet.reset(len(self.ids))
         self._hist = [self.fleet.admit(self._record_m(self.s0))]
         self._own = []
-        self._paint = {}
+        self._px = {}
         self._rec = {}
 
     def _advance(self, t: int, own_px: tuple[float, float]) -> None:
@@ -111,13 +111,13 @@ class ReactiveTraffic(PlanTraffic):
 
     def px_at(self, s: int) -> tuple[np.ndarray, np.ndarray]:
         s = int(s)
-        got = self._paint.get(s)
+        got = self._px.get(s)
         if got is None:
             got = self._kernel.px_of(self._plan_m(s), self._frame)
             if s - self.s0 < len(self._hist):  # sailed (or before the plan): final, kept
-                if len(self._paint) >= _PAINT_CACHE:
-                    self._paint.pop(next(iter(self._paint)))
-                self._paint[s] = got
+                if len(self._px) >= _PX_CACHE:
+                    self._px.pop(next(iter(self._px)))
+                self._px[s] = got
         return got
 
     def lonlat_at(self, s: int) -> tuple[np.ndarray, np.ndarray]:
