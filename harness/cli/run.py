@@ -33,8 +33,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scale", type=float, default=None,
                    help="multiply the suite's training and evaluation budgets (e.g. 0.1 for a try-out)")
     p.add_argument("--seeds", default=None, metavar="LIST",
-                   help="run these seeds instead of the suite's (e.g. 0-4 or 0,2,5); "
-                        "part of the fingerprint that --resume checks")
+                   help="run these seeds instead of the suite's (e.g. 0-4 or 0,2,5); part of the "
+                        "fingerprint that --resume checks, which may only add seeds")
     p.add_argument("--dry-run", action="store_true",
                    help="print the cells, the environment steps and updates they imply and an "
                         "estimated wall time from a short calibration; run and write nothing "
@@ -68,7 +68,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     pl.set_defaults(func=plot)
 
     cp = add_command(sub, "compare", "is B better than A? IQM difference and probability of "
-                                      "improvement, with 95 % stratified-bootstrap intervals",
+                                      "improvement, with 95 %% stratified-bootstrap intervals",
                      ["harness compare results/quick greedy dqn",
                       "harness compare results/quick label=dqn label=dqn,augmentation=sar --map montreal",
                       "harness compare results/quick greedy dqn --metric spl --json"],

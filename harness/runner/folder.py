@@ -149,21 +149,29 @@ class FolderLock:
 
 
 def _same_content(old_text: Any, new_text: str) -> bool:
-    """Whether two suite texts differ only in comments and layout (the same YAML data and the
-    same ``--seeds`` / ``--scale`` tags that :func:`prepare_suite` appends as comment lines):
-    editing a suite file's comments does not stop ``--resume``."""
+    """Whether a run of ``new_text`` may resume a folder of ``old_text``: the same YAML data
+    and ``--scale`` tag (comments and layout may differ; :func:`prepare_suite` appends the
+    tags as comment lines) and the same seeds or more. Adding seeds (``--seeds 0-9`` after
+    ``--seeds 0-4``, or a longer ``seeds:`` list) leaves every finished cell what it was."""
     import yaml
 
-    def content(text: str) -> tuple[Any, list[str]]:
-        tags = [ln for ln in text.splitlines() if re.match(r"# --(seeds|scale) ", ln)]
-        return yaml.safe_load(text), tags
+    def content(text: str) -> tuple[Any, list[str], set[Any]]:
+        lines = text.splitlines()
+        data = yaml.safe_load(text)
+        tagged = [ln[len("# --seeds "):] for ln in lines if ln.startswith("# --seeds ")]
+        seeds = data.pop("seeds", [0]) if isinstance(data, dict) else None  # the default
+        if tagged:
+            seeds = [int(v) for v in tagged[-1].split(",")]
+        scale = [ln for ln in lines if re.match(r"# --scale ", ln)]
+        return data, scale, set(seeds if isinstance(seeds, list) else [seeds])
 
     if not isinstance(old_text, str):
         return False
     try:
-        return content(old_text) == content(new_text)
-    except yaml.YAMLError:
+        (old, old_scale, old_seeds), (new, new_scale, new_seeds) = content(old_text), content(new_text)
+    except (yaml.YAMLError, ValueError, TypeError):
         return False
+    return old == new and old_scale == new_scale and old_seeds <= new_seeds
 
 
 def check_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
@@ -190,7 +198,8 @@ def verify_fingerprint(out_dir: Path, suite_text: str, resume: bool) -> None:
         if resume and old not in (None, fp) and not _same_content((meta or {}).get("suite"),
                                                                   suite_text):
             raise ConfigError(f"the suite file, --scale or --seeds changed since the first run into {out_dir} "
-                              "(fingerprint differs); restore them, or run into a new --out DIR")
+                              "(fingerprint differs; only adding seeds resumes); restore them, or "
+                              "run into a new --out DIR")
         if not resume and has_results:
             raise ConfigError(f"{out_dir} already holds results; use --resume to finish the "
                               "missing cells, or --out DIR for a fresh run")

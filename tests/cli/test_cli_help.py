@@ -35,6 +35,14 @@ def test_every_command_has_a_description_and_examples(path, parser):
             f"harness {' '.join(path)} --help shows no example")
 
 
+@pytest.mark.parametrize("path,parser", [((), build_parser())] + COMMANDS,
+                         ids=["harness"] + [" ".join(p) for p, _ in COMMANDS])
+def test_every_help_renders_its_own_text(path, parser):
+    # argparse %-formats help strings: a bare "95 %" once printed an action's repr
+    text = parser.format_help()
+    assert "option_strings" not in text and "%(" not in text, text
+
+
 def test_a_closed_pipe_ends_quietly():
     proc = subprocess.Popen([sys.executable, "-m", "harness.cli", "leaderboard",
                              "results/reference/generalization-world-small"], stdout=subprocess.PIPE,

@@ -281,6 +281,28 @@ def test_resume_accepts_a_suite_whose_comments_and_layout_changed(tmp_path, caps
     assert "--seeds changed" in capsys.readouterr().err
 
 
+def test_resume_may_add_seeds_and_runs_only_their_cells(tmp_path, capsys):
+    """Seeds 0 then 0-1 into one folder: the second run keeps seed 0's cells and runs seed 1's;
+    giving fewer seeds (or others) is still refused."""
+    out = tmp_path / "out"
+    path = _suite(tmp_path)
+    run_suite(path, out_dir=out, jobs=1, progress=False, seeds=[0])
+    first = {c.name: (c / "result.json").read_bytes() for c in (out / "cells").iterdir()}
+    summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False, seeds=[0, 1])
+    assert len(summary.skipped) == len(first) and len(summary.ran) == len(first)
+    assert all((out / "cells" / n / "result.json").read_bytes() == b for n, b in first.items())
+    assert sorted(pd.read_csv(out / "leaderboard.csv")["seed"].unique()) == [0, 1]
+    assert "# --seeds 0,1" in (out / "suite.yaml").read_text()
+    # the suite file's own seeds list may grow too
+    path.write_text(TOY.replace("seeds: [0, 1]", "seeds: [0, 1, 2]"))
+    assert "seeds: [0, 1, 2]" in path.read_text()
+    summary = run_suite(path, out_dir=out, resume=True, jobs=1, progress=False)
+    assert len(summary.ran) == len(first)
+    capsys.readouterr()
+    assert main(["run", str(path), "--out", str(out), "--resume", "--quiet", "--seeds", "0-1"]) == 2
+    assert "only adding seeds resumes" in capsys.readouterr().err
+
+
 def test_seeds_option_replaces_the_suites_seeds_and_subsets_merge(tmp_path, capsys):
     path = _suite(tmp_path)
     whole, part = tmp_path / "whole", tmp_path / "part"
