@@ -8,9 +8,11 @@ P(B better than A) with its CI. One rule decides, for ``compare`` and ``claims``
 95 % interval of the IQM difference. B is better when it lies wholly on B's side of 0 (above
 for RATD and SPL, below for collision, timeout and near-miss rates), A is better when it
 lies wholly on A's side, and otherwise the two are not distinguishable, the interval then
-bounding how large the difference can be. P(B better than A) is reported beside it (how
-often B's run beats A's), not used to decide. ``harness claims DIR`` evaluates a suite's
-claims file: agree when B is better, disagree when A is, undecided otherwise.
+bounding how large the difference can be (``Comparison.bound``: |B - A| below the larger
+end). P(B better than A) is reported beside it (how often B's run beats A's), not used to
+decide. ``harness claims DIR`` evaluates a suite's claims file: agree when B is better,
+disagree when A is, undecided otherwise; an undecided claim is final at :data:`FINAL_SEEDS`
+seeds, with its bound.
 """
 
 from __future__ import annotations
@@ -143,8 +145,16 @@ class Comparison:
     verdict: str
     few_seeds: bool
 
+    @property
+    def bound(self) -> float | None:
+        """When not distinguishable, |B - A| lies below this with 95 % confidence (the larger
+        end of the difference's interval); ``None`` when one side is better."""
+        if self.verdict != "not distinguishable":
+            return None
+        return float(max(abs(self.iqm_diff[1]), abs(self.iqm_diff[2])))
+
     def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        return {**asdict(self), "bound": self.bound}
 
 
 def compare_sides(a: Side, b: Side, metric: str, reps: int = REPS, seed: int = 0) -> Comparison:
@@ -187,6 +197,7 @@ def format_comparison(c: Comparison) -> str:
         f"IQM difference B - A: {c.iqm_diff[0]:+.1f} [{c.iqm_diff[1]:+.1f}, {c.iqm_diff[2]:+.1f}]",
         f"P(B {better} A) = {_fmt3(c.p_b_better, 2)}",
         f"verdict: {c.verdict}"
+        + (f": |B - A| < {c.bound:.1f} points with 95 % confidence" if c.bound is not None else "")
         + (f" (fewer than {MIN_SEEDS} seeds: treat as provisional)" if c.few_seeds else ""),
     ]
     return "\n".join(lines)
@@ -291,6 +302,16 @@ class ClaimResult:
     note: str = ""
 
 
+#: an undecided claim with this many seeds is reported as final, with its bound
+FINAL_SEEDS = 20
+
+#: the decision rule, printed with every claims table
+RULE = ("verdict: the 95 % stratified-bootstrap interval of the IQM difference B - A decides: "
+        f"agree above 0, disagree below 0, undecided when it holds 0 (|B - A| then below its "
+        f"larger end); fewer than {MIN_SEEDS} seeds: undecided; undecided is final at "
+        f"{FINAL_SEEDS} seeds")
+
+
 def evaluate_claims(results: str | Path, claims: list[Claim],
                     min_seeds: int = MIN_SEEDS) -> list[ClaimResult]:
     """Each claim "B better than A": agree when the IQM difference's 95 % CI lies on B's side
@@ -309,11 +330,13 @@ def evaluate_claims(results: str | Path, claims: list[Claim],
             continue
         status = {"B is better than A": "agree", "A is better than B": "disagree"}.get(
             comp.verdict, "undecided")
-        note = ""
+        note = f"B - A within ±{comp.bound:.1f}" if comp.bound is not None else ""
         n = min(len(a.seeds), len(b.seeds))
         if n < min_seeds:
             note = f"{n} seeds < {min_seeds}"
             status = "undecided"
+        elif status == "undecided" and n < FINAL_SEEDS:
+            note += f"; {n} seeds < {FINAL_SEEDS}: more may decide"
         out.append(ClaimResult(claim, status, comp, note))
     return out
 
@@ -334,9 +357,10 @@ def format_claims(results: list[ClaimResult], markdown: bool = False) -> str:
         lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
         lines += ["| " + " | ".join(str(v).replace("|", "/") for v in row) + " |" for row in rows]
         return "\n".join(lines)
-    return "\n".join(f"{row[0]}: {row[1]} [{row[2]}, {row[3]}]\n  IQM A → B {row[4]}; B - A "
-                     f"{row[5]}; P(B better) {row[6]}; seeds {row[7]}"
-                     + (f"; paper: {row[8]}" if row[8] else "") + f"\n  → {row[9]}" for row in rows)
+    return RULE + "\n" + "\n".join(
+        f"{row[0]}: {row[1]} [{row[2]}, {row[3]}]\n  IQM A → B {row[4]}; B - A "
+        f"{row[5]}; P(B better) {row[6]}; seeds {row[7]}"
+        + (f"; paper: {row[8]}" if row[8] else "") + f"\n  → {row[9]}" for row in rows)
 
 
 def claims_json(results: list[ClaimResult]) -> str:

@@ -77,7 +77,13 @@ def brief_markdown(folders: str, root: Path = Path(".")) -> str:
             c = r.comparison
             diff = (f"{c.iqm_diff[0]:+.1f} [{c.iqm_diff[1]:+.1f}, {c.iqm_diff[2]:+.1f}]" if c else "")
             seeds = str(min(len(c.a.seeds), len(c.b.seeds))) if c else ""
-            lines.append(f"| {r.claim.text.replace('|', '/')} | {diff} | {seeds} | **{r.status}** |")
+            from harness.runner.compare import FINAL_SEEDS
+
+            note = ""
+            if r.status == "undecided" and c is not None and c.bound is not None:
+                final = min(len(c.a.seeds), len(c.b.seeds)) >= FINAL_SEEDS
+                note = f", within ±{c.bound:.1f}" + ("" if final else " so far")
+            lines.append(f"| {r.claim.text.replace('|', '/')} | {diff} | {seeds} | **{r.status}**{note} |")
     return "\n".join(lines) + "\n"
 
 

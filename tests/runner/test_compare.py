@@ -131,6 +131,11 @@ def test_claims_file_agree_disagree_undecided(two_agents: Path, tmp_path: Path, 
         "  - {id: missing, text: ghosts, a: ghost, b: copy2}\n")
     results = evaluate_claims(two_agents, load_claims(claims))
     assert [r.status for r in results] == ["agree", "disagree", "undecided", "not evaluated"]
+    tie = results[2].comparison  # undecided: the interval bounds the effect, more seeds may decide
+    assert tie.bound == max(abs(tie.iqm_diff[1]), abs(tie.iqm_diff[2])) and results[0].comparison.bound is None
+    assert results[2].note == f"B - A within ±{tie.bound:.1f}; 6 seeds < 20: more may decide"
+    assert main(["claims", str(two_agents), "--claims", str(claims)]) == 0
+    assert capsys.readouterr().out.startswith("verdict: the 95 % stratified-bootstrap interval")
     assert main(["claims", str(two_agents), "--claims", str(claims), "--markdown"]) == 0
     md = capsys.readouterr().out
     assert md.startswith("| claim |") and md.count("\n") == 6 and "| agree |" in md
