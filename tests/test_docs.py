@@ -513,3 +513,21 @@ def test_the_docs_site_builds_strict(tmp_path):
                        timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert (tmp_path / "site" / "reference" / "api" / "index.html").read_text().count("register_agents") >= 1
+
+
+def _suite_blocks() -> list[tuple[str, str]]:
+    out = []
+    for page in PAGES:
+        for i, block in enumerate(re.findall(r"```yaml\n(.*?)```", page.read_text(), re.S)):
+            if re.search(r"^name:", block, re.M) and re.search(r"^agents:", block, re.M):
+                out.append((f"{page.relative_to(REPO)}#{i}", block))
+    return out
+
+
+@pytest.mark.parametrize("where,block", _suite_blocks(), ids=[w for w, _ in _suite_blocks()])
+def test_suite_files_shown_in_the_docs_are_valid(where: str, block: str) -> None:
+    """A suite file a page shows (a ```yaml block with name: and agents:) loads and expands."""
+    from harness.suite.cells import expand
+    from harness.suite.load import parse_suite
+
+    assert expand(parse_suite(block, where))

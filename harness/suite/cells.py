@@ -92,11 +92,14 @@ class Cell:
         return {**self.env, **self.agent.env}
 
 
-def env_settings(env: dict[str, Any]) -> list[dict[str, Any]]:
-    """Cross every list-valued env parameter; scalars are shared."""
+def env_settings(env: dict[str, Any], exclude: list[dict[str, Any]] | None = None) -> list[dict[str, Any]]:
+    """Cross every list-valued env parameter; scalars are shared. A setting that matches every
+    key of an ``exclude`` entry is left out."""
     keys = sorted(env)
     values = [env[k] if isinstance(env[k], list) else [env[k]] for k in keys]
-    return [dict(zip(keys, combo)) for combo in itertools.product(*values)]
+    settings = [dict(zip(keys, combo)) for combo in itertools.product(*values)]
+    return [s for s in settings
+            if not any(all(s.get(k) == v for k, v in entry.items()) for entry in exclude or [])]
 
 
 def map_env_kind(name: str) -> str:
@@ -114,7 +117,7 @@ def expand(suite: Suite) -> list[Cell]:
     test_maps = [as_map_ref(m) for m in suite.test_maps]
     for agent, aug, pair, tmap, setting, seed in itertools.product(
             suite.agents, suite.augmentations, suite.planners, suite.train_maps,
-            env_settings(suite.env), suite.seeds):
+            env_settings(suite.env, suite.exclude), suite.seeds):
         aug, tmap = as_ref(aug), as_map_ref(tmap)
         if agent.train_maps is not None and tmap.display not in agent.train_maps:
             continue

@@ -133,6 +133,8 @@ class Suite(_Strict):
     train_maps: list[str | MapRef] = Field(min_length=1)
     test_maps: list[str | MapRef] = Field(min_length=1)
     env: dict[str, Any] = Field(default_factory=dict)
+    #: env settings of the cross not to run, each a partial setting (as a CI matrix's exclude)
+    exclude: list[dict[str, Any]] = Field(default_factory=list)
     train: TrainSpec = Field(default_factory=TrainSpec)
     evaluate: EvaluateSpec = Field(default_factory=EvaluateSpec)
 
@@ -165,6 +167,27 @@ class Suite(_Strict):
                                      "so each of its values must be unique")
                 seen.add(text)
         return env
+
+    @field_validator("exclude")
+    @classmethod
+    def _exclude_names_listed_values(cls, exclude: list[dict[str, Any]], info: Any) -> list[dict[str, Any]]:
+        """Each entry names env keys the suite lists, with values from those lists: an entry
+        that could match nothing is a typo, refused rather than silently running every cell."""
+        env = info.data.get("env") or {}
+        for entry in exclude:
+            if not entry:
+                raise ValueError("an exclude entry is empty; give the env settings to leave out, "
+                                 "e.g. {traffic_vessels: 0, traffic_behaviour: colreg}")
+            for key, value in entry.items():
+                listed = env.get(key)
+                if not isinstance(listed, list):
+                    raise ValueError(f"exclude names env {key}, which the suite's env does not "
+                                     "list; exclude only values of list-valued env settings")
+                if not any(json.dumps(v, sort_keys=True, default=str)
+                           == json.dumps(value, sort_keys=True, default=str) for v in listed):
+                    raise ValueError(f"exclude names env {key}: {value!r}, not one of the suite's "
+                                     f"values {listed!r}")
+        return exclude
 
     @field_validator("train_maps", "test_maps")
     @classmethod

@@ -144,6 +144,23 @@ def test_env_settings_cross_lists_only():
     assert env_settings({}) == [{}]
 
 
+def test_exclude_leaves_matching_settings_out_and_refuses_what_matches_nothing():
+    text = GOOD.replace("env: {d_max: [0.02, 0.04], obstacles: 30}",
+                        "env: {d_max: [0.02, 0.04], obstacles: [0, 30]}\n"
+                        "exclude:\n  - {d_max: 0.04, obstacles: 0}")
+    cells = expand(parse_suite(text, "x.yaml"))
+    settings = {(c.env["d_max"], c.env["obstacles"]) for c in cells}
+    assert settings == {(0.02, 0), (0.02, 30), (0.04, 30)} and len(cells) == 3 * 2 * 3 * 2
+    # the cells left are the ones (same keys) the suite without exclude has
+    full = {c.key for c in expand(parse_suite(text.split("exclude:")[0], "x.yaml"))}
+    assert {c.key for c in cells} < full
+    for bad, says in [("  - {velocity: 0.001}", "does not list"),
+                      ("  - {d_max: 0.03}", "not one of the suite's values"),
+                      ("  - {}", "is empty")]:
+        with pytest.raises(ConfigError, match=says):
+            parse_suite(text.replace("  - {d_max: 0.04, obstacles: 0}", bad), "x.yaml")
+
+
 SUITES = sorted(p for p in (__import__("pathlib").Path(__file__).resolve().parents[2] / "suites").glob("*.yaml")
                 if not p.name.endswith(".claims.yaml"))
 
