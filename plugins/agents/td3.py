@@ -99,6 +99,7 @@ class TD3Config(OffPolicyConfig):
     noise_final: float = hp(1.0, "final exploration noise scale (multiplies the std / sigma) when decaying")
     preact_penalty: float = hp(0.0, "weight of mean(pre-tanh actor output ** 2) added to the actor loss: keeps tanh out of saturation (0: off)")
     prior: str = hp("none", "residual policy: 'none' (the actor's action), 'greedy' or 'avoid' (the actor's tanh output is added to that classical agent's action and clipped; the actor's last layer starts at zero)")
+    critic_burn_in: int = hp(0, "updates that train only the critic(s) before the actor starts to learn (Silver et al. 2018's burn-in: an untrained critic's gradient would first pull a residual agent away from its prior; 0: off)")
     residual_scale: float = hp(1.0, "with a prior, the residual is residual_scale x the actor's tanh output, in (0, 1]: below 1 the residual cannot cancel the prior's larger component, so the step toward the goal never stops (1: the full action range)")
 
     def __post_init__(self) -> None:
@@ -115,7 +116,7 @@ class TD3Config(OffPolicyConfig):
         check_range(o, "actor_lr", self.actor_lr, 0.0, lo_open=True)
         check_range(o, "critic_lr", self.critic_lr, 0.0, lo_open=True)
         check_range(o, "tau", self.tau, 0.0, 1.0, lo_open=True)
-        for name in ("l2", "actor_l2", "random_steps", "exploration_noise", "target_noise",
+        for name in ("l2", "actor_l2", "random_steps", "critic_burn_in", "exploration_noise", "target_noise",
                      "target_noise_clip", "ou_sigma", "preact_penalty"):
             check_range(o, name, getattr(self, name), 0.0)
         for name in ("n_critics", "policy_delay"):
@@ -343,7 +344,8 @@ class TD3(OffPolicyAgent):
         metrics = {"critic_loss": float(critic_loss.detach()), "q": float(qs[0].detach().mean())}
 
         if self.updates % c.policy_delay == 0:
-            metrics.update(self._actor_step(b.observations))
+            if self.updates > c.critic_burn_in:
+                metrics.update(self._actor_step(b.observations))
             if c.target_update == "soft":
                 self.update_targets(c.tau)
         if c.target_update == "hard" and self.updates % c.target_update_interval == 0:

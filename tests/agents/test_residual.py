@@ -101,6 +101,28 @@ def test_untrained_residual_over_avoid_is_avoid_and_then_learns():
     assert max(np.abs(agent.act(o) - avoid.act(o)).max() for o in obs[:-1]) > 1e-4
 
 
+def test_critic_burn_in_keeps_the_actor_and_its_prior_until_it_ends():
+    """critic_burn_in=N: the first N updates train the critics only, so the residual agent
+    still sails as its prior; after them the actor learns."""
+    agent = build("residual-td3", prior="avoid", batch_size=8, learning_starts=8, net="small",
+                  critic_burn_in=10, update_ratio=1.0)
+    avoid = build("avoid")
+    obs = views(16, seed=4)
+    rng = np.random.default_rng(5)
+    agent.observe([Transition(obs[i % 15], rng.uniform(-1, 1, 2).astype(np.float32), 1.0,
+                              obs[(i + 1) % 15], False) for i in range(40)])
+    critic = [p.detach().clone() for p in agent.critics[0].parameters()]
+    for _ in range(10):
+        agent.update()
+    assert agent.updates == 10
+    assert any(not torch.equal(a, b) for a, b in zip(critic, agent.critics[0].parameters()))
+    for o in obs[:-1]:
+        np.testing.assert_allclose(agent.act(o), avoid.act(o), atol=1e-6)
+    for _ in range(10):
+        agent.update()
+    assert max(np.abs(agent.act(o) - avoid.act(o)).max() for o in obs[:-1]) > 1e-4
+
+
 def test_plain_td3_has_no_prior_and_a_random_last_layer():
     agent = build("td3")
     assert agent.config.prior == "none"
