@@ -20,4 +20,4 @@ test_maps: [toy-horizontal, toy-vertical, toy-diagonal]
 train: {batches: 2, plans: 400, test_plans: 50, updates_per_step: 1.0}
 evaluate: {plans: 200}
 
-# --seeds 100,101,102,103,104,105,106,107,108,109
+# --seeds 100,101,102,103,104,105,106,107,108,109,110,111,112,113,114,115,116,117,118,119
