@@ -8,13 +8,17 @@
 # halifax-traffic-small budget (2 batches x 100 training plans, best batch by 50 test plans),
 # 100 evaluation plans, reporting seeds 100 - 104 (nothing was tuned on them). `keep_untrained`:
 # the agent before training (avoid itself) is a candidate for the kept batch, on the same test plans.
+# `critic_burn_in: 1000`: the first 1,000 of the ~2,200 updates of batch 1 train the critics only
+# (without it the residual left its prior in batch 1, 96 -> 64 % test RATD; with it the test RATD
+# stayed at 96 % on tuning seeds 0 and 1: docs/lab-notes/2026-12-25-reactive-traffic.md).
 # `harness compare DIR --metric ratd` against avoid answers the question per setting.
 name: traffic-learners-small
 seeds: [100, 101, 102, 103, 104]
 agents:
   - {name: avoid, augmentations: [none]}
-  - {name: residual-td3, label: res-avoid, params: {prior: avoid}, augmentations: [sar]}
-  - {name: residual-td3, label: res-avoid-colreg, params: {prior: avoid},
+  - {name: residual-td3, label: res-avoid, params: {prior: avoid, critic_burn_in: 1000},
+     augmentations: [sar]}
+  - {name: residual-td3, label: res-avoid-colreg, params: {prior: avoid, critic_burn_in: 1000},
      env: {reward_colreg: 1.0}, augmentations: [none]}
 augmentations: [none, sar]
 train_maps: [halifax]
