@@ -19,4 +19,4 @@ env: {d_max: 0.02, obstacles: 30}
 train: {batches: 3, plans: 100, test_plans: 30, updates_per_step: 0.25}
 evaluate: {plans: 500}
 
-# --seeds 100,101,102,103,104,105,106,107,108,109
+# --seeds 100,101,102,103,104,105,106,107,108,109,110,111,112,113,114,115,116,117,118,119
