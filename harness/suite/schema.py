@@ -183,8 +183,7 @@ class Suite(_Strict):
                 if not isinstance(listed, list):
                     raise ValueError(f"exclude names env {key}, which the suite's env does not "
                                      "list; exclude only values of list-valued env settings")
-                if not any(json.dumps(v, sort_keys=True, default=str)
-                           == json.dumps(value, sort_keys=True, default=str) for v in listed):
+                if not any(v == value for v in listed):  # the test expand() applies
                     raise ValueError(f"exclude names env {key}: {value!r}, not one of the suite's "
                                      f"values {listed!r}")
         return exclude
