@@ -66,6 +66,18 @@ def digest(obj: Any, prefix: str = "") -> dict[str, str]:
     return out
 
 
+#: hyper-parameters added after the record, with the digest of their default (off): at it the
+#: recorded runs are unchanged, so a digest holding it at that value matches the record
+ADDED_SINCE_RECORD = {"/config/critic_burn_in": "0"}
+
+
+def as_recorded(state: dict[str, str], recorded: dict[str, str]) -> dict[str, str]:
+    """``state`` without the entries of :data:`ADDED_SINCE_RECORD` that the record lacks and
+    that hold their default; any other value stays, and so fails the comparison."""
+    return {k: v for k, v in state.items()
+            if not (k not in recorded and ADDED_SINCE_RECORD.get(k) == v)}
+
+
 def _train_summary(r: Any) -> dict[str, Any]:
     return {"plans": r.plans, "episodes": r.episodes, "steps": r.steps, "updates": r.updates,
             "stored": r.stored, "successes": r.successes, "outcomes": dict(sorted(r.outcomes.items())),

@@ -16,6 +16,7 @@ from off_policy_cases import (
     CASES,
     DATA,
     EQUIVALENCE,
+    as_recorded,
     digest,
     greedy_actions,
     machine,
@@ -130,15 +131,16 @@ def test_a_checkpoint_written_before_loads_and_acts_the_same(name):
     raw = torch.load(path, map_location="cpu", weights_only=True)
     assert raw["version"] == CHECKPOINT_VERSION and raw["agent"] == name
     # the format is the same: an agent trained alike today has exactly the old one's keys
-    keys = sorted(RECORDED["tiny"][name]["state"])
-    today = digest(train_tiny(tiny_agent(name)).state_dict())
+    recorded = RECORDED["tiny"][name]["state"]
+    keys = sorted(recorded)
+    today = as_recorded(digest(train_tiny(tiny_agent(name)).state_dict()), recorded)
     assert sorted(today) == keys
     if machine() == RECORDED["machine"]:  # and, where floats are bit-exact, the same values
         assert today == RECORDED["tiny"][name]["state"]
     assert sorted(digest(load_checkpoint(path))) == keys
     fresh = tiny_agent(name)
     fresh.load(path)
-    assert digest(fresh.state_dict()) == RECORDED["tiny"][name]["state"]  # every tensor, bit for bit
+    assert as_recorded(digest(fresh.state_dict()), recorded) == recorded  # every tensor, bit for bit
     actions = greedy_actions(fresh)
     np.testing.assert_allclose(np.asarray(actions, dtype=float),
                                np.asarray(RECORDED["tiny"][name]["greedy_actions"], dtype=float),
@@ -159,8 +161,8 @@ def test_same_seeds_give_the_recorded_run_bit_for_bit(case):
     if machine() != RECORDED["machine"]:
         pytest.skip(f"fingerprints recorded on another CPU / torch build: {RECORDED['machine']}")
     got, want = CASES[case](), RECORDED["cases"][case]
-    differ = sorted(k for k in set(got["state"]) | set(want["state"])
-                    if got["state"].get(k) != want["state"].get(k))
+    state = as_recorded(got["state"], want["state"])
+    differ = sorted(k for k in set(state) | set(want["state"]) if state.get(k) != want["state"].get(k))
     assert not differ, f"{len(differ)} entries differ, first {differ[:5]}"
     assert (got["train"], got["ratd"], got["plan_results"]) == \
         (want["train"], want["ratd"], want["plan_results"])
