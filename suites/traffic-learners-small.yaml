@@ -11,7 +11,7 @@
 # `critic_burn_in: 1000`: the first 1,000 of the ~2,200 updates of batch 1 train the critics only
 # (without it the residual left its prior in batch 1, 96 -> 64 % test RATD; with it the test RATD
 # stayed at 96 % on tuning seeds 0 and 1: docs/lab-notes/2026-12-25-reactive-traffic.md).
-# `harness claims DIR` (suites/traffic-learners.claims.yaml) answers it per setting, against avoid.
+# `harness claims DIR` (suites/traffic-learners-small.claims.yaml) answers it per setting, against avoid.
 name: traffic-learners-small
 seeds: [100, 101, 102, 103, 104]
 agents:
