@@ -68,7 +68,7 @@ def claims_markdown(folder: str, root: Path = Path(".")) -> str:
 def brief_markdown(folders: str, root: Path = Path(".")) -> str:
     """One table of the claims of every folder named (space-separated): the statement, the
     IQM difference B - A with its 95 % interval, the seeds and the verdict."""
-    from harness.runner.compare import default_claims_file, evaluate_claims, load_claims
+    from harness.runner.compare import FINAL_SEEDS, default_claims_file, evaluate_claims, load_claims
 
     lines = ["| claim | B - A, IQM RATD points [95 % CI] | seeds | verdict |", "| --- | --- | --- | --- |"]
     for folder in folders.split():
@@ -77,8 +77,6 @@ def brief_markdown(folders: str, root: Path = Path(".")) -> str:
             c = r.comparison
             diff = (f"{c.iqm_diff[0]:+.1f} [{c.iqm_diff[1]:+.1f}, {c.iqm_diff[2]:+.1f}]" if c else "")
             seeds = str(min(len(c.a.seeds), len(c.b.seeds))) if c else ""
-            from harness.runner.compare import FINAL_SEEDS
-
             note = ""
             if r.status == "undecided" and c is not None and c.bound is not None:
                 final = min(len(c.a.seeds), len(c.b.seeds)) >= FINAL_SEEDS
