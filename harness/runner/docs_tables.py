@@ -68,7 +68,12 @@ def claims_markdown(folder: str, root: Path = Path(".")) -> str:
 def brief_markdown(folders: str, root: Path = Path(".")) -> str:
     """One table of the claims of every folder named (space-separated): the statement, the
     IQM difference B - A with its 95 % interval, the seeds and the verdict."""
-    from harness.runner.compare import FINAL_SEEDS, default_claims_file, evaluate_claims, load_claims
+    from harness.runner.compare import (
+        FINAL_SEEDS,
+        default_claims_file,
+        evaluate_claims,
+        load_claims,
+    )
 
     lines = ["| claim | B - A, IQM RATD points [95 % CI] | seeds | verdict |", "| --- | --- | --- | --- |"]
     for folder in folders.split():
