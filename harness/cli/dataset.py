@@ -4,31 +4,29 @@ from __future__ import annotations
 
 import argparse
 
+from harness.cli.common import add_command
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
-        "dataset", help="offline datasets: export an agent's plans as a Minari dataset",
+    p = add_command(
+        sub, "dataset", "offline datasets: export an agent's plans as a Minari dataset",
+        ["harness dataset export harness/halifax-avoid-v0 --agent avoid --episodes 1000",
+         "harness dataset ais harness/halifax-ferry-ais-v0 ../shared/reference-data/ais/ais_ferry_simple.csv"],
         description="Offline datasets (needs the 'offline' extra: pip install "
                     "'vessel-harness[offline]'). Datasets live where Minari keeps them "
                     "(MINARI_DATASETS_PATH, default ~/.minari/datasets); minari.load_dataset(ID) "
-                    "loads one, the 'bc' agent learns from one (params: {dataset: ID}).",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="examples:\n"
-               "  harness dataset export harness/halifax-avoid-v0 --agent avoid --episodes 1000\n"
-               "  harness dataset ais harness/halifax-ferry-ais-v0 ../shared/reference-data/ais/ais_ferry_simple.csv")
+                    "loads one, the 'bc' agent learns from one (params: {dataset: ID}).")
     dsub = p.add_subparsers(dest="dataset_command", metavar="ACTION")
-    e = dsub.add_parser(
-        "export", help="sail N plans of an agent in VesselNav-v0 and write them as a dataset",
+    e = add_command(
+        dsub, "export", "sail N plans of an agent in VesselNav-v0 and write them as a dataset",
+        ["harness dataset export harness/halifax-avoid-v0 --agent avoid --episodes 1000 \\\n"
+         "      --env d_max=0.02 --env obstacles=30",
+         "harness dataset export harness/halifax-traffic-greedy-v0 --agent greedy \\\n"
+         "      --env traffic=synthetic --env traffic_vessels=50 --env frames=2",
+         "harness dataset export harness/my-td3-v0 --cell results/my-run/cells/<cell> --episodes 200"],
         description="Sail --episodes plans of --agent on --map (VesselNav-v0 with the --env "
                     "settings, one episode per plan) and write a Minari dataset ID "
-                    "(namespace/name-vN); observation and action spaces are the env's.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="examples:\n"
-               "  harness dataset export harness/halifax-avoid-v0 --agent avoid --episodes 1000 \\\n"
-               "      --env d_max=0.02 --env obstacles=30\n"
-               "  harness dataset export harness/halifax-traffic-greedy-v0 --agent greedy \\\n"
-               "      --env traffic=synthetic --env traffic_vessels=50 --env frames=2\n"
-               "  harness dataset export harness/my-td3-v0 --cell results/my-run/cells/<cell> --episodes 200")
+                    "(namespace/name-vN); observation and action spaces are the env's.")
     e.add_argument("id", metavar="ID", help="the dataset id, namespace/name-vN")
     e.add_argument("--agent", default="avoid", help="a registered agent (default avoid)")
     e.add_argument("--cell", default=None, metavar="DIR/cells/CELL",
@@ -42,14 +40,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--param", "-p", action="append", default=[], metavar="KEY=VALUE",
                    help="an agent hyper-parameter, repeatable (VALUE is YAML)")
     e.set_defaults(func=run_export)
-    a = dsub.add_parser(
-        "ais", help="write the tracks of an AIS file as a dataset of real vessel motion",
+    a = add_command(
+        dsub, "ais", "write the tracks of an AIS file as a dataset of real vessel motion",
+        ["harness dataset ais harness/halifax-ferry-ais-v0 ../shared/reference-data/ais/ais_ferry_simple.csv"],
         description="One episode per track (resampled every --time-step seconds; gaps longer than "
                     "--max-gap split a vessel's tracks): observations (lon, lat) in degrees, each "
-                    "action the move to the next position (dlon, dlat).",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="example:\n  harness dataset ais harness/halifax-ferry-ais-v0 "
-               "../shared/reference-data/ais/ais_ferry_simple.csv")
+                    "action the move to the next position (dlon, dlat).")
     a.add_argument("id", metavar="ID", help="the dataset id, namespace/name-vN")
     a.add_argument("file", metavar="FILE", help="an AIS file (CSV or NMEA, as harness ais reads)")
     a.add_argument("--time-step", type=float, default=20.0, help="seconds per step (default 20)")

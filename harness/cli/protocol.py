@@ -4,29 +4,27 @@ from __future__ import annotations
 
 import argparse
 
+from harness.cli.common import add_command
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
-        "protocol", help="the benchmark's frozen tracks: list them, check their hashes",
+    p = add_command(
+        sub, "protocol", "the benchmark's frozen tracks: list them, check their hashes",
+        ["harness protocol list", "harness protocol check static-halifax-montreal",
+         "harness verify results/my-run --track traffic-halifax"],
         description="Protocol v1: tracks whose suite a submission may change only in its agents "
                     "(names, hyper-parameters, augmentations). Each track's hash covers the fixed "
                     "suite and its evaluation plans (origin, destination, planned length); "
                     "'check' recomputes it by sailing greedy on every plan. A folder is checked "
-                    "against a track with: harness verify DIR --track NAME.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="examples:\n  harness protocol list\n  harness protocol check static-halifax-montreal\n"
-               "  harness verify results/my-run --track traffic-halifax")
+                    "against a track with: harness verify DIR --track NAME.")
     psub = p.add_subparsers(dest="protocol_command", metavar="ACTION")
-    ls = psub.add_parser("list", help="the tracks, their suite files and hashes",
-                         description="Every track of protocol v1: its suite file and its hash.",
-                         epilog="example:\n  harness protocol list",
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    ls = add_command(psub, "list", "the tracks, their suite files and hashes", ["harness protocol list"],
+                     description="Every track of protocol v1: its suite file and its hash.")
     ls.set_defaults(func=run_list)
-    ck = psub.add_parser("check", help="recompute tracks' hashes from the code (seconds to minutes)",
-                         description="Recompute each track's hash by sailing greedy on its "
-                                     "evaluation plans; exit 1 when one differs from protocol v1's.",
-                         epilog="example:\n  harness protocol check encounters-imazu",
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    ck = add_command(psub, "check", "recompute tracks' hashes from the code (seconds to minutes)",
+                     ["harness protocol check encounters-imazu"],
+                     description="Recompute each track's hash by sailing greedy on its "
+                                 "evaluation plans; exit 1 when one differs from protocol v1's.")
     ck.add_argument("tracks", nargs="*", metavar="TRACK", help="tracks to check (default: all)")
     ck.set_defaults(func=run_check)
     p.set_defaults(func=lambda args: (p.print_help(), 0)[1])

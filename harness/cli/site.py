@@ -5,18 +5,18 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from harness.cli.common import add_command
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
-        "site", help="a static leaderboard site (HTML) over results folders",
+    p = add_command(
+        sub, "site", "a static leaderboard site (HTML) over results folders",
+        ["harness site results/reference/* --out site",
+         "harness site results/reference/imazu-rules-small results/my-run --out /tmp/lb --no-reports"],
         description="One page per track (a results folder's suite): a sortable table per test "
                     "map with RATD IQM and its 95 % interval, the per-rule COLREG scores where "
                     "present, and the folder's report; index.html lists the tracks. The pages "
-                    "open from disk and fetch nothing.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="examples:\n"
-               "  harness site results/reference/* --out site\n"
-               "  harness site results/reference/imazu-rules-small results/my-run --out /tmp/lb --no-reports")
+                    "open from disk and fetch nothing.")
     p.add_argument("dirs", nargs="+", type=Path, metavar="DIR", help="results folders")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="the site folder")
     p.add_argument("--no-reports", action="store_true",
