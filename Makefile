@@ -18,7 +18,7 @@ help:
 	@echo "make test         set up and run the tests (what CI runs)"
 	@echo "make run SUITE=…  run any suite file (JOBS=N SCALE=0.1 OUT=dir)"
 	@echo "make report       the HTML report of the last quick run (results/quick/report.html)"
-	@echo "make test-learning  the learning tests with every statement over seeds 0-2 (~10 min more)"
+	@echo "make test-learning  every learning statement over seeds 0-2, ddpg and td3 too (~10 min)"
 	@echo "make docs         the documentation site in site/ (mkdocs-material, --strict)"
 	@echo "make leaderboard  the leaderboard site of the reference results in leaderboard/ (harness site)"
 	@echo "make lint         ruff"
@@ -60,7 +60,8 @@ leaderboard: $(STAMP)
 docs: $(STAMP)
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
-# the learning tests with every statement over seeds 0-2 (ddpg and td3 too: ~10 min more)
+# the learning tests with every statement over seeds 0-2 (ddpg and td3 on Halifax too, which
+# `make test` leaves out: ~10 min on an AVX-512 CPU, ~5x on an AVX2-only one)
 test-learning: $(STAMP)
 	HARNESS_LEARNING=full $(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup tests/training/test_learning.py
 

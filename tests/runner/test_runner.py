@@ -332,16 +332,6 @@ def test_bad_suite_is_refused_before_anything_runs(tmp_path, capsys):
     assert not out.exists()
 
 
-@pytest.mark.skipif(os.environ.get("HARNESS_SKIP_RAY") == "1", reason="HARNESS_SKIP_RAY=1")
-def test_ray_executor_gives_the_same_leaderboard(tmp_path):
-    pytest.importorskip("ray")
-    a, b = tmp_path / "local", tmp_path / "ray"
-    path = _suite(tmp_path)
-    run_suite(path, out_dir=a, jobs=1, progress=False)
-    run_suite(path, out_dir=b, jobs=2, executor="ray", progress=False)
-    pd.testing.assert_frame_equal(_board(a), _board(b))
-
-
 def test_resume_after_a_really_killed_run(tmp_path):
     """SIGKILL `harness run` after its first cell finished: --resume keeps that cell untouched."""
     import signal
@@ -390,7 +380,7 @@ RAY_SUITE = textwrap.dedent("""\
 def test_ray_recipe_survives_a_killed_worker_and_a_killed_driver(tmp_path):
     """docs/benchmarks.md's Ray recipe on a local multi-process cluster: a Ray worker killed in
     the middle of a cell, then the driver and its cluster; ``--resume`` finishes, and the
-    leaderboard is the local run's."""
+    leaderboard is the local run's: also the test that Ray gives the local results."""
     pytest.importorskip("ray")
     import signal
     import subprocess

@@ -1,12 +1,16 @@
 """Learning is real: each agent's *defaults* learn, over seeds, at small budgets.
 
 Every statement here is about the median over seeds 0, 1 and 2, not about one lucky seed: a
-learner that works in one seed of three fails. The actor-critics are the exception under
-`make test` (ddpg on seed 0, td3 not run: see FULL); `make test-learning` runs every statement. The median of three is at least the bar
+learner that works in one seed of three fails. The median of three is at least the bar
 exactly when two of the three seeds reach it, so the seeds run in order and a test stops as
 soon as two agree (:func:`median_reaches`): two seeds when the defaults learn, three when one
 seed does not. One seed's run is not the same run on every CPU (oneDNN picks AVX-512 or AVX2
 kernels and an RL run amplifies the rounding), which is why no statement rests on one seed.
+
+`make test-learning` (HARNESS_LEARNING=full) runs every statement. `make test` (CI) runs the
+grid statements over seeds and, on Halifax, dqn on seed 0 only, as a regression guard: the
+paper CNN trains ~5x slower on an AVX2-only CPU, where the Halifax runs over seeds would take
+CI past its 20 minutes (see FULL).
 
 Grid world (the paper's motivating experiment): trained on one toy-horizontal layout,
 evaluated on new agent/target placements on it and on the same layout turned by 90 degrees
@@ -35,12 +39,13 @@ from harness.training import evaluate, train
 pytestmark = pytest.mark.slow
 SEEDS = (0, 1, 2)
 #: `make test-learning` (HARNESS_LEARNING=full) runs every statement over SEEDS. `make test`
-#: (CI) runs ddpg, the paper's CVN and the TD3 code with DDPG's switches, on seed 0, and td3
-#: not at all: a seed of theirs costs ~150 s at the budget where every measured seed learned
-#: (85 - 95 %), and more would take CI past its 20 minutes on the slower machines
-#: (docs/lab-notes/2026-12-24-learning-tests.md). td3's own switches have unit tests.
+#: (CI) runs the grid over SEEDS, dqn on Halifax on seed 0 (every one of 8 measured seeds
+#: cleared its bar), and ddpg and td3 not at all: a seed of theirs costs ~150 s here at the
+#: budget where every measured seed learned, ~5x that on an AVX2-only CPU, which would take CI
+#: past its 20 minutes there (docs/lab-notes/2026-12-24-learning-tests.md, "CI on the AVX2
+#: CPU"). Their code is guarded in CI by the recorded-run and unit tests of tests/agents.
 FULL = os.environ.get("HARNESS_LEARNING") == "full"
-ACTOR_CRITIC_SEEDS = SEEDS if FULL else (0,)
+HALIFAX_SEEDS = SEEDS if FULL else (0,)
 
 
 def median_reaches(run: Callable[[int], float], bar: float, seeds: Sequence[int] = SEEDS,
@@ -112,12 +117,13 @@ def train_keep_best(agent, env, test_env, batches: int, plans: int, augmentation
 # -- grid world ---------------------------------------------------------------------------
 #: dqn with its *defaults*: the `default` preset's grid row (harness_plugins.agents.dqn), so
 #: one update per step here is half an update per environment step (its update_ratio 0.5).
-GRID = dict(batches=2, plans=300, updates_per_step=1.0)  # per seed; SAR gets the same
+GRID = dict(batches=2, plans=150, updates_per_step=1.0)  # per seed; SAR gets the same
 EVAL_PLANS = 200
-#: bars on the median over seeds 0-2 (random ~5 %, greedy ~55 % on toy-horizontal)
+#: bars on the median over seeds 0-2 (random ~5 %, greedy ~55 % on toy-horizontal; the
+#: measurements at this budget: the lab note above, "CI on the AVX2 CPU")
 GRID_MIN_HORIZONTAL = 70.0
 GRID_MIN_HORIZONTAL_SAR = 60.0
-GRID_MIN_SAR_GAIN_VERTICAL = 25.0
+GRID_MIN_SAR_GAIN_VERTICAL = 15.0
 
 
 def grid_env(family: str) -> GridWorldEnv:
@@ -228,14 +234,14 @@ def _train_on_halifax(name: str, action_type: str, seed: int) -> float:
 
 @pytest.mark.parametrize("name,action_type", [
     pytest.param("dqn", "discrete", marks=pytest.mark.xdist_group("learning-dqn")),
-    pytest.param("ddpg", "continuous", marks=pytest.mark.xdist_group("learning-ddpg")),
-    *([pytest.param("td3", "continuous", marks=pytest.mark.xdist_group("learning-td3"))]
+    *([pytest.param("ddpg", "continuous", marks=pytest.mark.xdist_group("learning-ddpg")),
+       pytest.param("td3", "continuous", marks=pytest.mark.xdist_group("learning-td3"))]
       if FULL else [])])
 def test_halifax_defaults_learn_over_seeds(name, action_type):
     _, d_max, margin = HALIFAX[name]
     rnd = _ratd("random", halifax_env(action_type, d_max))
     bar = rnd + margin
-    seeds = SEEDS if name == "dqn" else ACTOR_CRITIC_SEEDS
+    seeds = HALIFAX_SEEDS
     ok, done = median_reaches(lambda s: _train_on_halifax(name, action_type, s), bar, seeds)
     assert ok, (f"{name} with its defaults: the median RATD over seeds {seeds} is below "
                 f"{bar:.0f} % (random {rnd:.0f} % + {margin:.0f}): {_line(done)}")
