@@ -172,7 +172,10 @@ def start_ray(jobs: int, address: str | None) -> bool:
         raise ConfigError("--executor ray needs Ray: pip install 'vessel-harness[ray]'") from None
     if ray.is_initialized():
         return False
-    kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": max(1, jobs)}
+    # a local Ray's workers at the driver's priority: Ray's default (niceness 15) let any other
+    # busy process take their CPU (cells ran 5x slower beside a two-job suite)
+    kwargs: dict[str, Any] = ({"address": address} if address else
+                              {"num_cpus": max(1, jobs), "_system_config": {"worker_niceness": 0}})
     try:
         ray.init(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False,
                  runtime_env={"env_vars": {k: v for k, v in os.environ.items()

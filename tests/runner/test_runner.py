@@ -377,6 +377,20 @@ RAY_SUITE = textwrap.dedent("""\
 
 
 @pytest.mark.skipif(os.environ.get("HARNESS_SKIP_RAY") == "1", reason="HARNESS_SKIP_RAY=1")
+def test_a_local_ray_runs_cells_at_the_drivers_priority():
+    """Ray starts its workers at niceness 15, so any other busy process took their CPU; the
+    local Ray that `--executor ray` starts keeps them at the driver's."""
+    ray = pytest.importorskip("ray")
+    from harness.runner.engine import start_ray
+
+    assert start_ray(1, None)
+    try:
+        assert ray.get(ray.remote(num_cpus=1)(lambda: os.nice(0)).remote()) == os.nice(0)
+    finally:
+        ray.shutdown()
+
+
+@pytest.mark.skipif(os.environ.get("HARNESS_SKIP_RAY") == "1", reason="HARNESS_SKIP_RAY=1")
 def test_ray_recipe_survives_a_killed_worker_and_a_killed_driver(tmp_path):
     """docs/benchmarks.md's Ray recipe on a local multi-process cluster: a Ray worker killed in
     the middle of a cell, then the driver and its cluster; ``--resume`` finishes, and the
