@@ -371,7 +371,7 @@ RAY_SUITE = textwrap.dedent("""\
     augmentations: [none]
     train_maps: [toy-horizontal]
     test_maps: [toy-horizontal, toy-vertical]
-    train: {batches: 2, plans: 30, test_plans: 5}
+    train: {batches: 2, plans: 10, test_plans: 5}
     evaluate: {plans: 20}
     """)
 
@@ -449,6 +449,7 @@ def test_ray_recipe_survives_a_killed_worker_and_a_killed_driver(tmp_path):
         time.sleep(0.1)
     summary = run_suite(path, out_dir=out, resume=True, jobs=2, executor="ray", progress=False)
     assert summary.failed == [] and len(summary.ran) + len(summary.skipped) == 4
+    assert summary.skipped, "the cells finished before the driver died are kept"
     pd.testing.assert_frame_equal(_board(local), _board(out))
 
 
