@@ -142,14 +142,30 @@ class PageState:
 _STATE: dict[Path, PageState] = {}
 
 
+@functools.cache
+def _tracked_results() -> list[str]:
+    """The folders of results/ that git tracks (all of them without git)."""
+    if not (REPO / "results").is_dir():
+        return []
+    folders = sorted(p.name for p in (REPO / "results").iterdir() if p.is_dir())
+    if shutil.which("git") is None:
+        return folders
+    out = subprocess.run(["git", "ls-files", "results"], cwd=REPO, capture_output=True,
+                         text=True, timeout=60)
+    if out.returncode != 0:
+        return folders
+    tracked = {line.split("/")[1] for line in out.stdout.splitlines() if line.count("/") >= 2}
+    return [f for f in folders if f in tracked]
+
+
 def _page_folder(page: Path, root: Path) -> Path:
     work = root / page.stem / "work"
     work.mkdir(parents=True)
     for name in LINKED:
         if (REPO / name).exists():
             (work / name).symlink_to(REPO / name)
-    if (REPO / "results").is_dir():
-        shutil.copytree(REPO / "results", work / "results", symlinks=False,
+    for name in _tracked_results():  # not a local run's results/quick, which pages make anew
+        shutil.copytree(REPO / "results" / name, work / "results" / name, symlinks=False,
                         ignore=shutil.ignore_patterns("*.pt", "latest.json"))
     if SHARED.is_dir():
         (work.parent / "shared").symlink_to(SHARED)
