@@ -24,7 +24,7 @@ from harness.runner.folder import (
     write_failed,
 )
 from harness.runner.reference import refuse_reference
-from harness.suite.cells import Cell, expand
+from harness.suite.cells import Cell, expand, run_order
 from harness.suite.load import load_suite
 from harness.suite.overrides import scale_suite
 from harness.suite.schema import Suite
@@ -294,6 +294,7 @@ def run_suite(path: str | Path, out_dir: str | Path | None = None, resume: bool 
                 print(f"--resume: {len(summary.rerun_changed)} finished cell(s) ran with other "
                       f"hyper-parameters than their agent resolves to now (e.g. {name}: {changed}); "
                       f"they are rerun, their old results moved to {out / SUPERSEDED}/", flush=True)
+        todo = run_order(todo, suite.seeds)
         report = _progress_printer(len(todo)) if progress else (lambda e, d: None)
         runner = (_run_local(todo, out, jobs, report, threads) if executor == "local"
                   else _run_ray(todo, out, jobs, ray_address, threads, started=ray_started))

@@ -256,6 +256,7 @@ def dry_run(path: str, jobs: int | None = None, threads: int | None = None,
 
     from harness.runner.engine import prepare_suite, resolve_threads
     from harness.runner.folder import resume_plan, verify_fingerprint
+    from harness.suite.cells import run_order
 
     suite, cells, text = prepare_suite(path, scale=scale, seeds=seeds)
     head = ""
@@ -270,6 +271,7 @@ def dry_run(path: str, jobs: int | None = None, threads: int | None = None,
             if not todo:
                 return f"suite {suite.name}: dry run\n{head}nothing left to run"
             cells = todo
+    cells = run_order(cells, suite.seeds)  # listed in the order a run takes them
     jobs = jobs or min(len(cells), os.cpu_count() or 1)
     threads = resolve_threads(jobs, threads)
     before = torch.get_num_threads()

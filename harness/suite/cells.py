@@ -131,6 +131,14 @@ def expand(suite: Suite) -> list[Cell]:
     return sorted(cells, key=lambda c: c.dirname)
 
 
+def run_order(cells: list[Cell], seeds: list[int]) -> list[Cell]:
+    """The order a run takes its cells in: seed by seed, in ``seeds``' order (within a seed,
+    by folder name). A run stopped part-way then leaves whole seeds, so every comparison
+    between its agents has as many paired seeds as the finished cells allow."""
+    rank = {seed: i for i, seed in enumerate(seeds)}
+    return sorted(cells, key=lambda c: (rank.get(c.seed, len(rank)), c.dirname))
+
+
 def total_plans(cells: list[Cell]) -> int:
     """Training, test and evaluation plans of all cells: the work a run will do."""
     return sum(c.train.batches * (c.train.plans + c.train.test_plans)

@@ -332,6 +332,19 @@ def test_bad_suite_is_refused_before_anything_runs(tmp_path, capsys):
     assert not out.exists()
 
 
+def test_a_run_takes_its_cells_seed_by_seed(tmp_path):
+    """A run stopped part-way leaves whole seeds: every agent of seed 0 before any of seed 1,
+    in the suite's seed order, and --dry-run lists them so."""
+    from harness.runner.estimate import dry_run
+
+    path = _suite(tmp_path, TOY.replace("seeds: [0, 1]", "seeds: [1, 0]"))
+    summary = run_suite(path, out_dir=tmp_path / "out", jobs=1, progress=False)
+    assert [name.split("__")[-2] for name in summary.ran] == ["s1", "s1", "s0", "s0"]
+    assert [name.split("__")[0] for name in summary.ran] == ["greedy", "random"] * 2
+    listing = dry_run(str(path), jobs=1)
+    assert listing.index("__s1__") < listing.index("__s0__")
+
+
 def test_resume_after_a_really_killed_run(tmp_path):
     """SIGKILL `harness run` after its first cell finished: --resume keeps that cell untouched."""
     import signal
