@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from harness.cli.common import add_command
-from harness.errors import ConfigError
+from harness.errors import ConfigError, HarnessError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -229,6 +229,20 @@ def compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _say_if_in_progress(folder: Path) -> None:
+    """On stderr, when ``folder`` is a run that is not finished: its verdicts may still move."""
+    from harness.runner.install import run_progress
+
+    try:
+        names, missing = run_progress(folder)
+    except HarnessError:
+        return  # not a folder `harness run` wrote (e.g. assembled by hand): nothing to say
+    if missing:
+        print(f"harness: {folder} is a run in progress: {len(names) - len(missing)} of {len(names)} "
+              f"cells finished; the verdicts use those (`harness run {folder / 'suite.yaml'} "
+              f"--resume --out {folder}` finishes it)", file=sys.stderr)
+
+
 def claims(args: argparse.Namespace) -> int:
     from harness.runner.compare import (
         claims_json,
@@ -240,6 +254,7 @@ def claims(args: argparse.Namespace) -> int:
 
     path = args.claims or default_claims_file(results_dir(args.dir))
     results = evaluate_claims(args.dir, load_claims(path), min_seeds=_min_seeds(args.min_seeds))
+    _say_if_in_progress(Path(args.dir))
     if args.json:
         print(claims_json(results))
     else:

@@ -15,6 +15,7 @@ from harness.errors import ConfigError
 from harness.runner.folder import (
     SUPERSEDED,
     FolderLock,
+    apply_run_tags,
     cell_status,
     check_fingerprint,
     prepare_out_dir,
@@ -216,6 +217,7 @@ def prepare_suite(path: str | Path, scale: float | None = None,
     """The suite file loaded and checked, ``--seeds``/``--scale`` applied, its cells and the
     text that fingerprints the run."""
     suite, text = load_suite(path)
+    suite = apply_run_tags(suite, text)  # a results folder's suite.yaml replays its run
     if seeds is not None:
         if not seeds:
             raise ConfigError("--seeds needs at least one seed, e.g. --seeds 0-4")

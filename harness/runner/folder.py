@@ -19,7 +19,7 @@ from harness.errors import ConfigError, HarnessError
 from harness.runner.results import MAX_SUITE_RECORD_BYTES, read_result
 from harness.suite.cells import Cell, expand
 from harness.suite.overrides import parse_seeds, scale_suite
-from harness.suite.schema import EvaluateSpec, TrainSpec
+from harness.suite.schema import EvaluateSpec, Suite, TrainSpec
 
 LOCK_NAME = ".harness.lock"
 
@@ -239,19 +239,24 @@ def remove_stale_tmp(out: Path) -> int:
     return n
 
 
-def stored_suite_cells(text: str) -> list[Cell]:
-    """The cells a run's stored suite text (``suite.json``'s ``suite``) expands to, with the
-    ``--seeds`` / ``--scale`` it ran under (:func:`prepare_suite` appends them as comment
-    lines): what a finished run holds."""
-    from harness.suite.load import parse_suite
-
-    suite = parse_suite(text, "suite.json")
+def apply_run_tags(suite: Suite, text: str) -> Suite:
+    """``suite`` with the ``--seeds`` / ``--scale`` tags of ``text`` applied, in order (a
+    run's stored suite text ends with them: :func:`prepare_suite` appends them as comment
+    lines). A results folder's ``suite.yaml`` therefore replays the run it came from."""
     for line in text.splitlines():
         if m := re.fullmatch(r"# --seeds (\S+)", line):
             suite = suite.model_copy(update={"seeds": parse_seeds(m[1])})
         elif m := re.fullmatch(r"# --scale (\S+)", line):
             suite = scale_suite(suite, float(m[1]))
-    return expand(suite)
+    return suite
+
+
+def stored_suite_cells(text: str) -> list[Cell]:
+    """The cells a run's stored suite text (``suite.json``'s ``suite``) expands to, with the
+    ``--seeds`` / ``--scale`` it ran under: what a finished run holds."""
+    from harness.suite.load import parse_suite
+
+    return expand(apply_run_tags(parse_suite(text, "suite.json"), text))
 
 
 def resume_plan(out: Path, cells: Sequence[Cell]) -> tuple[list[Cell], list[str], list[tuple[str, str]]]:

@@ -28,8 +28,9 @@ MARKER_TEXT = (
 )
 
 
-def finished_cells(run: Path) -> list[str]:
-    """The cell folder names of a finished run; a :class:`HarnessError` when it is not one."""
+def run_progress(run: Path) -> tuple[list[str], list[str]]:
+    """(the cell folder names of the run's suite, those not finished: missing, failed, or with
+    damaged per-plan records); a :class:`HarnessError` when ``run`` is not a results folder."""
     from harness.runner.folder import stored_suite_cells
     from harness.runner.records import RecordsIndex
     from harness.runner.results import read_result, read_suite_record
@@ -45,7 +46,13 @@ def finished_cells(run: Path) -> list[str]:
     for name in names:
         res, _ = read_result(run / "cells" / name / "result.json")  # the readers' one schema
         if res is None or res.get("status") != "ok" or not records.has(res):
-            missing.append(name)  # unfinished, failed, or its per-plan records are damaged
+            missing.append(name)
+    return names, missing
+
+
+def finished_cells(run: Path) -> list[str]:
+    """The cell folder names of a finished run; a :class:`HarnessError` when it is not one."""
+    names, missing = run_progress(run)
     if missing:
         suite = run / "suite.yaml"
         raise HarnessError(f"{run}: {len(missing)} of {len(names)} cells are not finished (e.g. {missing[0]}); "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import shutil
 import textwrap
 from pathlib import Path
 
@@ -343,6 +344,37 @@ def test_a_run_takes_its_cells_seed_by_seed(tmp_path):
     assert [name.split("__")[0] for name in summary.ran] == ["greedy", "random"] * 2
     listing = dry_run(str(path), jobs=1)
     assert listing.index("__s1__") < listing.index("__s0__")
+
+
+def test_a_folders_suite_yaml_replays_its_run(tmp_path):
+    """`harness run DIR/suite.yaml --resume --out DIR` (the command install and claims print)
+    is the run DIR came from, --seeds included: before, the file's `# --seeds` line passed the
+    fingerprint but the run took the YAML's seeds and added their cells to the folder."""
+    out = tmp_path / "out"
+    first = run_suite(_suite(tmp_path), out_dir=out, jobs=1, progress=False, seeds=[3, 4])
+    again = run_suite(out / "suite.yaml", out_dir=out, resume=True, jobs=1, progress=False)
+    assert again.ran == [] and sorted(again.skipped) == sorted(first.ran)
+    assert len(list(out.glob("cells/*"))) == 4
+
+
+def test_claims_on_a_run_in_progress_say_so(tmp_path, capsys):
+    """`harness claims` reads a folder whose run is not finished, and says on stderr how far
+    it is; a finished one gets no such line."""
+    from harness.cli import main
+
+    path = _suite(tmp_path)
+    out = tmp_path / "out"
+    run_suite(path, out_dir=out, jobs=1, progress=False)
+    claims = tmp_path / "c.claims.yaml"
+    claims.write_text("claims:\n  - {id: g, text: greedy beats random, a: {label: random}, "
+                      "b: {label: greedy}}\n")
+    assert main(["claims", str(out), "--claims", str(claims)]) == 0
+    assert "in progress" not in capsys.readouterr().err
+    shutil.rmtree(next(out.glob("cells/greedy__*__s1__*")))
+    assert main(["claims", str(out), "--claims", str(claims)]) == 0
+    captured = capsys.readouterr()
+    assert "a run in progress: 3 of 4 cells finished" in captured.err and "--resume" in captured.err
+    assert "greedy beats random" in captured.out
 
 
 def test_resume_after_a_really_killed_run(tmp_path):
