@@ -225,12 +225,14 @@ def compare(args: argparse.Namespace) -> int:
 
     result = run_compare(args.dir, args.a, args.b, metric=args.metric, maps=args.map,
                          min_seeds=_min_seeds(args.min_seeds))
+    _say_if_in_progress(Path(args.dir))
     print(json.dumps(result.as_dict(), indent=2) if args.json else format_comparison(result))
     return 0
 
 
 def _say_if_in_progress(folder: Path) -> None:
-    """On stderr, when ``folder`` is a run that is not finished: its verdicts may still move."""
+    """On stderr, when ``folder`` is a run that is not finished (``harness compare`` and
+    ``claims``): its comparisons may still move."""
     from harness.runner.install import run_progress
 
     try:
@@ -239,7 +241,7 @@ def _say_if_in_progress(folder: Path) -> None:
         return  # not a folder `harness run` wrote (e.g. assembled by hand): nothing to say
     if missing:
         print(f"harness: {folder} is a run in progress: {len(names) - len(missing)} of {len(names)} "
-              f"cells finished; the verdicts use those (`harness run {folder / 'suite.yaml'} "
+              f"cells finished; the figures below use those (`harness run {folder / 'suite.yaml'} "
               f"--resume --out {folder}` finishes it)", file=sys.stderr)
 
 

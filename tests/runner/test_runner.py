@@ -358,8 +358,8 @@ def test_a_folders_suite_yaml_replays_its_run(tmp_path):
 
 
 def test_claims_on_a_run_in_progress_say_so(tmp_path, capsys):
-    """`harness claims` reads a folder whose run is not finished, and says on stderr how far
-    it is; a finished one gets no such line."""
+    """`harness claims` (and `compare`) read a folder whose run is not finished, and say on
+    stderr how far it is; a finished one gets no such line."""
     from harness.cli import main
 
     path = _suite(tmp_path)
@@ -375,6 +375,8 @@ def test_claims_on_a_run_in_progress_say_so(tmp_path, capsys):
     captured = capsys.readouterr()
     assert "a run in progress: 3 of 4 cells finished" in captured.err and "--resume" in captured.err
     assert "greedy beats random" in captured.out
+    assert main(["compare", str(out), "random", "greedy", "--min-seeds", "1"]) == 0
+    assert "a run in progress: 3 of 4 cells finished" in capsys.readouterr().err
 
 
 def test_resume_after_a_really_killed_run(tmp_path):
