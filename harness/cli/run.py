@@ -239,6 +239,8 @@ def _say_if_in_progress(folder: Path) -> None:
         names, missing = run_progress(folder)
     except HarnessError:
         return  # not a folder `harness run` wrote (e.g. assembled by hand): nothing to say
+    # cells not run yet; a damaged or failed result has its own warning (one line a problem)
+    missing = [n for n in missing if not (folder / "cells" / n / "result.json").exists()]
     if missing:
         print(f"harness: {folder} is a run in progress: {len(names) - len(missing)} of {len(names)} "
               f"cells finished; the figures below use those (`harness run {folder / 'suite.yaml'} "
