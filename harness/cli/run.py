@@ -233,14 +233,14 @@ def compare(args: argparse.Namespace) -> int:
 def _say_if_in_progress(folder: Path) -> None:
     """On stderr, when ``folder`` is a run that is not finished (``harness compare`` and
     ``claims``): its comparisons may still move."""
-    from harness.runner.install import run_progress
+    from harness.runner.install import run_cells
 
     try:
-        names, missing = run_progress(folder)
+        names = run_cells(folder)
     except HarnessError:
         return  # not a folder `harness run` wrote (e.g. assembled by hand): nothing to say
     # cells not run yet; a damaged or failed result has its own warning (one line a problem)
-    missing = [n for n in missing if not (folder / "cells" / n / "result.json").exists()]
+    missing = [n for n in names if not (folder / "cells" / n / "result.json").exists()]
     if missing:
         print(f"harness: {folder} is a run in progress: {len(names) - len(missing)} of {len(names)} "
               f"cells finished; the figures below use those (`harness run {folder / 'suite.yaml'} "

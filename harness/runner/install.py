@@ -28,21 +28,29 @@ MARKER_TEXT = (
 )
 
 
-def run_progress(run: Path) -> tuple[list[str], list[str]]:
-    """(the cell folder names of the run's suite, those not finished: missing, failed, or with
-    damaged per-plan records); a :class:`HarnessError` when ``run`` is not a results folder."""
+def run_cells(run: Path) -> list[str]:
+    """The cell folder names of the run's suite, ``--seeds`` / ``--scale`` applied; a
+    :class:`HarnessError` when ``run`` is not a results folder."""
     from harness.runner.folder import stored_suite_cells
-    from harness.runner.records import RecordsIndex
-    from harness.runner.results import read_result, read_suite_record
+    from harness.runner.results import read_suite_record
 
     if not (run / "suite.json").is_file() or not (run / "cells").is_dir():
         raise HarnessError(f"{run} is not a results folder of `harness run` (no suite.json or cells/)")
     text = read_suite_record(run)
     if text is None:
         raise HarnessError(f"{run}/suite.json is unreadable; rerun the suite into a new folder")
-    names = [cell.dirname for cell in stored_suite_cells(text)]
-    missing = []
+    return [cell.dirname for cell in stored_suite_cells(text)]
+
+
+def run_progress(run: Path) -> tuple[list[str], list[str]]:
+    """(:func:`run_cells`, those not finished: missing, failed, or with damaged per-plan
+    records)."""
+    from harness.runner.records import RecordsIndex
+    from harness.runner.results import read_result
+
+    names = run_cells(run)
     records = RecordsIndex(run)
+    missing = []
     for name in names:
         res, _ = read_result(run / "cells" / name / "result.json")  # the readers' one schema
         if res is None or res.get("status") != "ok" or not records.has(res):
