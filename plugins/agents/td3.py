@@ -32,6 +32,7 @@ td3``); ``preset: paper`` gives the ``Config`` defaults, the CVN paper's setting
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -129,6 +130,7 @@ class TD3Config(OffPolicyConfig):
 
 #: residual-policy priors (``TD3Config.prior``)
 PRIORS = ("none", "greedy", "avoid")
+AVOID_MEMO_SIZE = 1 << 17  # views whose avoid action is remembered (~30 MB)
 
 
 def greedy_prior(obs: torch.Tensor, goal_channel: int, goal_value: int) -> torch.Tensor:
@@ -245,13 +247,21 @@ class TD3(OffPolicyAgent):
             from harness_plugins.agents.avoid import Avoid
 
             self._avoid = Avoid(self.observation_space, self.action_space, 0, self.env_spec)
-        av = self._avoid
-        views = obs.detach().cpu().numpy()
+            self._avoid_memo: dict[bytes, np.ndarray] = {}
+        av, memo = self._avoid, self._avoid_memo
+        views = np.ascontiguousarray(obs.detach().cpu().numpy())
         out = np.zeros((len(views), 2), np.float32)
         for i, v in enumerate(views):
-            goal = av.goal_vector(v)
-            if goal is not None:
-                out[i] = av.act(v)
+            # A replayed view is sampled many times: avoid's action (a function of the view
+            # alone) is computed once and then looked up by the view's digest.
+            key = hashlib.blake2b(v.data, digest_size=16).digest()
+            a = memo.get(key)
+            if a is None:
+                a = av.act(v) if av.goal_vector(v) is not None else out[i].copy()
+                if len(memo) >= AVOID_MEMO_SIZE:
+                    del memo[next(iter(memo))]  # the oldest entry
+                memo[key] = a
+            out[i] = a
         return torch.from_numpy(out).to(obs.device)
 
     def policy(self, obs: np.ndarray) -> np.ndarray:

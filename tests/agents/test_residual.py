@@ -101,6 +101,27 @@ def test_untrained_residual_over_avoid_is_avoid_and_then_learns():
     assert max(np.abs(agent.act(o) - avoid.act(o)).max() for o in obs[:-1]) > 1e-4
 
 
+def test_avoids_prior_is_remembered_per_view_and_bounded(monkeypatch):
+    """The memo of avoid's action per view gives exactly what computing it gives, for repeated
+    and changed views alike, and holds at most AVOID_MEMO_SIZE views (oldest out first)."""
+    from harness_plugins.agents import td3
+
+    agent, avoid = build("td3", prior="avoid"), build("avoid")
+    obs = views(12, seed=7)
+    batch = obs[[0, 1, 0, 2, 11, 1, 11]]  # repeats and the view without a goal
+    want = np.stack([avoid.act(o) if i not in (4, 6) else np.zeros(2) for i, o in enumerate(batch)])
+    for _ in range(2):  # computed, then looked up
+        np.testing.assert_array_equal(agent._avoid_prior(torch.from_numpy(batch)).numpy(), want)
+    assert len(agent._avoid_memo) == 4
+    changed = batch.copy()
+    changed[0, 0, 25, 25] = 128  # one pixel of land more: another view, computed afresh
+    np.testing.assert_array_equal(agent._avoid_prior(torch.from_numpy(changed[:1])).numpy()[0],
+                                  avoid.act(changed[0]))
+    monkeypatch.setattr(td3, "AVOID_MEMO_SIZE", 5)
+    agent._avoid_prior(torch.from_numpy(obs))
+    assert len(agent._avoid_memo) == 5
+
+
 def test_critic_burn_in_keeps_the_actor_and_its_prior_until_it_ends():
     """critic_burn_in=N: the first N updates train the critics only, so the residual agent
     still sails as its prior; after them the actor learns."""

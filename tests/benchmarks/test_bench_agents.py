@@ -140,6 +140,33 @@ def test_bench_actor_critic_update(benchmark, name, precision):
     report(benchmark, f"{name} update batch 32 [{precision}]", flops, precision)
 
 
+def test_bench_residual_update_over_avoid(benchmark):
+    """residual-td3 over ``avoid`` on the views of the traffic study (Halifax, 200
+    rule-following vessels, two frames): avoid's action for a replayed view comes from a memo
+    after its first use, so the update costs about what td3's does."""
+    import gymnasium
+
+    from harness.agents import make_agent
+
+    env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02, action_type="continuous",
+                         traffic="synthetic", traffic_vessels=sized(benchmark, 200, 20),
+                         traffic_behaviour="colreg",
+                         frames=2)
+    agent = make_agent("residual-td3", env, seed=0, prior="avoid")
+    obs, _ = env.reset(seed=0)
+    ts = []
+    for _ in range(sized(benchmark, 2000, 64)):
+        a = agent.act(obs, True)
+        nxt, r, term, trunc, _ = env.step(a)
+        ts.append(Transition(obs, a, float(r), nxt, bool(term)))
+        obs = env.reset()[0] if term or trunc else nxt
+    agent.observe(ts)
+    for _ in range(5):
+        agent.update()
+    benchmark(agent.update)
+    report(benchmark, "residual-td3 (prior avoid, 200 vessels, 2 frames) update batch 32")
+
+
 # -- a whole training loop ------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def halifax_env():
