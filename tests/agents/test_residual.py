@@ -117,6 +117,7 @@ def test_avoids_prior_is_remembered_per_view_and_bounded(monkeypatch):
     changed[0, 0, 25, 25] = 128  # one pixel of land more: another view, computed afresh
     np.testing.assert_array_equal(agent._avoid_prior(torch.from_numpy(changed[:1])).numpy()[0],
                                   avoid.act(changed[0]))
+    assert len(agent._avoid_memo) == 5
     monkeypatch.setattr(td3, "AVOID_MEMO_SIZE", 5)
     agent._avoid_prior(torch.from_numpy(obs))
     assert len(agent._avoid_memo) == 5

@@ -150,8 +150,7 @@ def test_bench_residual_update_over_avoid(benchmark):
 
     env = gymnasium.make("harness/VesselNav-v0", map="halifax", d_max=0.02, action_type="continuous",
                          traffic="synthetic", traffic_vessels=sized(benchmark, 200, 20),
-                         traffic_behaviour="colreg",
-                         frames=2)
+                         traffic_behaviour="colreg", frames=2)
     agent = make_agent("residual-td3", env, seed=0, prior="avoid")
     obs, _ = env.reset(seed=0)
     ts = []
