@@ -257,7 +257,7 @@ class TD3(OffPolicyAgent):
             key = hashlib.blake2b(v.data, digest_size=16).digest()
             a = memo.get(key)
             if a is None:
-                a = av.act(v) if av.goal_vector(v) is not None else out[i].copy()
+                a = av.act(v) if av.goal_vector(v) is not None else np.zeros(2, np.float32)
                 if len(memo) >= AVOID_MEMO_SIZE:
                     del memo[next(iter(memo))]  # the oldest entry
                 memo[key] = a
