@@ -20,7 +20,9 @@ def add_command(sub: argparse._SubParsersAction, name: str, summary: str, exampl
                 description: str | None = None, **kw: Any) -> argparse.ArgumentParser:
     """A sub-command whose ``--help`` says what it does (``summary``, then ``description``)
     and ends with examples."""
-    text = summary[0].upper() + summary[1:].rstrip(".") + "." + (f"\n\n{description}" if description else "")
+    # argparse %-formats a sub-command's help (so "%%" there) but not its description
+    text = summary[0].upper() + summary[1:].rstrip(".").replace("%%", "%") + "." + (
+        f"\n\n{description}" if description else "")
     return sub.add_parser(name, help=summary, description=text,
                           formatter_class=argparse.RawDescriptionHelpFormatter,
                           epilog="examples:\n" + "\n".join(f"  {e}" for e in examples), **kw)

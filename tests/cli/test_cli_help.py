@@ -41,6 +41,8 @@ def test_every_help_renders_its_own_text(path, parser):
     # argparse %-formats help strings: a bare "95 %" once printed an action's repr
     text = parser.format_help()
     assert "option_strings" not in text and "%(" not in text, text
+    # ... and leaves a description as written: an escaped "95 %%" once showed doubled there
+    assert "%%" not in text, text
 
 
 def test_a_closed_pipe_ends_quietly():
