@@ -9,12 +9,13 @@
 # Every agent with its defaults (the `default` preset's `nav` row: `harness list
 # --hyperparameters dqn|ddpg|td3`). Budget: the one issue #12's Halifax targets are stated
 # at, 2 batches x (100 training + 50 test plans), one update per step (x each agent's
-# update_ratio), best batch kept, 100 evaluation plans per map; 5 seeds. The paper: 40 x
+# update_ratio), best batch kept, 100 evaluation plans per map. The paper: 40 x
 # (1000 + 100) plans, 10,000 evaluation plans.
-# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): report a
-# claim on seeds that tuned nothing, e.g. `harness run THIS --seeds 100-119`.
+# Seeds 0 - 4 tuned the agents' defaults (docs/lab-notes/2026-12-23-defaults-over-seeds.md): the
+# suite's seeds are reporting seeds that tuned nothing, 20 of them so that every claim decides
+# (the reference run: 100 - 119, 17 h of cell time, ~9 h at two jobs on 2 cores).
 name: paper-generalization-small
-seeds: [0, 1, 2, 3, 4]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
 agents:
   - {name: dqn, label: A1, augmentations: [none], env: {velocity: 0.001}}
   - {name: dqn, label: B1, augmentations: [none], env: {velocity: 0.0005}}

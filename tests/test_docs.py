@@ -361,9 +361,9 @@ FIGURES = [
     Figure("docs/planners.md", r"`rdp` keeps (\d+) points and one of\nits segments cuts across a "
            r"point of land, `lardp` keeps (\d+)",
            lambda: (_figure_plans()["floyd+rdp"], _figure_plans()["floyd+lardp"]), 0),
-    Figure("docs/results.md", r"A1 ([\d.]+) → ([\d.]+) % on Halifax",
-           lambda: (_summary_ratd("paper-generalization-small", "A1", "none", "halifax"),
-                    _summary_ratd("paper-generalization-small", "A2", "sar", "halifax")), 0.05),
+    Figure("docs/results.md", r"IQM A1 ([\d.]+) → ([\d.]+) % on Halifax",
+           lambda: (_summary_ratd("paper-generalization-small", "A1", "none", "halifax", "ratd_iqm"),
+                    _summary_ratd("paper-generalization-small", "A2", "sar", "halifax", "ratd_iqm")), 0.05),
     Figure("docs/results.md", r"\(([\d.]+) % vs ([\d.]+) % without, [\d.]+ % with HER",
            lambda: (_mean_vertical("sar"), _mean_vertical("none")), 0.05),
     Figure("docs/results.md", r"IQM ([\d.]+) % in `defaults-grid`",

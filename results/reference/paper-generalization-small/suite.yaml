@@ -10,11 +10,13 @@
 # update_ratio), best batch kept, 100 evaluation plans per map; 5 seeds. The paper: 40 x
 # (1000 + 100) plans, 10,000 evaluation plans.
 name: paper-generalization-small
-seeds: [0, 1, 2, 3, 4]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
 agents:
   - {name: dqn, label: A1, augmentations: [none], env: {velocity: 0.001}}
+  - {name: dqn, label: B1, augmentations: [none], env: {velocity: 0.0005}}
   - {name: ddpg, label: C1, augmentations: [none], env: {velocity: 0.001}}
   - {name: dqn, label: A2, augmentations: [sar], env: {velocity: 0.001}}
+  - {name: dqn, label: B2, augmentations: [sar], env: {velocity: 0.0005}}
   - {name: ddpg, label: C2, augmentations: [sar], env: {velocity: 0.001}}
   - {name: td3, label: TD3, augmentations: [none], env: {velocity: 0.001}}
   - {name: greedy, label: planner-only, augmentations: [none]}
@@ -27,3 +29,5 @@ test_maps: [halifax, montreal]
 env: {d_max: 0.02, obstacles: 30}
 train: {batches: 2, plans: 100, test_plans: 50, updates_per_step: 1.0}
 evaluate: {plans: 100}
+
+# --seeds 100,101,102,103,104,105,106,107,108,109,110,111,112,113,114,115,116,117,118,119
