@@ -80,7 +80,10 @@ def _conditions(df: pd.DataFrame, factors: Sequence[str]) -> pd.DataFrame:
 
 
 def _condition(row: Any, factors: Sequence[str]) -> str:
-    return ", ".join(f"{'train' if c == 'train_map' else c} {row[c]}" for c in factors)
+    # a factor a cell does not set (greedy has no velocity override) reads "default", not blank
+    return ", ".join(f"{'train' if c == 'train_map' else c} "
+                     f"{row[c] if str(row[c]) not in ('', 'nan', 'None') else 'default'}"
+                     for c in factors)
 
 
 class _Grid:

@@ -117,3 +117,13 @@ def test_formats(tmp_path):
         assert paths and all(p.suffix == f".{fmt}" and p.stat().st_size > 1000 for p in paths)
     with pytest.raises(ConfigError, match="unknown figure format"):
         write_figures(REFERENCE / "defaults-grid", fig_dir=tmp_path / "x", fmt="gif")
+
+
+@pytest.mark.parametrize("unset", ["", "nan", "None"])
+def test_a_factor_a_cell_does_not_set_reads_default(unset):
+    # greedy and random set no velocity in paper-generalization-small: their row once read
+    # "velocity" with nothing after it
+    from harness.runner.plots import _condition
+
+    assert _condition({"velocity": unset, "d_max": "0.02"}, ["velocity", "d_max"]) == (
+        "velocity default, d_max 0.02")
