@@ -237,6 +237,16 @@ def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
     return stable_seed(phase, cell.seed, {"name": map_ref.name, "params": map_ref.params}, cell.env)
 
 
+def _same_spaces(train_env: Any, test_env: Any) -> None:
+    """A train_env that changed the observation or action space would train an agent the
+    evaluation cannot feed (the suite check refuses the settings known to; this catches the rest)."""
+    for name in ("observation_space", "action_space"):
+        a, b = getattr(train_env, name, None), getattr(test_env, name, None)
+        if a != b:
+            raise ConfigError(f"the agent's train_env changes the {name.replace('_', ' ')} "
+                              f"({a} in training, {b} in evaluation); set that in `env` instead")
+
+
 def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[str, Any]:
 
     from harness.agents import make_agent
@@ -254,8 +264,11 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
         build_env = make_multi_env
     else:
         build_env = make_env
-    env = build_env(cell, cell.train_map, action_type)
+    train_cell = cell.for_training()  # the agent's train_env, if any, for training only
+    env = build_env(train_cell, cell.train_map, action_type)
     test_env = build_env(cell, cell.train_map, action_type)
+    if train_cell is not cell:
+        _same_spaces(env, test_env)
     agent = make_agent(cell.agent.name, env.agent_env() if is_multi(cell) else env,
                        seed=cell.cell_seed, **cell.agent.params)
     augmentation = make_augmentation(cell.augmentation.name, **cell.augmentation.params)
@@ -277,7 +290,7 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
 
         return forward
 
-    envs = [env] + [build_env(cell, cell.train_map, action_type) for _ in range(spec.n_envs - 1)]
+    envs = [env] + [build_env(train_cell, cell.train_map, action_type) for _ in range(spec.n_envs - 1)]
     if spec.n_envs > 1:  # vectorised acting: n_envs training envs, one batched forward pass
         from harness.training.vec import train_vectorised
 
@@ -311,7 +324,8 @@ def _train_and_evaluate(cell: Cell, cell_dir: Path, progress: Progress) -> dict[
         agent.load_state_dict(best_state)
     evaluation = {}
     for tmap in cell.test_maps:
-        tenv = env if tmap == cell.train_map else build_env(cell, tmap, action_type)
+        same = tmap == cell.train_map and train_cell is cell  # else the evaluation's own env
+        tenv = env if same else build_env(cell, tmap, action_type)
         scenarios = getattr(tenv, "scenarios", None)  # a scenario set: each scenario once
         plans = len(scenarios) if scenarios is not None else cell.evaluate.plans
         # a scenario set records every scenario (the multi-vessel evaluation has no records)

@@ -151,7 +151,9 @@ def calibrate(cells: Sequence[Cell], progress: Callable[[str], None] | None = No
     envs: dict[str, tuple[Any, float, float, float]] = {}
     calibrations: dict[str, Calibration] = {}
     out = []
-    for cell in cells:
+    for est_cell in cells:
+        # timed in the env the cell trains in (its train_env, if any): training is most of a cell
+        cell = est_cell.for_training()
         agent_types = set(reg.info("agent", cell.agent.name).capabilities["action_types"])
         action_type = cell_action_type(cell, agent_types)
         multi = is_multi(cell)
@@ -198,7 +200,7 @@ def calibrate(cells: Sequence[Cell], progress: Callable[[str], None] | None = No
                 eval_step_s=(tr.act_s + tr.env_s) / done,
                 updates_per_step=ups * ratio, learns=learns, setup_s=setup_s,
                 env_kind="grid" if cell.env_kind == "grid" else "nav")
-        out.append(CellEstimate(cell, calibrations[ckey]))
+        out.append(CellEstimate(est_cell, calibrations[ckey]))
     for env, *_ in envs.values():
         env.close()
     return out

@@ -5,6 +5,7 @@ names its folder and seeds it, so order, ``--jobs`` and executor never change re
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -62,6 +63,8 @@ class Cell:
         agent = self.agent.model_dump()
         if isinstance(agent.get("train"), dict) and agent["train"].get("n_envs") is None:
             del agent["train"]["n_envs"]  # added later: keys of suites without it stay as they were
+        if not agent.get("train_env"):
+            agent.pop("train_env", None)  # likewise
         return {"agent": agent, "augmentation": self.augmentation.model_dump(),
                 "planners": self.planners.model_dump(), "train_map": self.train_map.key_dump(),
                 "env": self.env, "seed": self.seed}
@@ -90,6 +93,14 @@ class Cell:
     def env_params(self) -> dict[str, Any]:
         """Suite env setting with the agent's overrides on top."""
         return {**self.env, **self.agent.env}
+
+    def for_training(self) -> Cell:
+        """The cell as its training episodes see it: the agent's ``train_env`` on top of its
+        env (the cell itself when it has none)."""
+        if not self.agent.train_env:
+            return self
+        agent = self.agent.model_copy(update={"env": {**self.agent.env, **self.agent.train_env}})
+        return dataclasses.replace(self, agent=agent)
 
 
 def env_settings(env: dict[str, Any], exclude: list[dict[str, Any]] | None = None) -> list[dict[str, Any]]:

@@ -220,13 +220,18 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
                 if why:
                     problems.append((("test_maps",), f"test map {tmap.display!r}: {why}"))
                     break
-    for cell in cells:
+    # every cell's env, and the env of its training episodes where the agent has a train_env
+    checked = [(c, None) for c in cells] + [(c.for_training(), "train_env") for c in cells
+                                            if c.agent.train_env]
+    for cell, part in checked:
         kind = kinds[cell.train_map.name]
         params = {k: v for k, v in cell.env_params().items() if k != "kind"}
         multi = cell.env_params().get("kind", "single") == "multi"
         who = f"agent {cell.agent.display!r}"
         idx = agent_index[cell.agent.display]
-        env_loc = ("agents", idx, "env") if cell.agent.env else ("env",)
+        env_loc = (("agents", idx, part) if part else
+                   ("agents", idx, "env") if cell.agent.env else ("env",))
+        field = part or "env"
         if kind == "nav" and once("env", multi, params):
             try:
                 if multi:
@@ -234,7 +239,7 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
                 else:
                     VesselNavEnv.check_settings(**params)
             except HarnessError as exc:
-                problems.append((env_loc, f"env: {exc}"))
+                problems.append((env_loc, f"{field}: {exc}"))
         if kind == "nav":  # a step in pixels of each map the cell sails
             velocity = params.get("velocity", nav_velocity)
             for tmap in (cell.train_map, *cell.test_maps):
@@ -245,7 +250,7 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
                 try:
                     check_step_pixels(float(velocity), res, tmap.display)
                 except HarnessError as exc:
-                    problems.append((env_loc, f"env: {exc}"))
+                    problems.append((env_loc, f"{field}: {exc}"))
         elif kind == "grid" and once("grid-env", params):
             allowed = set(inspect.signature(GridWorldEnv.__init__).parameters) - {"self"}
             nav_only = set(inspect.signature(VesselNavEnv.__init__).parameters) - allowed
@@ -255,7 +260,7 @@ def validate_settings(suite: Suite) -> list[tuple[tuple[Any, ...], str]]:
             try:
                 GridSettings.check(**{k: v for k, v in params.items() if k in grid_keys})
             except HarnessError as exc:
-                problems.append((env_loc, named("env", exc)))
+                problems.append((env_loc, named(field, exc)))
         family = "grid" if kind == "grid" else "nav"
         if once("agent", cell.agent.name, cell.agent.params, family):
             cls = reg.get("agent", cell.agent.name)

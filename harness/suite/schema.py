@@ -15,7 +15,8 @@ from harness.names import MAX_NAME_LENGTH, PATH_NAME_PATTERN
 from harness.training.limits import MAX_N_ENVS
 
 __all__ = [
-    "MAP_LABEL_PATTERN", "MAX_BATCHES", "MAX_PLANS", "MAX_UPDATES_PER_STEP", "AgentSpec",
+    "MAP_LABEL_PATTERN", "MAX_BATCHES", "MAX_PLANS", "MAX_UPDATES_PER_STEP", "TRAIN_ENV_REFUSED",
+    "AgentSpec",
     "EvaluateSpec", "MapRef", "PlannerPair", "PluginRef", "Suite", "TrainOverride", "TrainSpec",
     "as_map_ref", "as_ref",
 ]
@@ -30,6 +31,9 @@ class _Strict(BaseModel):
 MAX_BATCHES = 10_000
 MAX_PLANS = 1_000_000
 MAX_UPDATES_PER_STEP = 1_000.0
+#: env settings an agent's ``train_env`` may not change: they shape the observation or action
+#: space (the run also compares the spaces of the training and evaluation envs)
+TRAIN_ENV_REFUSED = frozenset({"kind", "action_type", "frames", "view_size", "view_channels"})
 
 
 
@@ -80,6 +84,20 @@ class AgentSpec(_Strict):
     augmentations: list[str] | None = None
     #: this agent's training budget, over the suite's ``train`` (e.g. more plans for the grid world)
     train: TrainOverride | None = None
+    #: env settings of this agent's *training* episodes only, over its env (the test plans that
+    #: pick the kept batch and the evaluation keep the cell's): e.g. denser traffic in training
+    #: than in evaluation. Settings that shape what the agent sees or does are refused.
+    train_env: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("train_env")
+    @classmethod
+    def _train_env_keeps_the_spaces(cls, env: dict[str, Any]) -> dict[str, Any]:
+        shaping = sorted(k for k in env if k in TRAIN_ENV_REFUSED)
+        if shaping:
+            raise ValueError(f"train_env sets {shaping[0]!r}, which changes what the agent sees or "
+                             "does, so the trained agent could not be evaluated on the cell's env; "
+                             "set it in `env` (both phases) instead")
+        return env
 
     @property
     def display(self) -> str:

@@ -519,3 +519,39 @@ def test_a_failing_worker_never_overwrites_a_finished_cell(tmp_path, monkeypatch
     monkeypatch.setattr(cell_mod, "_train_and_evaluate", boom)
     assert cell_mod.run_cell(cell, tmp_path / "out")["status"] == "ok"
     assert path.read_text() == text
+
+
+def test_train_env_is_the_env_of_training_only(tmp_path):
+    """An agent's train_env shapes its training episodes (here: one step each) while its test
+    plans and evaluation run the cell's env, on the same plans as an agent without it."""
+    text = TOY.replace("  - {name: greedy}\n", "  - {name: greedy}\n"
+                       "  - {name: greedy, label: short, train_env: {max_steps: 1}}\n")
+    out = tmp_path / "out"
+    run_suite(_suite(tmp_path, text), out_dir=out, jobs=1, progress=False)
+    results = {}
+    for p in (out / "cells").glob("*/result.json"):
+        res = json.loads(p.read_text())
+        results[(res["config"]["agent"]["display"], res["config"]["seed"])] = res
+    for seed in (0, 1):
+        short, plain = results[("short", seed)], results[("greedy", seed)]
+        assert short["train_steps"] <= 2 * 5  # 2 batches x 5 plans, one step each
+        assert plain["train_steps"] > short["train_steps"]
+        assert short["evaluation"] == plain["evaluation"]  # same plans, the cell's max_steps
+        assert [r["test_ratd"] for r in short["training_curve"]] == [
+            r["test_ratd"] for r in plain["training_curve"]]
+
+
+def test_a_train_env_that_changes_a_space_is_refused():
+    from types import SimpleNamespace
+
+    import gymnasium as gym
+
+    from harness.errors import ConfigError
+    from harness.runner.cell import _same_spaces
+
+    box = gym.spaces.Box(0, 255, (2, 51, 51))
+    a = SimpleNamespace(observation_space=box, action_space=gym.spaces.Discrete(9))
+    b = SimpleNamespace(observation_space=gym.spaces.Box(0, 255, (4, 51, 51)), action_space=a.action_space)
+    _same_spaces(a, a)
+    with pytest.raises(ConfigError, match="train_env changes the observation space"):
+        _same_spaces(b, a)

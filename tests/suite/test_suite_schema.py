@@ -171,3 +171,28 @@ def test_shipped_suites_are_valid(path):
 
     suite, _ = load_suite(path)
     assert expand(suite)
+
+
+def test_train_env_changes_the_training_env_only_and_keeps_other_keys():
+    text = GOOD.replace("- {name: ddpg, label: C1}",
+                        "- {name: ddpg, label: C1, train_env: {obstacles: 0}}")
+    cells = expand(parse_suite(text, "train-env.yaml"))
+    plain = {c.key for c in expand(parse_suite(GOOD, "good.yaml"))}
+    c1 = [c for c in cells if c.agent.display == "C1"]
+    # an agent without train_env keeps its key; one with it is a different cell
+    assert {c.key for c in cells if c.agent.display != "C1"} < plain
+    assert not {c.key for c in c1} & plain
+    for c in c1:
+        assert c.env_params()["obstacles"] == 30 and c.for_training().env_params()["obstacles"] == 0
+    assert all(c.for_training() is c for c in cells if c.agent.display != "C1")
+
+
+@pytest.mark.parametrize("train_env, match", [
+    ("{frames: 2}", r"bad\.yaml:6: .*train_env sets 'frames', which changes what the agent sees"),
+    ("{obstacle: 0}", r"bad\.yaml:6: train_env: .*no setting 'obstacle'; did you mean 'obstacles'"),
+    ("{d_max: -1}", r"bad\.yaml:6: train_env: .*d_max"),
+])
+def test_a_bad_train_env_is_refused_at_load(train_env, match):
+    text = GOOD.replace("- {name: ddpg, label: C1}", f"- {{name: ddpg, label: C1, train_env: {train_env}}}")
+    with pytest.raises(ConfigError, match=match):
+        parse_suite(text, "bad.yaml")
