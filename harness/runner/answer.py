@@ -29,6 +29,11 @@ class Answer:
     comparison: Comparison | None  # B = best, A = baseline; None when best is the baseline
 
 
+def _text(col: pd.Series) -> pd.Series:
+    """A column as text with a missing value as "" (pandas 3's ``astype(str)`` keeps NaN)."""
+    return col.astype(object).where(col.notna(), "").astype(str)
+
+
 def _side(part: pd.DataFrame, key: str, tmap: str) -> Side:
     rows = part[part["agent_key"] == key].sort_values("seed")
     return Side({"agent": key}, {}, [tmap], [int(s) for s in rows["seed"]],
@@ -41,16 +46,16 @@ def answers(board: pd.DataFrame, summary: pd.DataFrame, reps: int = 2000) -> lis
     summary = summary.assign(agent_key=agent_key(summary),
                              pair=summary["planner"] + "+" + summary["simplifier"])
     blank = {"", "nan", "None", "<NA>"}  # a factor an agent does not set (e.g. greedy's velocity)
-    text_of = {c: summary[c].astype(str) for c in varying(summary)}
+    text_of = {c: _text(summary[c]) for c in varying(summary)}
     factors = [c for c, col in text_of.items() if col[~col.isin(blank)].nunique() > 1]
     out = []
-    conds = (summary[factors].astype(str)[lambda d: ~d.isin(blank).any(axis=1)].drop_duplicates()
+    conds = (summary[factors].apply(_text)[lambda d: ~d.isin(blank).any(axis=1)].drop_duplicates()
              if factors else pd.DataFrame([{}]))
 
     def matches(df: pd.DataFrame, cond: dict[str, str]) -> pd.Series:
         keep = pd.Series(True, index=df.index)
         for c, v in cond.items():
-            col = df[c].astype(str)
+            col = _text(df[c])
             keep &= (col == v) | col.isin(blank)
         return keep
 

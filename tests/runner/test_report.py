@@ -243,10 +243,10 @@ def test_the_report_leads_with_the_answer_and_keeps_the_tables_last() -> None:
     heads = re.findall(r"<h[23]>(.*?)</h[23]>", page)
     assert heads[:2] == ["The answer", "The suite's claims"] and heads.index("Figures") == 2
     answer = page.split('id="answer"')[1].split("</table>")[0]
-    assert answer.count("<tr>") == 1 + 2  # halifax and montreal
+    assert answer.count("<tr>") == 1 + 2 * 2  # velocities 0.001 and 0.0005 x halifax, montreal
     assert "planner-only" in answer and ("above the baseline" in answer or "below the baseline" in answer
                                           or "not distinguishable" in answer)
     claims = page.split('id="claims"')[1].split("</table>")[0]
-    assert "CVN beats VNPLV" in claims and "undecided" in claims
+    assert "CVN beats VNPLV" in claims and "disagree" in claims
     details = page.index("<details>")
     assert details > page.index("<h2>Figures</h2>") and page.index('id="leaderboard"') > details
