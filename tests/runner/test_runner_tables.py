@@ -198,15 +198,23 @@ def test_reference_folders_are_in_the_parquet_layout(folder: Path) -> None:
         assert res.get("status") != "ok" or index.has(res), f"{path}: records missing"
 
 
-def test_the_tracked_results_fit_in_10_mb() -> None:
-    """Issue "Results that fit in git": the committed results stay small enough to clone."""
+def test_the_tracked_results_stay_small() -> None:
+    """Issue "Results that fit in git": the committed results stay small enough to clone. Issue
+    #41 set 10 MB for its day's 554 cells; the reporting-seed reruns (20 seeds a claim) add
+    cells, so the guard is per cell (what a format regression, e.g. indented JSON or
+    per-episode records back in result.json, would break) with a ceiling for the whole."""
     import subprocess
 
     repo = REFERENCE.parents[1]
-    files = subprocess.run(["git", "ls-files", "-z", "results"], cwd=repo, capture_output=True,
-                           check=True).stdout.decode().split("\0")
-    total = sum((repo / f).stat().st_size for f in files if f and (repo / f).is_file())
-    assert total <= 10_000_000, f"results/ holds {total / 1e6:.1f} MB of tracked files"
+    files = [f for f in subprocess.run(["git", "ls-files", "-z", "results"], cwd=repo,
+                                       capture_output=True, check=True).stdout.decode().split("\0")
+             if f and (repo / f).is_file()]
+    total = sum((repo / f).stat().st_size for f in files)
+    reference = sum((repo / f).stat().st_size for f in files if f.startswith("results/reference/"))
+    cells = sum(f.endswith("/result.json") for f in files)
+    assert total <= 15_000_000, f"results/ holds {total / 1e6:.1f} MB of tracked files"
+    assert reference / cells <= 10_000, (
+        f"results/reference/ holds {reference / cells / 1e3:.1f} kB per cell ({cells} cells)")
 
 
 def test_every_rate_is_in_percent_in_both_tables():
