@@ -10,7 +10,6 @@ import json
 import os
 import platform
 import shutil
-import subprocess
 import time
 import traceback
 from collections.abc import Callable
@@ -21,6 +20,7 @@ import numpy as np
 
 from harness.cache import atomic_write_text
 from harness.errors import ConfigError
+from harness.runner.provenance import cpu_info, git_commit, package_versions, plugin_versions
 from harness.suite.cells import Cell
 from harness.suite.checks import cell_action_type
 from harness.suite.schema import PluginRef
@@ -31,15 +31,6 @@ Progress = Callable[[dict[str, Any]], None] | None
 def stable_seed(*parts: Any) -> int:
     text = json.dumps(parts, sort_keys=True, default=str)
     return int(hashlib.sha256(text.encode()).hexdigest()[:8], 16) & 0x7FFFFFFF
-
-
-def git_commit() -> str | None:
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
-                             cwd=Path(__file__).resolve().parent)
-        return out.stdout.strip() or None
-    except (OSError, subprocess.SubprocessError):
-        return None
 
 
 def make_env(cell: Cell, map_ref: PluginRef, action_type: str, **overrides: Any):
@@ -173,61 +164,6 @@ def _config(cell: Cell, env_kind: str) -> dict[str, Any]:
             "seed": cell.seed, "cell_seed": cell.cell_seed,
             "test_maps": [m.model_dump() for m in cell.test_maps],
             "train": cell.train.model_dump(), "evaluate": cell.evaluate.model_dump()}
-
-
-def plugin_versions(cell: Cell) -> dict[str, str]:
-    """``kind:name`` -> ``distribution version`` of every plugin the cell uses (traceability)."""
-    from harness.registry import get_registry
-    from harness.scenarios import is_scenario_set
-
-    reg = get_registry()
-    used = [("agent", cell.agent.name), ("planner", cell.planners.planner),
-            ("simplifier", cell.planners.simplifier), ("map", cell.train_map.name),
-            *(("scenario" if is_scenario_set(m.name) else "map", m.name) for m in cell.test_maps),
-            *(("augmentation", part) for part in cell.augmentation.name.split("+"))]
-    out = {}
-    for kind, name in used:
-        info = reg.info(kind, name)
-        out[f"{kind}:{name}"] = f"{info.distribution} {info.version}".strip()
-    return out
-
-
-def package_versions() -> dict[str, str]:
-    """Versions of the libraries a result depends on (provenance in result.json and reports)."""
-    from importlib import metadata
-
-    out = {}
-    for dist in ("torch", "numpy", "gymnasium", "pettingzoo"):
-        try:
-            out[dist] = metadata.version(dist)
-        except metadata.PackageNotFoundError:
-            continue
-    return out
-
-
-def cpu_info() -> dict[str, Any]:
-    """The CPU a result was computed on. torch picks its CPU kernels by instruction set
-    (``capability``: AVX2, AVX512, ...) and they round differently, so the same seed gives
-    another RL run on another CPU (docs/agents.md, "Learning tests")."""
-    import os
-
-    import torch
-
-    info: dict[str, Any] = {"model": platform.processor() or platform.machine(),
-                            "capability": torch.backends.cpu.get_cpu_capability(),
-                            "cores": os.cpu_count()}
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
-            fields = dict(line.split(":", 1) for line in fh.read(20_000).split("\n\n")[0].splitlines()
-                          if ":" in line)
-    except OSError:
-        return info
-    fields = {k.strip(): v.strip() for k, v in fields.items()}
-    if fields.get("model name"):
-        info["model"] = fields["model name"]
-    if fields.get("cpu family") and fields.get("model"):
-        info["family_model"] = f"{fields['cpu family']}/{fields['model']}"
-    return info
 
 
 def eval_seed(cell: Cell, map_ref: PluginRef, phase: str) -> int:
