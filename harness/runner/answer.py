@@ -12,7 +12,7 @@ from typing import Any
 import pandas as pd
 
 from harness.runner.compare import Comparison, Side, compare_sides
-from harness.runner.plots import agent_key, natural_key, varying
+from harness.runner.plots import agent_key, as_text, natural_key, varying
 
 __all__ = ["BASELINES", "Answer", "answers", "claims_of"]
 
@@ -29,11 +29,6 @@ class Answer:
     comparison: Comparison | None  # B = best, A = baseline; None when best is the baseline
 
 
-def _text(col: pd.Series) -> pd.Series:
-    """A column as text with a missing value as "" (pandas 3's ``astype(str)`` keeps NaN)."""
-    return col.astype(object).where(col.notna(), "").astype(str)
-
-
 def _side(part: pd.DataFrame, key: str, tmap: str) -> Side:
     rows = part[part["agent_key"] == key].sort_values("seed")
     return Side({"agent": key}, {}, [tmap], [int(s) for s in rows["seed"]],
@@ -46,16 +41,16 @@ def answers(board: pd.DataFrame, summary: pd.DataFrame, reps: int = 2000) -> lis
     summary = summary.assign(agent_key=agent_key(summary),
                              pair=summary["planner"] + "+" + summary["simplifier"])
     blank = {"", "nan", "None", "<NA>"}  # a factor an agent does not set (e.g. greedy's velocity)
-    text_of = {c: _text(summary[c]) for c in varying(summary)}
+    text_of = {c: as_text(summary[c]) for c in varying(summary)}
     factors = [c for c, col in text_of.items() if col[~col.isin(blank)].nunique() > 1]
     out = []
-    conds = (summary[factors].apply(_text)[lambda d: ~d.isin(blank).any(axis=1)].drop_duplicates()
+    conds = (summary[factors].apply(as_text)[lambda d: ~d.isin(blank).any(axis=1)].drop_duplicates()
              if factors else pd.DataFrame([{}]))
 
     def matches(df: pd.DataFrame, cond: dict[str, str]) -> pd.Series:
         keep = pd.Series(True, index=df.index)
         for c, v in cond.items():
-            col = _text(df[c])
+            col = as_text(df[c])
             keep &= (col == v) | col.isin(blank)
         return keep
 

@@ -71,11 +71,17 @@ def natural_key(text: str) -> tuple[Any, ...]:
     return tuple(int(t) if t.isdigit() else t for t in re.split(r"(\d+)", str(text)))
 
 
+def as_text(col: pd.Series) -> pd.Series:
+    """A column as text, a missing value as "" (pandas 3's ``astype(str)`` keeps NaN, which
+    equals nothing: a factor an agent does not set would match no panel)."""
+    return col.astype(object).where(col.notna(), "").astype(str)
+
+
 def _conditions(df: pd.DataFrame, factors: Sequence[str]) -> pd.DataFrame:
     """The distinct combinations of ``factors`` in ``df`` (as text), in natural order."""
     if not factors:
         return pd.DataFrame([{}])
-    conds = df[list(factors)].astype(str).drop_duplicates()
+    conds = df[list(factors)].apply(as_text).drop_duplicates()
     return conds.sort_values(list(factors), key=lambda col: col.map(natural_key)).reset_index(drop=True)
 
 
@@ -126,7 +132,7 @@ class _Grid:
     def select(self, df: pd.DataFrame, cond: dict[str, str], tmap: str) -> pd.DataFrame:
         mask = df["test_map"] == tmap
         for c, v in cond.items():
-            mask &= df[c].astype(str) == v
+            mask &= as_text(df[c]) == v
         return df[mask]
 
     def title(self, ax, cond: dict[str, str], tmap: str, part: pd.DataFrame) -> None:
@@ -361,7 +367,7 @@ def _curve_figure(plt, curves: pd.DataFrame, colours: dict[str, Any], suite: str
         ax = axes[i // ncol][i % ncol]
         mask = np.ones(len(curves), bool)
         for c in factors:
-            mask &= curves[c].astype(str) == cond[c]
+            mask &= as_text(curves[c]) == cond[c]
         part = curves[mask]
         for key in keys:
             k = part[part["agent_key"] == key]
