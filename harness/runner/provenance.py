@@ -13,13 +13,31 @@ from harness.suite.cells import Cell
 __all__ = ["cpu_info", "git_commit", "package_versions", "plugin_versions"]
 
 
-def git_commit() -> str | None:
+def _rev_parse() -> str | None:
+    """HEAD of the checkout this package is in, with "-dirty" when its code (harness/,
+    plugins/) differs from HEAD; None outside a git checkout."""
+    here = Path(__file__).resolve().parent
     try:
         out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
-                             cwd=Path(__file__).resolve().parent)
-        return out.stdout.strip() or None
+                             cwd=here)
+        commit = out.stdout.strip()
+        if out.returncode != 0 or not commit:
+            return None
+        diff = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", ":(top)harness", ":(top)plugins"],
+                              capture_output=True, timeout=10, cwd=here)
+        return commit + ("-dirty" if diff.returncode == 1 else "")
     except (OSError, subprocess.SubprocessError):
         return None
+
+
+#: read once, when the runner is imported: a checkout pulled while a run goes on must not
+#: relabel the cells its already-loaded code computes
+_LOADED_COMMIT = _rev_parse()
+
+
+def git_commit() -> str | None:
+    """The commit of the code this process loaded (see :func:`_rev_parse`)."""
+    return _LOADED_COMMIT
 
 
 def plugin_versions(cell: Cell) -> dict[str, str]:
