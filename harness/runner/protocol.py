@@ -32,7 +32,7 @@ TRACKS_DIR = Path(__file__).with_name("tracks") / f"v{PROTOCOL_VERSION}"
 #: what a submission may not change: every suite field but these
 _FREE = {"name", "agents", "augmentations"}
 #: agent-entry fields that would change the task for that agent
-_AGENT_FIXED = ("env", "train_maps", "train")
+_AGENT_FIXED = ("env", "train_env", "train_maps", "train")
 
 
 def protocol_file() -> dict[str, Any]:

@@ -84,3 +84,12 @@ def test_the_command_line(capsys):
                  "--rerun", "0"]) == 1
     assert "not track traffic-halifax" in capsys.readouterr().out
     assert main(["verify", str(REFERENCE / "imazu-rules-small"), "--track", "nope"]) == 2
+
+
+@pytest.mark.parametrize("setting", ["env: {obstacles: 10}", "train_env: {obstacles: 10}",
+                                     "train: {plans: 400}"])
+def test_an_agent_that_changes_its_own_task_leaves_the_track(imazu, setting):
+    text = (imazu / "suite.yaml").read_text()
+    (imazu / "suite.yaml").write_text(text.replace("  - {name: avoid}", f"  - {{name: avoid, {setting}}}"))
+    field = setting.split(":")[0]
+    assert f"agent avoid sets {field}: a track fixes it for every agent" in check_folder(imazu, "encounters-imazu")
