@@ -198,6 +198,8 @@ def leaderboard_rows(results: list[dict[str, Any]], suite: str | None = None) ->
                 "train_steps": res.get("train_steps", 0), "wall_s": round(res.get("wall_s", 0.0), 2),
                 "cell": res["cell"],
             })
+            if cfg["agent"].get("train_env"):  # trained on other settings than it is tested on
+                rows[-1]["train_env"] = train_env_text(cfg["agent"]["train_env"])
             if "scenarios" in ev:  # a scenario set fixes the plans, obstacles and traffic
                 frames = int(env.get("frames") or 1)
                 reacts = env.get("traffic_behaviour") or "replay"
@@ -205,6 +207,11 @@ def leaderboard_rows(results: list[dict[str, Any]], suite: str | None = None) ->
                                 traffic="scenarios" + ("" if reacts == "replay" else f"/{reacts}")
                                 + (f"/f{frames}" if frames > 1 else ""))
     return rows
+
+
+def train_env_text(settings: dict[str, Any]) -> str:
+    """An agent's ``train_env`` as a table shows it, e.g. ``traffic_vessels=400``."""
+    return ",".join(f"{k}={v}" for k, v in sorted(settings.items()))
 
 
 def _risk(risk: dict[str, Any] | None) -> dict[str, Any]:
@@ -252,6 +259,8 @@ def board_from_results(results: list[dict[str, Any]], suite: str | None = None) 
     rows = leaderboard_rows(results, suite)
     scored = any(c in r for r in rows for c in RULE_COLUMNS)
     cols = LEADERBOARD_COLUMNS[:-3] + (RULE_COLUMNS if scored else []) + LEADERBOARD_COLUMNS[-3:]
+    if any("train_env" in r for r in rows):  # only where an agent trained on its own settings
+        cols.insert(cols.index("dynamics") + 1, "train_env")
     df = pd.DataFrame(rows, columns=cols)
     if not df.empty:
         df = df.sort_values(["ratd", "label", "test_map", "seed"], ascending=[False, True, True, True],
@@ -271,7 +280,8 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
     (test-map minus train-map mean RATD) with a 95 % bootstrap CI paired by seed
     (``gap_seeds``: the seeds with both)."""
     rules = [c for c in RULE_COLUMNS if c in board.columns]
-    cols = GROUP_COLUMNS + ["seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high",
+    keys = GROUP_COLUMNS + (["train_env"] if "train_env" in board.columns else [])
+    cols = keys + ["seeds", "few_seeds", "ratd_mean", "ratd_ci_low", "ratd_ci_high",
                             "ratd_median", "ratd_iqm", "ratd_iqm_low", "ratd_iqm_high",
                             *SUMMARY_METRIC_COLUMNS,
                             *[f"{c}_{s}" for c in rules for s in ("iqm", "iqm_low", "iqm_high")],
@@ -279,7 +289,6 @@ def build_summary(board: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
                             "gap_ci_low", "gap_ci_high", "gap_seeds"]
     if board.empty:
         return pd.DataFrame(columns=cols)
-    keys = [c for c in GROUP_COLUMNS]
     rows = []
     filled = board.astype({k: object for k in keys}).fillna({k: "" for k in keys})
     for group, part in filled.groupby(keys, sort=True, dropna=False):
@@ -384,7 +393,8 @@ def format_board(board: pd.DataFrame, max_rows: int = 40) -> str:
     steered = bool(board["dynamics"].dropna().ne("kinematic").any())
     cols = ["label", "augmentation", "planner", "simplifier", "train_map", "test_map", "d_max",
             *(["env"] if multi else []), *(["traffic"] if moving else []),
-            *(["dynamics"] if steered else []), "seed", "plans", "ratd",
+            *(["dynamics"] if steered else []),
+            *(["train_env"] if "train_env" in board.columns else []), "seed", "plans", "ratd",
             "ratd_low", "ratd_high", "hit_land", "hit_obstacle",
             *(["hit_vessel"] if moving else []), "vanish", "timeout",
             *(["near_miss"] if moving and not multi else [])]

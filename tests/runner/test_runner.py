@@ -555,3 +555,17 @@ def test_a_train_env_that_changes_a_space_is_refused():
     _same_spaces(a, a)
     with pytest.raises(ConfigError, match="train_env changes the observation space"):
         _same_spaces(b, a)
+
+
+def test_tables_say_which_agent_trained_on_its_own_settings(tmp_path):
+    text = TOY.replace("  - {name: greedy}\n", "  - {name: greedy}\n"
+                       "  - {name: greedy, label: short, train_env: {max_steps: 1}}\n")
+    out = tmp_path / "out"
+    run_suite(_suite(tmp_path, text), out_dir=out, jobs=1, progress=False)
+    for table in ("leaderboard.csv", "summary.csv"):
+        df = pd.read_csv(out / table)
+        shown = dict(zip(df["label"], df["train_env"].fillna("")))
+        assert shown == {"short": "max_steps=1", "greedy": "", "random": ""}, table
+    plain = tmp_path / "plain"  # a suite without train_env keeps its columns
+    run_suite(_suite(tmp_path, TOY, "plain.yaml"), out_dir=plain, jobs=1, progress=False)
+    assert "train_env" not in pd.read_csv(plain / "leaderboard.csv").columns
